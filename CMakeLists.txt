@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(varp VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Parametric-study and verification toolkit for double-VARP quadcopter control")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(VARP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VARP_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+# Every dependency is wired here, once, even where a later part first uses it (issue 2).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial)
+find_package(NLopt REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(Threads REQUIRED)
+if(VARP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(VARP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Warnings on for every target of ours (not for dependencies).
+add_library(varp_warnings INTERFACE)
+target_compile_options(varp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
+
+add_subdirectory(lib)          # SO(3), vehicle, plant, controllers, disturbances, targets, metrics
+add_subdirectory(integrators)  # state, steppers, drivers
+add_subdirectory(studies)      # the `varp` command and its subcommands
+if(VARP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VARP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,92 @@
+// One Lie-Euler step of the double-VARP closed loop (eq. 68, tau2 world frame, fixed target 4 m
+// away, no impulses), from the brief's initial state (yaw 0.3 rad, body rate (0.2, -0.1, 0.3)):
+//   BM_Step/handwritten     plain scalar code, bench/handwritten_step.hpp (the baseline)
+//   BM_Step/lie-euler       LieEuler::do_step on DoubleVarpLoop (the library)
+//   BM_Step/euler-embedded  EulerEmbedded::do_step on DoubleVarpLoop (eq. 58)
+// One iteration is one step. The state is reset to the initial state every 1000 steps (10 s of
+// flight, during which the drone rotates and every branch taken is the generic one), so the
+// timing is of a representative trajectory rather than of the converged equilibrium; the reset
+// is identical in all three. tests/integrator_test.cpp checks that handwritten and lie-euler
+// compute the same states (to 1e-12 over these 1000 steps).
+#include <benchmark/benchmark.h>
+
+#include "handwritten_step.hpp"
+#include "varp/closed_loop.hpp"
+#include "varp/integrators/lie_euler.hpp"
+#include "varp/so3.hpp"
+
+namespace {
+
+using namespace varp;
+
+constexpr double kDt = 0.01;
+constexpr int kResetEvery = 1000;
+
+DoubleVarpLoop make_loop() {
+  DoubleVarpLoop sys;
+  sys.targets.points = {Vec3(4.0, 0.0, 0.0)};
+  return sys;
+}
+
+State initial_state() {
+  State s;
+  s.R = so3::Exp(0.3 * Vec3::UnitZ());
+  W(s) = Vec3(0.2, -0.1, 0.3);
+  return s;
+}
+
+void BM_Step_handwritten(benchmark::State& state) {
+  const DoubleVarpLoop sys = make_loop();
+  const VehicleParams& p = sys.vehicle;
+  const Gains& g = sys.gains;
+  const Vec3 qt = sys.targets.points[0];
+  const handwritten::Params hp{g.C1, g.l1, g.C2, g.l2, g.Ceta, g.mu, p.g, p.mass,
+                               {p.drag.x(), p.drag.y(), p.drag.z()}, {qt.x(), qt.y(), qt.z()}};
+  const State s0 = initial_state();
+  handwritten::State h0{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) h0.R[3 * i + j] = s0.R(i, j);
+    h0.W[i] = s0.x[i];
+    h0.q[i] = s0.x[3 + i];
+    h0.v[i] = s0.x[6 + i];
+  }
+  handwritten::State s = h0;
+  int k = 0;
+  for (auto _ : state) {
+    handwritten::step(hp, s, kDt);
+    benchmark::DoNotOptimize(s);
+    if (++k == kResetEvery) {
+      s = h0;
+      k = 0;
+    }
+  }
+}
+BENCHMARK(BM_Step_handwritten)->Name("BM_Step/handwritten");
+
+template <class Stepper>
+void run_stepper(benchmark::State& state) {
+  const DoubleVarpLoop sys = make_loop();
+  const State s0 = initial_state();
+  State s = s0;
+  Stepper st;
+  int k = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    st.do_step(sys, s, t, kDt);
+    benchmark::DoNotOptimize(s);
+    t += kDt;  // the fixed target makes the field time-independent; t only has to be passed
+    if (++k == kResetEvery) {
+      s = s0;
+      k = 0;
+      t = 0.0;
+    }
+  }
+}
+
+void BM_Step_lie_euler(benchmark::State& state) { run_stepper<LieEuler>(state); }
+BENCHMARK(BM_Step_lie_euler)->Name("BM_Step/lie-euler");
+
+void BM_Step_euler_embedded(benchmark::State& state) { run_stepper<EulerEmbedded>(state); }
+BENCHMARK(BM_Step_euler_embedded)->Name("BM_Step/euler-embedded");
+
+}  // namespace

@@ -1,0 +1,93 @@
+// A 20 s double-VARP flight (DoubleVarpLoop: default gains and vehicle, tau2 world frame, target
+// (3, -2, 1) m, start at the origin tilted 0.3 rad with yaw 0.2 rad and body rate
+// (0.2, -0.15, 0.15) rad/s) with each SUNDIALS scheme, through run_scheme() as a flight calls it:
+//   BM_Flight/cvode-bdf-quat    rtol = atol = 5e-11
+//   BM_Flight/cvode-adams-expc  rtol = atol = 3e-10
+//   BM_Flight/arkode-dp5-expc   rtol = atol = 5e-9
+//   BM_Flight/arkode-v8-expc    rtol = atol = 1e-7
+// Each tolerance was chosen (sweep in steps of sqrt(10)) so that the final error
+// |Log(R^T R_ref)| + |x - x_ref| against arkode-v8-expc at rtol 1e-13, atol 1e-14 is ~1e-8; the
+// counter final_error reports it for the run actually timed. One iteration is one whole flight.
+// Counters per flight: rhs_evals (every vector-field evaluation, including CVODE's
+// difference-quotient Jacobian columns), steps, rejected (error-test failures), chart_switches.
+#include <benchmark/benchmark.h>
+
+#include "varp/closed_loop.hpp"
+#include "varp/integrators/registry.hpp"
+#include "varp/integrators/sundials.hpp"
+#include "varp/so3.hpp"
+
+namespace {
+
+using namespace varp;
+
+constexpr double kTf = 20.0;
+
+DoubleVarpLoop flight_loop() {
+  DoubleVarpLoop sys;
+  sys.targets.points = {Vec3(3.0, -2.0, 1.0)};
+  return sys;
+}
+
+State flight_initial() {
+  State s;
+  s.R = so3::Exp(0.3 * Vec3(0.6, 0.8, 0.0)) * so3::Exp(0.2 * Vec3::UnitZ());
+  W(s) = Vec3(0.2, -0.15, 0.15);
+  return s;
+}
+
+const State& reference() {
+  static const State ref = [] {
+    DoubleVarpLoop sys = flight_loop();
+    State x = flight_initial();
+    IntegratorOptions o;
+    o.rtol = 1e-13;
+    o.atol = 1e-14;
+    run_scheme(sundials::kArkodeV8Expc, sys, x, 0.0, kTf, o, NullObserver{});
+    return x;
+  }();
+  return ref;
+}
+
+void run_flight(benchmark::State& state, const char* scheme, double tol) {
+  IntegratorOptions o;
+  o.rtol = tol;
+  o.atol = tol;
+  IntegratorStats st;
+  State x;
+  for (auto _ : state) {
+    DoubleVarpLoop sys = flight_loop();
+    x = flight_initial();
+    st = run_scheme(scheme, sys, x, 0.0, kTf, o, NullObserver{});
+    benchmark::DoNotOptimize(x);
+  }
+  const State& ref = reference();
+  state.counters["rhs_evals"] = static_cast<double>(st.rhs_evals);
+  state.counters["steps"] = static_cast<double>(st.steps);
+  state.counters["rejected"] = static_cast<double>(st.rejected);
+  state.counters["chart_switches"] = static_cast<double>(st.chart_switches);
+  state.counters["final_error"] = so3::Log(x.R.transpose() * ref.R).norm() + (x.x - ref.x).norm();
+  state.counters["tol"] = tol;
+}
+
+void BM_Flight_cvode_bdf_quat(benchmark::State& state) {
+  run_flight(state, sundials::kCvodeBdfQuat, 5e-11);
+}
+BENCHMARK(BM_Flight_cvode_bdf_quat)->Name("BM_Flight/cvode-bdf-quat")->Unit(benchmark::kMillisecond);
+
+void BM_Flight_cvode_adams_expc(benchmark::State& state) {
+  run_flight(state, sundials::kCvodeAdamsExpc, 3e-10);
+}
+BENCHMARK(BM_Flight_cvode_adams_expc)->Name("BM_Flight/cvode-adams-expc")->Unit(benchmark::kMillisecond);
+
+void BM_Flight_arkode_dp5_expc(benchmark::State& state) {
+  run_flight(state, sundials::kArkodeDp5Expc, 5e-9);
+}
+BENCHMARK(BM_Flight_arkode_dp5_expc)->Name("BM_Flight/arkode-dp5-expc")->Unit(benchmark::kMillisecond);
+
+void BM_Flight_arkode_v8_expc(benchmark::State& state) {
+  run_flight(state, sundials::kArkodeV8Expc, 1e-7);
+}
+BENCHMARK(BM_Flight_arkode_v8_expc)->Name("BM_Flight/arkode-v8-expc")->Unit(benchmark::kMillisecond);
+
+}  // namespace

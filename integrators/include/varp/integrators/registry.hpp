@@ -1,0 +1,71 @@
+// Every scheme by name (sim.integrator), behind one free function run_scheme(). Each scheme is a
+// compile-time type, so nothing virtual or std::function sits inside a step.
+// To add a scheme: include its header, add its name to scheme_names() and a branch to run_scheme().
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "varp/integrators/integrate.hpp"
+#include "varp/integrators/lie_euler.hpp"
+#include "varp/integrators/cg3.hpp"     // [fixed-step Lie-group schemes]
+#include "varp/integrators/rkmk.hpp"    // [fixed-step Lie-group schemes]
+#include "varp/integrators/rkmk45.hpp"  // [adaptive Lie-group schemes]
+#include "varp/integrators/options.hpp"
+#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/sundials.hpp"  // [SUNDIALS schemes]
+
+namespace varp {
+
+inline const std::vector<std::string>& scheme_names() {
+  static const std::vector<std::string> names{
+      LieEuler::name, EulerEmbedded::name,
+      // [fixed-step Lie-group schemes]
+      Rkmk2::name, Rkmk4::name, Cg3::name,
+      // [adaptive Lie-group schemes]
+      Rkmk45::name,
+      // [SUNDIALS schemes]
+      CvodeBdfQuat::name, CvodeAdamsExpc::name, ArkodeDp5Expc::name, ArkodeV8Expc::name,
+  };
+  return names;
+}
+
+namespace detail {
+template <class Stepper, class Sys, class Obs>
+IntegratorStats run_fixed(Sys& sys, typename Sys::state_type& x, double t0, double tf,
+                          const IntegratorOptions& o, Obs&& obs) {
+  Stepper st;
+  const IntegrateResult r = integrate_const(st, sys, x, t0, tf, o.dt, std::forward<Obs>(obs));
+  IntegratorStats s;
+  s.steps = r.steps;
+  s.rhs_evals = r.steps * static_cast<std::size_t>(Stepper::stages);
+  s.t_end = r.t_end;
+  s.stopped = r.stopped;
+  return s;
+}
+}  // namespace detail
+
+/// Integrate sys from t0 to tf with the scheme `name`; obs(t, x) sees every accepted state.
+/// Throws std::invalid_argument for an unknown name (the caller turns it into an option error),
+/// IntegratorFailure when the scheme cannot continue.
+template <class Sys, class Obs>
+IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::state_type& x,
+                           double t0, double tf, const IntegratorOptions& o, Obs&& obs) {
+  if (name == LieEuler::name) return detail::run_fixed<LieEuler>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  if (name == EulerEmbedded::name)
+    return detail::run_fixed<EulerEmbedded>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  // [fixed-step Lie-group schemes: branches]
+  if (name == Rkmk2::name) return detail::run_fixed<Rkmk2>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  if (name == Rkmk4::name) return detail::run_fixed<Rkmk4>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  if (name == Cg3::name) return detail::run_fixed<Cg3>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  // [adaptive Lie-group schemes: branches]
+  if (name == Rkmk45::name) return integrate_adaptive(Rkmk45{}, sys, x, t0, tf, o, std::forward<Obs>(obs));
+  // [SUNDIALS schemes: branches]
+  if (sundials::is_scheme(name))
+    return sundials::integrate(sundials::method_from_name(name), sys, x, t0, tf, o, std::forward<Obs>(obs));
+  std::string valid;
+  for (const auto& n : scheme_names()) valid += (valid.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown integrator '" + name + "' (valid: " + valid + ")");
+}
+
+}  // namespace varp

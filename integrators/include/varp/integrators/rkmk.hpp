@@ -1,0 +1,189 @@
+// Explicit Runge-Kutta-Munthe-Kaas (RKMK) methods on SO(3) x R^N over a Butcher tableau
+// (Munthe-Kaas, "High order Runge-Kutta methods on manifolds", Appl. Numer. Math. 29 (1999);
+// Hairer, Lubich & Wanner, Geometric Numerical Integration, 2nd ed., Sec. IV.8.2).
+//
+// For the right-trivialised system Rdot = R [[xi(R, x, t)]], xdot = f(R, x, t), write
+// R(t0 + s) = R0 Exp(psi(s)); then psidot = J_r^-1(psi) xi (so3::dexp_inv, closed form with its
+// small-angle series, not a truncated commutator series), an ODE on the vector space so(3) x R^N to
+// which the classical tableau is applied:
+//   psi_i = h sum_j a_ij k_j,  X_i = x0 + h sum_j a_ij l_j,
+//   (xi_i, l_i) = field(R0 Exp(psi_i), X_i, t0 + c_i h),  k_i = J_r^-1(psi_i) xi_i,
+//   R1 = R0 Exp(h sum_i b_i k_i),  x1 = x0 + h sum_i b_i l_i.
+// With the exact dexp^-1 an order-p tableau gives an order-p method on the group.
+//
+// Stage times and discontinuities. A system's right-hand side is right-continuous at its events
+// (impulse onset/end, timed target shifts: disturbance.hpp, targets.hpp), and the drivers step
+// exactly onto them, so a stage with c_i = 1 of a step that ends on an event would see the field of
+// the *next* segment (an O(h) local error that caps every such scheme at order 1). The stage times
+// are therefore clamped to the last double below the system's next_event(t): the step integrates
+// the smooth extension of the field from the open interval (t, t + h), as the stepper contract
+// requires. For a smooth system (no next_event, or +inf) nothing changes.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <utility>
+
+#include "varp/integrators/stepper.hpp"
+#include "varp/so3.hpp"
+#include "varp/state.hpp"
+
+namespace varp {
+
+namespace detail {
+
+/// Type of the Euclidean part of a system's state (VecN<N>).
+template <class Sys>
+using euclid_t = std::remove_cvref_t<decltype(std::declval<typename Sys::state_type&>().x)>;
+
+/// Latest admissible stage time of a step starting at t: the double just below the next
+/// discontinuity, +inf for a system without events.
+inline double stage_time_limit_from_event(double next_event) {
+  return std::isfinite(next_event) ? std::nextafter(next_event, -std::numeric_limits<double>::infinity())
+                                   : std::numeric_limits<double>::infinity();
+}
+template <class Sys>
+double stage_time_limit(const Sys& sys, double t) {
+  if constexpr (requires { sys.next_event(t); })
+    return stage_time_limit_from_event(sys.next_event(t));
+  else
+    return std::numeric_limits<double>::infinity();
+}
+
+/// Rodrigues coefficients of Exp(w) = I + a [[w]] + b [[w]]^2: a = sin(t)/t, b = (1 - cos t)/t^2,
+/// t = |w| (as so3::Exp). A step's rotation is small (h |W| ~ 0.01 rad), so below t^2 = 0.01 they
+/// come from their Taylor series through t^8 (truncation < t^10 / 4e7 < 3e-18 relative, below the
+/// rounding unit); above, from one sincos of t/2 (sin t = 2 sin(t/2) cos(t/2)).
+inline void exp_coefficients(double t2, double& a, double& b) {
+  if (t2 < 1e-2) {
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
+    b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+  } else {
+    const double t = std::sqrt(t2);
+    const double s = std::sin(0.5 * t), c = std::cos(0.5 * t);
+    a = 2.0 * s * c / t;
+    b = 2.0 * s * s / t2;
+  }
+}
+
+/// R Exp(w), evaluated in the increment form R + a R [[w]] + b R [[w]]^2, row by row: row i of
+/// R [[w]] is r_i x w, and of R [[w]]^2 it is (r_i x w) x w (r_i the i-th row of R).
+/// Equal to R * so3::Exp(w) in exact arithmetic, and cheaper (two cross products per row instead
+/// of two 3x3 products). In floating point the product form rounds the diagonal of Exp(w)
+/// (entries 1 - O(|w|^2)) the same way step after step when w varies slowly (a steadily rotating
+/// body), so the orthogonality defects of successive factors add up coherently: 2.4e-12 after
+/// 1e5 rkmk4 steps of the rigid body of the tests, against ~5e-14 (a random walk, ~sqrt(k) u) with
+/// the increment form, whose only O(u) rounding is that of the final addition, relative to entries
+/// of R that change from step to step.
+inline Mat3 compose_exp(const Mat3& R, const Vec3& w) {
+  double a, b;
+  exp_coefficients(w.squaredNorm(), a, b);
+  Mat3 out;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 r = R.row(i).transpose();
+    const Vec3 u = r.cross(w);
+    const Vec3 v = u.cross(w);
+    out.row(i) = (r + (a * u + b * v)).transpose();
+  }
+  return out;
+}
+
+/// Stages 2..S of an explicit RKMK tableau, given the raw field f0 at (s0, t) (stage 1: psi = 0, so
+/// k_1 = xi_1). On exit k, l hold every stage's algebra and Euclidean slopes, and y, d the state and
+/// raw field of the last stage (for FSAL tableaux: the new state and its field).
+template <class Tab, class Sys>
+void rkmk_stages(const Sys& sys, const typename Sys::state_type& s0,
+                 const typename Sys::deriv_type& f0, double t, double h, double t_lim,
+                 std::array<Vec3, Tab::stages>& k, std::array<euclid_t<Sys>, Tab::stages>& l,
+                 typename Sys::state_type& y, typename Sys::deriv_type& d) {
+  using X = euclid_t<Sys>;
+  constexpr int S = Tab::stages;
+  k[0] = f0.xi;
+  l[0] = f0.x;
+  for (int i = 1; i < S; ++i) {
+    Vec3 psi = Vec3::Zero();
+    X dx = X::Zero();
+    for (int j = 0; j < i; ++j) {
+      const double a = Tab::a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      if (a == 0.0) continue;
+      psi += a * k[static_cast<std::size_t>(j)];
+      dx += a * l[static_cast<std::size_t>(j)];
+    }
+    psi *= h;
+    y.R = compose_exp(s0.R, psi);
+    y.x = s0.x + h * dx;
+    sys(y, std::min(t + Tab::c[static_cast<std::size_t>(i)] * h, t_lim), d);
+    k[static_cast<std::size_t>(i)] = so3::dexp_inv(psi, d.xi);
+    l[static_cast<std::size_t>(i)] = d.x;
+  }
+}
+
+}  // namespace detail
+
+/// Heun's tableau (explicit trapezoid): c = (0, 1), a21 = 1, b = (1/2, 1/2). Order 2.
+struct HeunTableau {
+  static constexpr const char* name = "rkmk2";
+  static constexpr int order = 2;
+  static constexpr int stages = 2;
+  static constexpr std::array<std::array<double, 2>, 2> a{{{0.0, 0.0}, {1.0, 0.0}}};
+  static constexpr std::array<double, 2> b{0.5, 0.5};
+  static constexpr std::array<double, 2> c{0.0, 1.0};
+};
+
+/// The classical RK4 tableau: c = (0, 1/2, 1/2, 1), b = (1, 2, 2, 1)/6. Order 4.
+struct Rk4Tableau {
+  static constexpr const char* name = "rkmk4";
+  static constexpr int order = 4;
+  static constexpr int stages = 4;
+  static constexpr std::array<std::array<double, 4>, 4> a{{{0.0, 0.0, 0.0, 0.0},
+                                                           {0.5, 0.0, 0.0, 0.0},
+                                                           {0.0, 0.5, 0.0, 0.0},
+                                                           {0.0, 0.0, 1.0, 0.0}}};
+  static constexpr std::array<double, 4> b{1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  static constexpr std::array<double, 4> c{0.0, 0.5, 0.5, 1.0};
+};
+
+/// Explicit RKMK method over the tableau Tab (static constexpr name, order, stages, a, b, c).
+/// Contract: do_step(sys, x, t, h). Precondition: the vector field is smooth on (t, t + h) (stage
+/// times are clamped below sys.next_event(t), see the header) and |h sum a_ij k_j| < 2 pi (dexp^-1
+/// is singular at 2 pi; a step that large is far outside any accuracy regime). Postcondition: x
+/// holds the order-Tab::order approximation at t + h; x.R is updated only by right-multiplication
+/// with Exp (in the increment form detail::compose_exp), so it stays on SO(3) to round-off. Cost: Tab::stages field evaluations, stages - 1
+/// dexp^-1 and stages Exp; no allocation (fixed-size Eigen types in std::array).
+template <class Tab>
+struct Rkmk {
+  static constexpr const char* name = Tab::name;
+  static constexpr int order = Tab::order;
+  static constexpr int stages = Tab::stages;
+
+  template <class Sys>
+  void do_step(const Sys& sys, typename Sys::state_type& s, double t, double h) const {
+    using X = detail::euclid_t<Sys>;
+    constexpr int S = Tab::stages;
+    const double t_lim = detail::stage_time_limit(sys, t);
+    typename Sys::deriv_type f0, d;
+    typename Sys::state_type y;
+    sys(s, t, f0);  // t < next_event(t): stage 1 needs no clamp
+    std::array<Vec3, S> k;
+    std::array<X, S> l;
+    detail::rkmk_stages<Tab>(sys, s, f0, t, h, t_lim, k, l, y, d);
+    Vec3 psi = Vec3::Zero();
+    X dx = X::Zero();
+    for (int i = 0; i < S; ++i) {
+      const double b = Tab::b[static_cast<std::size_t>(i)];
+      if (b == 0.0) continue;
+      psi += b * k[static_cast<std::size_t>(i)];
+      dx += b * l[static_cast<std::size_t>(i)];
+    }
+    s.R = detail::compose_exp(s.R, h * psi);
+    s.x += h * dx;
+  }
+};
+
+using Rkmk2 = Rkmk<HeunTableau>;
+using Rkmk4 = Rkmk<Rk4Tableau>;
+
+}  // namespace varp

@@ -1,0 +1,39 @@
+// Vehicle parameters: Table 1 of the paper (OS4 Mini-VTOL) plus the assumptions the paper leaves
+// open (drag Gamma, rotor band). Every default is written here once; README "Assumptions" repeats
+// them with the reasons (NOTES.md).
+#pragma once
+
+#include <cmath>
+
+#include "varp/so3.hpp"
+
+namespace varp {
+
+struct VehicleParams {
+  double mass = 0.650;    // M_q (kg), Table 1
+  double Jx = 7.5e-3;     // (kg m^2), Table 1
+  double Jy = 7.5e-3;     // (kg m^2), Table 1
+  double Jz = 1.3e-2;     // (kg m^2), Table 1
+  double b = 3.13e-5;     // thrust coefficient (N s^2), Table 1
+  double gamma = 7.5e-7;  // rotor drag coefficient (N m s^2), Table 1
+  double JR = 6e-5;       // rotor inertia (kg m^2), Table 1
+  double r = 0.23;        // arm length (m), Table 1
+  double g = 9.81;        // gravitational acceleration (m/s^2), Table 1
+  // Assumption (NOTES.md): translational drag Gamma = diag(0.1, 0.1, 0.15) (kg/s); Table 1 has
+  // no value. Hover stability of the paper's law depends on it (README "Stability").
+  Vec3 drag = Vec3(0.1, 0.1, 0.15);
+  // Assumption: rotor band [w_min, w_max] (rad/s). Props do not reverse and ESCs idle, so
+  // w_min = 100 rad/s (955 rpm, ~10% of hover thrust); w_max = 500 rad/s (4775 rpm) gives a
+  // thrust-to-weight ratio (500/319.2)^2 = 2.45, typical of small quadrotors (2 to 3).
+  double w_min = 100.0;
+  double w_max = 500.0;
+
+  Vec3 inertia() const { return Vec3(Jx, Jy, Jz); }  // diag(J) (kg m^2)
+  /// Hover speed w_ss = sqrt(M g / (2 b)), eq. (38): 319.2 rad/s = 3048 rpm for Table 1.
+  double hover_speed() const { return std::sqrt(mass * g / (2.0 * b)); }
+};
+
+/// rad/s to revolutions per minute, eq. (70).
+inline constexpr double rad_to_rpm(double w) { return 30.0 / so3::kPi * w; }
+
+}  // namespace varp

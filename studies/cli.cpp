@@ -1,0 +1,189 @@
+#include "cli.hpp"
+
+#include <iostream>
+#include <sstream>
+
+#include "catalog.hpp"
+#include "params.hpp"
+
+namespace varp::cli {
+
+namespace {
+
+constexpr unsigned kLineLength = 100;
+constexpr unsigned kMinDescription = 50;
+
+std::vector<std::string>& invocation_storage() {
+  static std::vector<std::string> argv;
+  return argv;
+}
+
+/// Long options only by their exact names (no guessing of abbreviations: `--sim.d` is an error,
+/// not --sim.dt), `--name=value` or `--name value`.
+constexpr int kStyle = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+
+}  // namespace
+
+void set_invocation(int argc, const char* const* argv) {
+  auto& v = invocation_storage();
+  v.assign(argv, argv + argc);
+}
+
+const std::vector<std::string>& invocation() { return invocation_storage(); }
+
+std::string shell_join(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) {
+    if (!out.empty()) out += ' ';
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789_./=:,+-@%") == std::string::npos;
+    if (plain) {
+      out += a;
+      continue;
+    }
+    out += '\'';
+    for (const char c : a) {
+      if (c == '\'')
+        out += "'\\''";
+      else
+        out += c;
+    }
+    out += '\'';
+  }
+  return out;
+}
+
+po::options_description config_options() {
+  po::options_description d("Configuration (defaults, then --scenario, then --config, then parameter flags)",
+                            kLineLength, kMinDescription);
+  d.add_options()
+      ("scenario", po::value<std::string>()->value_name("NAME"),
+       "start from a catalog scenario (see 'varp scenarios')")
+      ("config", po::value<std::string>()->value_name("FILE"),
+       "INI file of parameters ([section] key = value), e.g. a run's config.ini");
+  return d;
+}
+
+std::vector<po::options_description> parameter_options() {
+  std::vector<po::options_description> groups;
+  const Config defaults;
+  std::string section;
+  for (const auto& p : param_table()) {
+    if (p.section() != section) {
+      section = p.section();
+      groups.emplace_back("[" + section + "] parameters", kLineLength, kMinDescription);
+    }
+    std::string def = p.get(defaults);
+    std::string doc = p.doc + " (default: " + (def.empty() ? std::string("none") : def) + ")";
+    groups.back().add_options()(p.name.c_str(), po::value<std::string>()->value_name(value_hint(p.type)),
+                                doc.c_str());
+  }
+  return groups;
+}
+
+void apply_overrides(Config& cfg, const po::variables_map& vm) {
+  if (vm.count("config")) load_ini(cfg, vm["config"].as<std::string>());
+  for (const auto& p : param_table())
+    if (vm.count(p.name)) p.set(cfg, vm[p.name].as<std::string>());
+}
+
+Config build_config(const po::variables_map& vm) {
+  Config cfg;
+  if (vm.count("scenario")) apply_scenario(cfg, vm["scenario"].as<std::string>());
+  apply_overrides(cfg, vm);
+  return cfg;
+}
+
+RunCommand::RunCommand(std::string name, std::string synopsis, std::string about)
+    : name_(std::move(name)),
+      synopsis_(std::move(synopsis)),
+      about_(std::move(about)),
+      common_("Options", kLineLength, kMinDescription),
+      own_("Options of 'varp " + name_ + "'", kLineLength, kMinDescription),
+      params_(parameter_options()) {
+  common_.add_options()
+      ("help,h", "print this help and exit")
+      ("out", po::value<std::string>()->value_name("DIR"),
+       "results directory (written under a temporary name, renamed when complete; an older varp "
+       "output of that name is replaced)")
+      ("quiet,q", "print nothing on stdout");
+}
+
+bool RunCommand::parse(const std::vector<std::string>& args) {
+  po::options_description all;
+  all.add(common_).add(own_).add(config_options());
+  for (const auto& g : params_) all.add(g);
+  const po::parsed_options parsed = po::command_line_parser(args).options(all).style(kStyle).run();
+  for (const auto& o : parsed.options)
+    if (o.position_key != -1 && !o.value.empty())
+      throw UsageError("unexpected argument '" + o.value.front() +
+                       "' (options take the form --name=value or --name value)");
+  po::store(parsed, vm_);
+  po::notify(vm_);
+  if (vm_.count("help")) {
+    std::cout << usage();
+    return false;
+  }
+  config_ = build_config(vm_);
+  return true;
+}
+
+std::optional<std::filesystem::path> RunCommand::out() const {
+  if (!vm_.count("out")) return std::nullopt;
+  return std::filesystem::path(vm_["out"].as<std::string>());
+}
+
+std::filesystem::path RunCommand::require_out() const {
+  auto o = out();
+  if (!o || o->empty()) throw UsageError("--out DIR is required");
+  return *o;
+}
+
+std::optional<std::filesystem::path> RunCommand::config_file() const {
+  if (!vm_.count("config")) return std::nullopt;
+  return std::filesystem::path(vm_["config"].as<std::string>());
+}
+
+bool RunCommand::quiet() const { return vm_.count("quiet") > 0; }
+
+std::string RunCommand::usage() const {
+  // One description holding every group, so that the columns line up across groups.
+  po::options_description all("", kLineLength, kMinDescription);
+  all.add(common_);
+  if (!own_.options().empty()) all.add(own_);
+  all.add(config_options());
+  po::options_description params(
+      "Parameters (--section.key=VALUE or --section.key VALUE; vectors x,y,z; lists separated by ';'\n"
+      "(targets, impulses) or ',' (times); the same keys in a --config file under [section])",
+      kLineLength, kMinDescription);
+  for (const auto& g : params_) params.add(g);
+  all.add(params);
+  std::ostringstream os;
+  os << "usage: varp " << name_ << ' ' << synopsis_ << "\n\n" << about_ << "\n" << all;
+  return os.str();
+}
+
+void print_error(const std::string& name, const std::string& message) {
+  std::cerr << "varp " << name << ": " << message << std::endl;
+}
+
+int guarded(const std::string& name, const std::function<int()>& body) {
+  const std::string hint = " (see 'varp " + name + " --help')";
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    print_error(name, e.what());
+    return exit_usage;
+  } catch (const UsageError& e) {
+    print_error(name, e.what() + hint);
+    return exit_usage;
+  } catch (const po::error& e) {
+    print_error(name, e.what() + hint);
+    return exit_usage;
+  } catch (const std::exception& e) {
+    print_error(name, e.what());
+    return exit_failure;
+  }
+}
+
+}  // namespace varp::cli

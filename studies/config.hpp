@@ -1,0 +1,88 @@
+// The configuration of one flight: every parameter has a name `section.key` (params.hpp) that is
+// the same on the command line (--gains.C1=2) and in an INI file ([gains] C1 = 2).
+// Defaults live in the lib/ structs (VehicleParams, Gains) and here; README "Assumptions" lists them.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "varp/disturbance.hpp"
+#include "varp/double_varp.hpp"
+#include "varp/targets.hpp"
+#include "varp/vehicle.hpp"
+
+namespace varp {
+
+struct ControllerOptions {
+  std::string law = "double-varp";        // controller.law
+  Tau2Frame tau2_frame = Tau2Frame::world;  // controller.tau2_frame: world (eq. 67) | body
+};
+
+struct InitialConditions {
+  Vec3 q = Vec3::Zero();       // init.q (m), world
+  Vec3 v = Vec3::Zero();       // init.v (m/s), world
+  Vec3 rotvec = Vec3::Zero();  // init.rotvec (rad): R0 = Exp([[rotvec]])
+  Vec3 omega = Vec3::Zero();   // init.omega (rad/s): body angular velocity W0
+  // Random initial conditions (init.random = true), drawn from sim.seed, replacing rotvec, omega
+  // and v (README "Random initial conditions"): R0 = Rz(yaw) Exp(tilt * a), a a uniformly random
+  // horizontal unit axis, tilt uniform in [0, tilt_max_deg], yaw uniform in
+  // [-yaw_max_deg, yaw_max_deg]; omega and v uniform in the balls of radius omega_max and v_max.
+  // The yaw range is limited by default: eq. (67) as printed (tau2_frame = world) steers wrongly
+  // at large yaw (NOTES.md), which the stability study maps instead.
+  bool random = false;          // init.random
+  double tilt_max_deg = 20.0;   // init.tilt_max_deg (deg)
+  double yaw_max_deg = 30.0;    // init.yaw_max_deg (deg), in [0, 180]
+  double omega_max = 0.3;       // init.omega_max (rad/s)
+  double v_max = 0.3;           // init.v_max (m/s)
+};
+
+struct TargetOptions {
+  Vec3 q = Vec3(0.0, 0.0, 0.0);   // target.q (m): the first (or only) target
+  std::vector<Vec3> list;         // target.list: further targets, in order (m)
+  TargetMode mode = TargetMode::fixed;  // target.mode: fixed | on_approach | timed
+  double radius = 0.30;           // target.radius (m): on_approach shift radius (Section 3.9)
+  std::vector<double> times;      // target.times (s): timed shifts; empty = drawn from the seed
+  double gap_min = 8.0;           // target.gap_min (s): random gaps between timed shifts
+  double gap_max = 20.0;          // target.gap_max (s)
+};
+
+struct DisturbanceOptions {
+  std::vector<Impulse> impulses;  // disturbance.impulses: "t:fx,fy,fz; ..." (s : N)
+  double duration = 0.0;          // disturbance.duration (s); 0 = one step sim.dt (eq. 72)
+};
+
+struct SimOptions {
+  std::string integrator = "lie-euler";  // sim.integrator
+  double dt = 0.01;          // sim.dt (s): step (fixed-step schemes) / initial step (adaptive)
+  double tf = 60.0;          // sim.tf (s)
+  std::uint64_t seed = 1;    // sim.seed: random target times (and random initial conditions)
+  int record_every = 10;     // sim.record_every: a trajectory row every N steps (and the last)
+  double arrive_tol = 0.05;  // sim.arrive_tol (m): settled when the distance stays below it
+  double max_dist = 1000.0;  // sim.max_dist (m): farther from the target than this = diverged
+  // Adaptive schemes (rkmk45, SUNDIALS): tolerances, largest step, chart radius.
+  double rtol = 1e-8;        // sim.rtol
+  double atol = 1e-10;       // sim.atol
+  double dt_max = 0.5;       // sim.dt_max (s)
+  double dt_min = 1e-12;     // sim.dt_min (s): an adaptive scheme that needs a smaller step fails
+  double psi_max = 1.0;      // sim.psi_max (rad): exponential-coordinate chart re-centred at |psi| = psi_max
+};
+
+struct Config {
+  VehicleParams vehicle;
+  Gains gains;
+  ControllerOptions controller;
+  InitialConditions init;
+  TargetOptions target;
+  DisturbanceOptions disturbance;
+  SimOptions sim;
+  std::string scenario;  // catalog entry the config started from ("" = none)
+};
+
+/// Errors in user input: the message names the option (`--sim.dt`) or file and line.
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace varp

@@ -1,0 +1,79 @@
+// One flight: build the closed loop and initial state from a Config, integrate it with the named
+// scheme, compute the physical outputs (eq. 69 torque, rotor speeds, effort) at every step, keep
+// the metrics, and stop with a status when the state diverges or becomes undefined.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "varp/closed_loop.hpp"
+#include "varp/integrators/options.hpp"
+#include "varp/plant.hpp"
+#include "varp/state.hpp"
+
+namespace varp {
+
+/// Everything recorded about one instant of a flight (a trajectory.csv row).
+struct FlightSample {
+  double t = 0.0;
+  State x;
+  double eta = 1.0;       // throttle, eq. (63)
+  double dist = 0.0;      // |q_t - q| (m)
+  double tilt_deg = 0.0;  // inclination to vertical (deg)
+  double effort = 0.0;    // eq. (50) (rad/s^2)
+  Vec3 tau = Vec3::Zero();  // tau_VARP, eq. (69) (N m), body frame
+  Vec4 w2 = Vec4::Zero();   // squared rotor speeds, eq. (49) with eta ((rad/s)^2)
+  Vec4 rpm = Vec4::Zero();  // eq. (70); NaN where w^2 < 0
+  int target_index = 0;
+  Vec3 target = Vec3::Zero();
+};
+
+/// Receives the recorded rows (every sim.record_every steps, and the last state).
+class TrajectorySink {
+ public:
+  virtual ~TrajectorySink() = default;
+  virtual void row(const FlightSample& s) = 0;
+};
+
+enum class FlightStatus { ok, diverged, undefined_state, integrator_failure };
+const char* to_string(FlightStatus s);
+
+struct Summary {
+  FlightStatus status = FlightStatus::ok;
+  double t_end = 0.0;        // time of the last state (the time of the stop if not ok)
+  std::string reason;        // why it stopped, when not ok
+  std::optional<double> time_to_target;  // settling time to the final target (s)
+  std::optional<double> first_arrival;   // first time within arrive_tol of the final target (s)
+  double final_distance = 0.0;  // (m)
+  int targets_reached = 0;      // targets visited (within arrive_tol, or shifted on approach)
+  double max_tilt_deg = 0.0;
+  double peak_effort = 0.0;        // (rad/s^2)
+  double integrated_effort = 0.0;  // int effort dt (rad/s)
+  double min_rotor_speed = 0.0, max_rotor_speed = 0.0;  // over realizable instants (rad/s)
+  bool realizable = true;  // every instant: all w^2 >= 0, w in [w_min, w_max], R33 > 0
+  double unrealizable_time = 0.0;  // (s)
+  double max_hdot_torque = 0.0;    // |hdot| of eq. (69): size of the rotor-inertia term (N m)
+  double max_orthogonality_defect = 0.0;
+  std::size_t steps = 0;
+  std::size_t rhs_evals = 0;
+  IntegratorStats stats;  // the scheme's counters (rejections, projections, chart switches)
+  std::string integrator;
+  Vec3 init_rotvec = Vec3::Zero(), init_omega = Vec3::Zero(), init_v = Vec3::Zero();
+};
+
+/// Names accepted by sim.integrator.
+const std::vector<std::string>& integrator_names();
+
+/// The closed loop of cfg (targets, impulses with their durations resolved).
+DoubleVarpLoop make_loop(const Config& cfg);
+
+/// Initial state of cfg (init.*), with random initial conditions drawn from sim.seed when
+/// init.random is set.
+State initial_state(const Config& cfg);
+
+/// Run the flight. Precondition: validate(cfg) passed.
+Summary run_flight(const Config& cfg, TrajectorySink* sink = nullptr);
+
+}  // namespace varp

@@ -1,0 +1,151 @@
+// `varp reproduce`: the paper's experiments (the scenario catalog) into OUT/paper/<scenario>/, with
+// OUT/paper/summary.csv and a Markdown table OUT/paper/summary.md, and the report OUT/README.md.
+// Everything is built under temporary names and renamed into place when complete.
+#include "reproduce.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "catalog.hpp"
+#include "cli.hpp"
+#include "output.hpp"
+#include "params.hpp"
+#include "simulate.hpp"
+
+namespace varp {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+std::string num(double x, int prec = 4) {
+  if (!std::isfinite(x)) return "n/a";
+  std::ostringstream os;
+  os.precision(prec);
+  os << x;
+  return os.str();
+}
+std::string num(const std::optional<double>& x, int prec = 4) { return x ? num(*x, prec) : "never"; }
+
+struct Row {
+  Scenario sc;
+  Config cfg;
+  Summary s;
+};
+
+std::string summary_csv(const std::vector<Row>& rows) {
+  std::string out =
+      "scenario,figure,status,time_to_target_s,first_arrival_s,final_distance_m,max_tilt_deg,"
+      "peak_effort,integrated_effort,min_rpm,max_rpm,realizable,targets_reached,targets,tf_s\n";
+  for (const auto& r : rows) {
+    const auto opt = [](const std::optional<double>& x) { return x ? csv_number(*x) : std::string(); };
+    out += r.sc.name + "," + r.sc.figure + "," + to_string(r.s.status) + "," + opt(r.s.time_to_target) +
+           "," + opt(r.s.first_arrival) + "," + csv_number(r.s.final_distance) + "," +
+           csv_number(r.s.max_tilt_deg) + "," + csv_number(r.s.peak_effort) + "," +
+           csv_number(r.s.integrated_effort) + "," + csv_number(rad_to_rpm(r.s.min_rotor_speed)) + "," +
+           csv_number(rad_to_rpm(r.s.max_rotor_speed)) + "," + (r.s.realizable ? "true" : "false") +
+           "," + std::to_string(r.s.targets_reached) + "," +
+           std::to_string(r.cfg.target.list.size() + 1) + "," + csv_number(r.cfg.sim.tf) + "\n";
+  }
+  return out;
+}
+
+std::string summary_md(const std::vector<Row>& rows) {
+  std::string out =
+      "| scenario | paper | status | time to target (s) | first arrival (s) | final distance (m) | "
+      "max tilt (deg) | peak effort (rad/s^2) | rotor speed (rpm) | realizable |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out += "| [" + r.sc.name + "](" + r.sc.name + "/summary.json) | " + r.sc.figure + " | " +
+           to_string(r.s.status) + " | " + num(r.s.time_to_target) + " | " + num(r.s.first_arrival) +
+           " | " + num(r.s.final_distance, 3) + " | " + num(r.s.max_tilt_deg, 3) + " | " +
+           num(r.s.peak_effort, 3) + " | " + num(rad_to_rpm(r.s.min_rotor_speed), 4) + " - " +
+           num(rad_to_rpm(r.s.max_rotor_speed), 4) + " | " + (r.s.realizable ? "yes" : "**no**") +
+           " |\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_reproduce(const std::vector<std::string>& args) {
+  return cli::guarded("reproduce", [&]() -> int {
+    cli::RunCommand cmd("reproduce", "[--out DIR] [options]",
+                        "Reproduce the paper's experiments: every catalog scenario (varp scenarios) is "
+                        "flown and written to\nDIR/paper/<scenario>/ like `varp simulate`, with "
+                        "DIR/paper/summary.csv and DIR/paper/summary.md.\nParameter flags and --config "
+                        "apply to every scenario, after its own defaults.");
+    cmd.own_options().add_options()(
+        "scenarios", cli::po::value<std::string>(),
+        "comma-separated subset of the catalog (default: all, in the paper's order)");
+    if (!cmd.parse(args)) return cli::exit_ok;
+    if (cmd.vm().count("scenario")) throw cli::UsageError("--scenario: not used by reproduce (see --scenarios)");
+    const fs::path out = cmd.out().value_or(fs::path("results"));
+
+    std::vector<Scenario> chosen;
+    if (cmd.vm().count("scenarios")) {
+      for (const auto& n : split_names(cmd.vm()["scenarios"].as<std::string>())) {
+        Config probe;
+        apply_scenario(probe, n);  // throws for an unknown name
+        for (const auto& s : scenario_catalog())
+          if (s.name == n) chosen.push_back(s);
+      }
+      if (chosen.empty()) throw ConfigError("--scenarios: no scenario given");
+    } else {
+      chosen = scenario_catalog();
+    }
+
+    // Configure and validate everything before writing anything.
+    std::vector<Row> rows;
+    for (const auto& sc : chosen) {
+      Row r{sc, Config{}, Summary{}};
+      apply_scenario(r.cfg, sc.name);
+      cli::apply_overrides(r.cfg, cmd.vm());
+      validate(r.cfg);
+      rows.push_back(std::move(r));
+    }
+
+    fs::create_directories(out);
+    OutputDir paper(out / "paper");
+    const auto cf = cmd.config_file();
+    for (auto& r : rows) {
+      r.s = write_flight(paper.path() / r.sc.name, r.cfg, "reproduce", cf ? cf->string() : std::string());
+      if (!cmd.quiet())
+        std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
+                  << num(r.s.time_to_target) << "\n";
+    }
+    write_file_atomic(paper.path() / "summary.csv", summary_csv(rows));
+    write_file_atomic(paper.path() / "summary.md", summary_md(rows));
+    {
+      JsonWriter j;
+      j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
+      j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
+      j.key("scenarios").begin_array(true);
+      for (const auto& r : rows) j.value(r.sc.name);
+      j.end_array().end_object();
+      write_file_atomic(paper.path() / "manifest.json", j.str());
+    }
+    paper.commit();
+
+    int failed = 0;
+    for (const auto& r : rows) failed += r.s.status != FlightStatus::ok;
+    if (!cmd.quiet())
+      std::cout << "reproduced " << rows.size() << " scenarios into " << (out / "paper").string()
+                << (failed ? " (" + std::to_string(failed) + " stopped early)" : "") << "\n";
+    return failed ? cli::exit_flight_stopped : cli::exit_ok;
+  });
+}
+
+}  // namespace varp

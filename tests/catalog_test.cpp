@@ -1,0 +1,134 @@
+// Every catalog scenario reaches its target within its final time with realizable rotor speeds;
+// the impulse scenarios recover.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "catalog.hpp"
+#include "flight.hpp"
+
+namespace varp {
+namespace {
+
+Config scenario(const std::string& name) {
+  Config c;
+  apply_scenario(c, name);
+  return c;
+}
+
+class CatalogScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CatalogScenario, ReachesTargetWithinFinalTimeWithRealizableRotorSpeeds) {
+  const Config c = scenario(GetParam());
+  const Summary s = run_flight(c);
+  std::printf("%-24s status=%s ttt=%s first=%s final=%.3g tilt=%.3g peak=%.4g w=[%.1f, %.1f] real=%d reached=%d hdot=%.2g\n",
+              GetParam().c_str(), to_string(s.status),
+              s.time_to_target ? std::to_string(*s.time_to_target).c_str() : "null",
+              s.first_arrival ? std::to_string(*s.first_arrival).c_str() : "null", s.final_distance,
+              s.max_tilt_deg, s.peak_effort, s.min_rotor_speed, s.max_rotor_speed, s.realizable,
+              s.targets_reached, s.max_hdot_torque);
+  ASSERT_EQ(s.status, FlightStatus::ok) << s.reason;
+  EXPECT_TRUE(s.realizable);
+  if (c.target.mode == TargetMode::timed) {
+    // Random shifts: the drone need not reach every target, but it settles on the last one.
+    EXPECT_TRUE(s.time_to_target.has_value());
+  } else {
+    ASSERT_TRUE(s.time_to_target.has_value()) << "final distance " << s.final_distance;
+    EXPECT_LT(*s.time_to_target, c.sim.tf);
+    EXPECT_EQ(s.targets_reached, static_cast<int>(c.target.list.size() + 1));
+  }
+  EXPECT_LT(s.final_distance, c.sim.arrive_tol);
+}
+
+// The paper's Fig. 12 claim: an impulse after arrival pushes the drone away and it comes back.
+TEST(CatalogImpulse, ImpulseAfterArrivalPushesTheDroneAwayAndItSettlesAgain) {
+  const Config c = scenario("impulse-after-arrival");
+  ASSERT_EQ(c.disturbance.impulses.size(), 1u);
+  const double t_hit = c.disturbance.impulses[0].t_hit;
+  const Summary s = run_flight(c);
+  ASSERT_EQ(s.status, FlightStatus::ok) << s.reason;
+  ASSERT_TRUE(s.first_arrival && s.time_to_target);
+  EXPECT_LT(*s.first_arrival, t_hit);   // it had arrived before the hit
+  EXPECT_GT(*s.time_to_target, t_hit);  // the hit undid the settling ...
+  EXPECT_LT(s.final_distance, c.sim.arrive_tol);  // ... and it settled again
+}
+
+// Each impulse changes the flight (so the impulse scenarios test recovery, not nothing): an impulse
+// of ~3.9 N for one 0.01 s step changes the velocity by ~0.06 m/s, i.e. centimetres within a second.
+struct PositionLog : TrajectorySink {
+  std::vector<std::pair<double, Vec3>> q_t;
+  void row(const FlightSample& s) override { q_t.emplace_back(s.t, q(s.x)); }
+};
+
+TEST(CatalogImpulse, EveryImpulseMovesTheDroneOffItsUndisturbedPath) {
+  for (const char* name : {"impulse-single", "impulse-double", "impulse-after-arrival"}) {
+    Config c = scenario(name);
+    PositionLog disturbed, calm;
+    run_flight(c, &disturbed);
+    const auto impulses = c.disturbance.impulses;
+    c.disturbance.impulses.clear();
+    run_flight(c, &calm);
+    ASSERT_EQ(disturbed.q_t.size(), calm.q_t.size()) << name;
+    double before = 0.0, after = 0.0;
+    for (std::size_t k = 0; k < calm.q_t.size(); ++k) {
+      const double dev = (disturbed.q_t[k].second - calm.q_t[k].second).norm();
+      (calm.q_t[k].first <= impulses.front().t_hit ? before : after) = std::max(
+          calm.q_t[k].first <= impulses.front().t_hit ? before : after, dev);
+    }
+    EXPECT_EQ(before, 0.0) << name;  // identical until the first hit
+    EXPECT_GT(after, 0.01) << name;  // then at least a centimetre off
+  }
+}
+
+// Random initial conditions are a function of the seed only.
+TEST(CatalogRandom, RandomInitialConditionsRepeatForASeedAndChangeWithIt) {
+  Config a = scenario("above-random"), b = a, c = a;
+  c.sim.seed = a.sim.seed + 1;
+  const State xa = initial_state(a), xb = initial_state(b), xc = initial_state(c);
+  EXPECT_EQ(xa.R, xb.R);
+  EXPECT_EQ(xa.x, xb.x);
+  EXPECT_GT((xa.R - xc.R).norm(), 1e-6);
+  // Within the documented distribution.
+  const double tilt = std::acos(std::clamp(xa.R(2, 2), -1.0, 1.0)) * 180.0 / so3::kPi;
+  EXPECT_LE(tilt, a.init.tilt_max_deg + 1e-9);
+  EXPECT_LE(W(xa).norm(), a.init.omega_max);
+  EXPECT_LE(v(xa).norm(), a.init.v_max);
+}
+
+// Timed shifts: drawn from the seed, with gaps in [gap_min, gap_max].
+TEST(CatalogShift, RandomShiftTimesAreSeededAndWithinTheGapBounds) {
+  const Config c = scenario("shift-random-1");
+  const DoubleVarpLoop l1 = make_loop(c), l2 = make_loop(c);
+  ASSERT_EQ(l1.targets.switch_times.size(), c.target.list.size());
+  EXPECT_EQ(l1.targets.switch_times, l2.targets.switch_times);
+  double prev = 0.0;
+  for (double t : l1.targets.switch_times) {
+    EXPECT_GE(t - prev, c.target.gap_min);
+    EXPECT_LE(t - prev, c.target.gap_max);
+    prev = t;
+  }
+  Config d = c;
+  d.sim.seed += 1;
+  EXPECT_NE(make_loop(d).targets.switch_times, l1.targets.switch_times);
+}
+
+std::vector<std::string> names() {
+  std::vector<std::string> v;
+  for (const auto& s : scenario_catalog()) v.push_back(s.name);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalog, CatalogScenario, ::testing::ValuesIn(names()),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param;
+                           for (auto& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace varp

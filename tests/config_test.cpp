@@ -1,0 +1,547 @@
+// The parameter registry (studies/params.hpp): names and docs, strict parsing with messages that
+// name the option, INI round trips that reproduce every parameter exactly, INI error locations,
+// and the semantic checks of validate().
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <sstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "catalog.hpp"
+#include "params.hpp"
+
+namespace varp {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A fresh directory for one test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("varp_config_test-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" +
+             info->name());
+    std::string n = path_.filename().string();
+    for (auto& ch : n)
+      if (ch == '/') ch = '_';
+    path_ = path_.parent_path() / n;
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+ private:
+  fs::path path_;
+};
+
+/// The ConfigError message of f(), or "" if it does not throw.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expect_same_parameters(const Config& a, const Config& b) {
+  for (const auto& p : param_table()) EXPECT_EQ(p.get(a), p.get(b)) << p.name;
+}
+
+Config round_trip_through_ini_file(const Config& c, const TempDir& dir) {
+  const fs::path f = dir.write("round_trip.ini", to_ini(c));
+  Config back;
+  load_ini(back, f);
+  return back;
+}
+
+/// A configuration where every parameter differs from its default, numbers with 17 significant
+/// digits, extreme magnitudes and every list non-empty.
+Config unusual_config() {
+  Config c;
+  double k = 1.0;
+  for (const auto& p : param_table()) {
+    if (p.number) *p.number(c) = (1.0 / 3.0 + k++) * 1.2345678901234567e-3;
+  }
+  c.vehicle.drag = Vec3(0.1 + 1e-16, 1.0 / 7.0, 2.5e-310);  // a subnormal component
+  c.controller.tau2_frame = Tau2Frame::body;
+  c.init.q = Vec3(-1.0 / 3.0, 2.0 / 3.0, -0.0);
+  c.init.v = Vec3(1e300, -1e-300, 0.1);
+  c.init.rotvec = Vec3(0.1, 0.2, 0.30000000000000004);
+  c.init.omega = Vec3(std::nextafter(1.0, 2.0), -std::nextafter(1.0, 0.0), 123456789.123456789);
+  c.init.random = true;
+  c.target.q = Vec3(2.0, 1.5, 3.0);
+  c.target.list = {Vec3(1.0 / 9.0, 2.0, 3.0), Vec3(-4.0, 5.5, 6.0e-7)};
+  c.target.mode = TargetMode::timed;
+  c.target.times = {0.1, 1.0 / 3.0, 7.25};
+  c.disturbance.impulses = {Impulse{10.0, 0.0, Vec3(2.9, -1.7, 2.2)},
+                            Impulse{25.0 / 3.0, 0.03, Vec3(-2.4, 3.1, -1.3)}};
+  c.sim.integrator = "euler-embedded";
+  c.sim.seed = std::numeric_limits<std::uint64_t>::max();
+  c.sim.record_every = 7;
+  c.scenario = "above";
+  return c;
+}
+
+/// A test-name suffix from the first parameter name and the index ("sim_dt_3").
+template <class P>
+std::string test_name(const P& p, std::size_t index) {
+  std::string n;
+  if constexpr (requires { p.name; })
+    n = p.name;
+  else
+    n = p.set.front().first;
+  for (auto& ch : n)
+    if (ch == '.') ch = '_';
+  return n + "_" + std::to_string(index);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The table
+// ---------------------------------------------------------------------------------------------
+
+TEST(config_table, EveryParameterHasAUniqueSectionKeyNameAndADoc) {
+  std::set<std::string> names;
+  for (const auto& p : param_table()) {
+    EXPECT_TRUE(names.insert(p.name).second) << "duplicate " << p.name;
+    const auto dot = p.name.find('.');
+    EXPECT_NE(dot, std::string::npos) << p.name;
+    EXPECT_EQ(p.name.find('.', dot + 1), std::string::npos) << p.name;
+    EXPECT_FALSE(p.section().empty()) << p.name;
+    EXPECT_FALSE(p.key().empty()) << p.name;
+    EXPECT_GE(p.doc.size(), 8u) << p.name << " has no doc";
+    EXPECT_EQ(p.doc.find('\n'), std::string::npos) << p.name << ": doc is not one line";
+    EXPECT_TRUE(p.get && p.set) << p.name;
+    EXPECT_EQ(p.number != nullptr, p.type == ParamType::number) << p.name;
+  }
+}
+
+TEST(config_table, ContainsEveryRequiredName) {
+  const char* required[] = {
+      "vehicle.mass", "vehicle.Jx", "vehicle.Jy", "vehicle.Jz", "vehicle.b", "vehicle.gamma",
+      "vehicle.JR", "vehicle.r", "vehicle.g", "vehicle.drag", "vehicle.w_min", "vehicle.w_max",
+      "gains.C1", "gains.l1", "gains.C2", "gains.l2", "gains.Ceta", "gains.mu",
+      "controller.law", "controller.tau2_frame",
+      "init.q", "init.v", "init.rotvec", "init.omega", "init.random", "init.tilt_max_deg",
+      "init.omega_max", "init.v_max",
+      "target.q", "target.list", "target.mode", "target.radius", "target.times", "target.gap_min",
+      "target.gap_max",
+      "disturbance.impulses", "disturbance.duration",
+      "sim.integrator", "sim.dt", "sim.tf", "sim.seed", "sim.record_every", "sim.arrive_tol",
+      "sim.max_dist", "init.yaw_max_deg", "sim.rtol", "sim.atol", "sim.dt_max", "sim.dt_min",
+      "sim.psi_max"};
+  for (const char* n : required) EXPECT_NE(find_param(n), nullptr) << n;
+}
+
+std::string source(const std::string& relative) {
+  std::ifstream f(fs::path(VARP_SOURCE_DIR) / relative);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Field names of `struct NAME { ... };` in a header: members declared as `TYPE name = ...;`.
+std::vector<std::string> struct_fields(const std::string& text, const std::string& name) {
+  const auto begin = text.find("struct " + name + " {");
+  const auto end = text.find("\n};", begin);
+  std::vector<std::string> fields;
+  if (begin == std::string::npos || end == std::string::npos) return fields;
+  static const std::regex member(R"(^\s+(?:double|int|bool|Vec3|std::\w+(?:<\w+>)?)\s+(\w+)\s*=)");
+  std::istringstream lines(text.substr(begin, end - begin));
+  std::string line;
+  std::smatch m;
+  while (std::getline(lines, line))
+    if (std::regex_search(line, m, member)) fields.push_back(m[1]);
+  return fields;
+}
+
+// A field added to Config (or to VehicleParams, Gains) must get a registry entry: the parameter
+// names in config.hpp's field comments, and the members of the lib structs, all have one.
+TEST(config_table, CoversEveryFieldNamedInTheHeaders) {
+  const std::string config = source("studies/config.hpp");
+  ASSERT_FALSE(config.empty());
+  static const std::regex named(
+      R"(;\s*//\s*((?:vehicle|gains|controller|init|target|disturbance|sim)\.\w+))");
+  int n = 0;
+  for (auto it = std::sregex_iterator(config.begin(), config.end(), named); it != std::sregex_iterator(); ++it) {
+    EXPECT_NE(find_param((*it)[1].str()), nullptr) << (*it)[1].str() << " is not in param_table()";
+    ++n;
+  }
+  EXPECT_GE(n, 30);
+  const auto vehicle = struct_fields(source("lib/include/varp/vehicle.hpp"), "VehicleParams");
+  EXPECT_GE(vehicle.size(), 12u);
+  for (const auto& f : vehicle) EXPECT_NE(find_param("vehicle." + f), nullptr) << "vehicle." << f;
+  const auto gains = struct_fields(source("lib/include/varp/double_varp.hpp"), "Gains");
+  EXPECT_GE(gains.size(), 6u);
+  for (const auto& f : gains) EXPECT_NE(find_param("gains." + f), nullptr) << "gains." << f;
+}
+
+TEST(config_table, SectionsAreContiguous) {
+  // to_ini groups by section: a section must not reappear after another one.
+  std::vector<std::string> order;
+  for (const auto& p : param_table())
+    if (order.empty() || order.back() != p.section()) order.push_back(p.section());
+  const std::set<std::string> unique(order.begin(), order.end());
+  EXPECT_EQ(unique.size(), order.size());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Round trips
+// ---------------------------------------------------------------------------------------------
+
+TEST(config_round_trip, GetThenSetReproducesEveryParameter) {
+  const Config a = unusual_config();
+  for (const auto& p : param_table()) {
+    Config b;
+    set_param(b, p.name, get_param(a, p.name));
+    EXPECT_EQ(get_param(b, p.name), get_param(a, p.name)) << p.name;
+  }
+}
+
+TEST(config_round_trip, ToIniThenLoadIniReproducesDefaults) {
+  TempDir dir;
+  const Config a;
+  expect_same_parameters(round_trip_through_ini_file(a, dir), a);
+}
+
+TEST(config_round_trip, ToIniThenLoadIniReproducesManyDigitNonDefaultValuesExactly) {
+  TempDir dir;
+  const Config a = unusual_config();
+  const Config b = round_trip_through_ini_file(a, dir);
+  expect_same_parameters(b, a);
+  // Bit-exact doubles, not only equal texts.
+  for (const auto& p : param_table()) {
+    if (!p.number) continue;
+    Config ca = a, cb = b;
+    EXPECT_EQ(std::memcmp(p.number(ca), p.number(cb), sizeof(double)), 0) << p.name;
+  }
+  EXPECT_EQ(b.vehicle.drag, a.vehicle.drag);
+  EXPECT_TRUE(std::signbit(b.init.q.z()));
+  EXPECT_EQ(b.init.omega, a.init.omega);
+  EXPECT_EQ(b.target.times, a.target.times);
+  ASSERT_EQ(b.disturbance.impulses.size(), 2u);
+  EXPECT_EQ(b.disturbance.impulses[1].t_hit, a.disturbance.impulses[1].t_hit);
+  EXPECT_EQ(b.disturbance.impulses[1].duration, 0.03);
+  EXPECT_EQ(b.sim.seed, std::numeric_limits<std::uint64_t>::max());
+}
+
+TEST(config_round_trip, ToIniThenLoadIniReproducesEveryCatalogScenario) {
+  TempDir dir;
+  for (const auto& s : scenario_catalog()) {
+    Config a;
+    apply_scenario(a, s.name);
+    SCOPED_TRACE(s.name);
+    expect_same_parameters(round_trip_through_ini_file(a, dir), a);
+  }
+}
+
+TEST(config_round_trip, ToIniRecordsTheScenarioAsAComment) {
+  Config a;
+  apply_scenario(a, "above");
+  const std::string ini = to_ini(a);
+  EXPECT_NE(ini.find("# scenario: above\n"), std::string::npos) << ini;
+}
+
+TEST(config_round_trip, EmptyListsRoundTripAsEmpty) {
+  Config a = unusual_config();
+  a.target.list.clear();
+  a.target.times.clear();
+  a.disturbance.impulses.clear();
+  Config b = unusual_config();
+  load_ini_text(b, to_ini(a), "text");
+  EXPECT_TRUE(b.target.list.empty());
+  EXPECT_TRUE(b.target.times.empty());
+  EXPECT_TRUE(b.disturbance.impulses.empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing
+// ---------------------------------------------------------------------------------------------
+
+TEST(config_parse, AcceptsTheDocumentedFormats) {
+  Config c;
+  set_param(c, "sim.dt", " 1e-3 ");
+  EXPECT_EQ(c.sim.dt, 1e-3);
+  set_param(c, "gains.C1", "+2.5");
+  EXPECT_EQ(c.gains.C1, 2.5);
+  set_param(c, "init.q", "1, -2.5,3e1");
+  EXPECT_EQ(c.init.q, Vec3(1.0, -2.5, 30.0));
+  set_param(c, "target.list", "1,2,3; 4,5,6");
+  ASSERT_EQ(c.target.list.size(), 2u);
+  EXPECT_EQ(c.target.list[1], Vec3(4.0, 5.0, 6.0));
+  set_param(c, "target.list", "");
+  EXPECT_TRUE(c.target.list.empty());
+  set_param(c, "target.times", "5, 10.5, 20");
+  EXPECT_EQ(c.target.times, (std::vector<double>{5.0, 10.5, 20.0}));
+  set_param(c, "disturbance.impulses", "10:2.9,-1.7,2.2; 25:-2.4,3.1,-1.3:0.05");
+  ASSERT_EQ(c.disturbance.impulses.size(), 2u);
+  EXPECT_EQ(c.disturbance.impulses[0].t_hit, 10.0);
+  EXPECT_EQ(c.disturbance.impulses[0].F, Vec3(2.9, -1.7, 2.2));
+  EXPECT_EQ(c.disturbance.impulses[0].duration, 0.0);
+  EXPECT_EQ(c.disturbance.impulses[1].duration, 0.05);
+  for (const auto& [text, value] : std::vector<std::pair<std::string, bool>>{
+           {"true", true}, {"false", false}, {"1", true}, {"0", false}}) {
+    set_param(c, "init.random", text);
+    EXPECT_EQ(c.init.random, value) << text;
+  }
+  set_param(c, "controller.tau2_frame", "body");
+  EXPECT_EQ(c.controller.tau2_frame, Tau2Frame::body);
+  set_param(c, "target.mode", "on_approach");
+  EXPECT_EQ(c.target.mode, TargetMode::on_approach);
+  set_param(c, "sim.seed", "18446744073709551615");
+  EXPECT_EQ(c.sim.seed, std::numeric_limits<std::uint64_t>::max());
+  set_param(c, "sim.record_every", "3");
+  EXPECT_EQ(c.sim.record_every, 3);
+}
+
+struct BadValue {
+  std::string name, value, message;  // message: expected substring
+};
+
+void PrintTo(const BadValue& b, std::ostream* os) { *os << b.name << " = '" << b.value << "'"; }
+
+class config_rejects : public ::testing::TestWithParam<BadValue> {};
+
+TEST_P(config_rejects, MalformedValueWithAMessageNamingTheOption) {
+  const BadValue& b = GetParam();
+  Config c;
+  const Config before = c;
+  const std::string msg = error_of([&] { set_param(c, b.name, b.value); });
+  ASSERT_FALSE(msg.empty()) << b.name << " accepted '" << b.value << "'";
+  EXPECT_EQ(msg.rfind("--" + b.name + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find(b.message), std::string::npos) << msg;
+  expect_same_parameters(c, before);  // nothing half-set
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    values, config_rejects,
+    ::testing::Values(
+        BadValue{"sim.dt", "abc", "--sim.dt: expected a number, got 'abc'"},
+        BadValue{"sim.dt", "", "expected a number"},
+        BadValue{"sim.dt", "0.1x", "expected a number, got '0.1x'"},
+        BadValue{"sim.dt", "0.1 0.2", "expected a number"},
+        BadValue{"sim.dt", "0x10", "expected a number"},
+        BadValue{"sim.dt", "+-1", "expected a number"},
+        BadValue{"sim.dt", "nan", "not a finite number"},
+        BadValue{"sim.dt", "-inf", "not a finite number"},
+        BadValue{"sim.dt", "infinity", "not a finite number"},
+        BadValue{"sim.dt", "1e999", "not a finite number"},
+        BadValue{"init.q", "1,2", "--init.q: expected 3 comma-separated numbers, got '1,2'"},
+        BadValue{"init.q", "1,2,3,4", "expected 3 comma-separated numbers"},
+        BadValue{"init.q", "1,,3", "expected 3 comma-separated numbers"},
+        BadValue{"init.q", "1,nan,3", "not a finite number"},
+        BadValue{"vehicle.drag", "a,b,c", "expected 3 comma-separated numbers"},
+        BadValue{"init.random", "maybe", "expected true, false, 1 or 0"},
+        BadValue{"init.random", "yes", "expected true, false, 1 or 0"},
+        BadValue{"controller.tau2_frame", "up", "expected world or body"},
+        BadValue{"target.mode", "sometimes", "expected fixed, on_approach or timed"},
+        BadValue{"sim.seed", "-1", "expected a non-negative integer"},
+        BadValue{"sim.seed", "18446744073709551616", "expected a non-negative integer"},
+        BadValue{"sim.record_every", "2.5", "expected an integer"},
+        BadValue{"target.list", "1,2,3; 4,5", "item 2: expected 3 comma-separated numbers"},
+        BadValue{"target.list", "1,2,3;", "item 2 is empty"},
+        BadValue{"target.times", "1, x", "expected comma-separated numbers"},
+        BadValue{"target.times", "1, inf", "not a finite number"},
+        BadValue{"disturbance.impulses", "1:2,3", "item 1: force: expected 3 comma-separated numbers"},
+        BadValue{"disturbance.impulses", "x:1,2,3", "expected a time"},
+        BadValue{"disturbance.impulses", "1,2,3", "expected 't:fx,fy,fz'"},
+        BadValue{"disturbance.impulses", "1:1,2,3:d", "expected a duration"}),
+    [](const auto& tp) { return test_name(tp.param, tp.index); });
+
+TEST(config_parse, UnknownNameIsAConfigErrorNamingIt) {
+  Config c;
+  EXPECT_EQ(error_of([&] { set_param(c, "sim.foo", "1"); }), "unknown parameter 'sim.foo'");
+  EXPECT_EQ(error_of([&] { (void)get_param(c, "foo"); }), "unknown parameter 'foo'");
+}
+
+// ---------------------------------------------------------------------------------------------
+// INI files
+// ---------------------------------------------------------------------------------------------
+
+TEST(config_ini, ReportsFileAndLineOfAnUnknownKey) {
+  TempDir dir;
+  const fs::path f = dir.write("bad.ini", "# comment\n\n[sim]\ndt = 0.02\nfoo = 1\ntf = 3\n");
+  Config c;
+  EXPECT_EQ(error_of([&] { load_ini(c, f); }), f.string() + ":5: unknown key 'sim.foo'");
+}
+
+TEST(config_ini, ReportsFileAndLineOfABadValueWithTheSetterMessage) {
+  TempDir dir;
+  const fs::path f = dir.write("bad.ini", "[gains]\nC1 = 2\n\n; comment\n[sim]\ndt = abc\n");
+  Config c;
+  EXPECT_EQ(error_of([&] { load_ini(c, f); }),
+            f.string() + ":6: --sim.dt: expected a number, got 'abc'");
+}
+
+TEST(config_ini, MissingFileSaysCannotOpen) {
+  TempDir dir;
+  Config c;
+  const fs::path f = dir.path() / "missing.ini";
+  EXPECT_EQ(error_of([&] { load_ini(c, f); }), f.string() + ": cannot open config file");
+}
+
+TEST(config_ini, KeyOutsideASectionIsAnErrorOnItsLine) {
+  Config c;
+  const std::string msg = error_of([&] { load_ini_text(c, "\ndt = 0.1\n", "f.ini"); });
+  EXPECT_EQ(msg.rfind("f.ini:2: ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("outside a section"), std::string::npos) << msg;
+}
+
+TEST(config_ini, UnknownSectionDuplicateKeyAndNonAssignmentAreErrorsOnTheirLines) {
+  Config c;
+  std::string msg = error_of([&] { load_ini_text(c, "[sim]\ndt = 1\n[simulation]\n", "f.ini"); });
+  EXPECT_EQ(msg.rfind("f.ini:3: unknown section 'simulation'", 0), 0u) << msg;
+  msg = error_of([&] { load_ini_text(c, "[sim]\ndt = 0.1\ntf = 5\ndt = 0.2\n", "f.ini"); });
+  EXPECT_EQ(msg.rfind("f.ini:4: duplicate key 'sim.dt'", 0), 0u) << msg;
+  msg = error_of([&] { load_ini_text(c, "[sim]\ndt 0.1\n", "f.ini"); });
+  EXPECT_EQ(msg.rfind("f.ini:2: expected 'key = value'", 0), 0u) << msg;
+}
+
+TEST(config_ini, AcceptsCommentsBlankLinesCrLfAndTrailingComments) {
+  Config c;
+  load_ini_text(c,
+                "# header\r\n; another\r\n\r\n  [ sim ]  \r\n  dt=0.02   # step\r\n\ttf = 7\r\n"
+                "[target]\nlist = 1,2,3; 4,5,6  # two targets\n",
+                "f.ini");
+  EXPECT_EQ(c.sim.dt, 0.02);
+  EXPECT_EQ(c.sim.tf, 7.0);
+  EXPECT_EQ(c.target.list.size(), 2u);
+  load_ini_text(c, "\xEF\xBB\xBF[sim]\ntf = 8\n", "bom.ini");  // a byte-order mark
+  EXPECT_EQ(c.sim.tf, 8.0);
+}
+
+TEST(config_ini, LeavesTheConfigUnchangedWhenTheFileHasAnError) {
+  Config c;
+  const Config before = c;
+  EXPECT_FALSE(error_of([&] { load_ini_text(c, "[sim]\ndt = 0.5\ntf = x\n", "f.ini"); }).empty());
+  expect_same_parameters(c, before);
+}
+
+TEST(config_ini, OverridesOnlyTheKeysItSets) {
+  Config c;
+  c.gains.C1 = 3.0;
+  load_ini_text(c, "[sim]\ntf = 5\n", "f.ini");
+  EXPECT_EQ(c.sim.tf, 5.0);
+  EXPECT_EQ(c.gains.C1, 3.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// validate
+// ---------------------------------------------------------------------------------------------
+
+TEST(config_validate, AcceptsTheDefaultsAndEveryCatalogScenario) {
+  EXPECT_NO_THROW(validate(Config{}));
+  for (const auto& s : scenario_catalog()) {
+    Config c;
+    apply_scenario(c, s.name);
+    EXPECT_NO_THROW(validate(c)) << s.name;
+  }
+}
+
+struct Invalid {
+  std::vector<std::pair<std::string, std::string>> set;  // parameters to set
+  std::string message;                                     // expected prefix of the message
+  std::string also = "";                                   // expected substring
+};
+
+void PrintTo(const Invalid& v, std::ostream* os) {
+  for (const auto& [name, value] : v.set) *os << name << " = '" << value << "' ";
+}
+
+class config_validate_rejects : public ::testing::TestWithParam<Invalid> {};
+
+TEST_P(config_validate_rejects, WithAMessageNamingTheOption) {
+  const Invalid& v = GetParam();
+  Config c;
+  for (const auto& [name, value] : v.set) set_param(c, name, value);
+  const std::string msg = error_of([&] { validate(c); });
+  ASSERT_FALSE(msg.empty()) << "accepted";
+  EXPECT_EQ(msg.rfind(v.message, 0), 0u) << msg;
+  EXPECT_NE(msg.find(v.also), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    values, config_validate_rejects,
+    ::testing::Values(
+        Invalid{{{"sim.dt", "-0.1"}}, "--sim.dt: must be positive and finite, got -0.1"},
+        Invalid{{{"sim.dt", "0"}}, "--sim.dt: must be positive and finite, got 0"},
+        Invalid{{{"sim.tf", "0"}}, "--sim.tf: must be positive"},
+        Invalid{{{"sim.tf", "1"}, {"sim.dt", "2"}}, "--sim.dt: must not exceed sim.tf"},
+        Invalid{{{"sim.record_every", "0"}}, "--sim.record_every: must be at least 1"},
+        Invalid{{{"sim.arrive_tol", "0"}}, "--sim.arrive_tol: must be positive"},
+        Invalid{{{"sim.max_dist", "-5"}}, "--sim.max_dist: must be positive"},
+        Invalid{{{"sim.integrator", "foo"}}, "--sim.integrator: unknown integrator 'foo'", "lie-euler"},
+        Invalid{{{"controller.law", "pid"}}, "--controller.law: unknown control law 'pid'", "double-varp"},
+        Invalid{{{"gains.l1", "0"}}, "--gains.l1: must be positive"},
+        Invalid{{{"gains.l2", "-1"}}, "--gains.l2: must be positive"},
+        Invalid{{{"gains.C1", "-1"}}, "--gains.C1: must be non-negative"},
+        Invalid{{{"gains.C2", "-1"}}, "--gains.C2: must be non-negative"},
+        Invalid{{{"gains.Ceta", "-1"}}, "--gains.Ceta: must be non-negative"},
+        Invalid{{{"gains.mu", "-0.5"}}, "--gains.mu: must be non-negative"},
+        Invalid{{{"vehicle.mass", "-1"}}, "--vehicle.mass: must be positive"},
+        Invalid{{{"vehicle.Jx", "0"}}, "--vehicle.Jx: must be positive"},
+        Invalid{{{"vehicle.Jz", "0"}}, "--vehicle.Jz: must be positive"},
+        Invalid{{{"vehicle.b", "0"}}, "--vehicle.b: must be positive"},
+        Invalid{{{"vehicle.gamma", "0"}}, "--vehicle.gamma: must be positive"},
+        Invalid{{{"vehicle.r", "0"}}, "--vehicle.r: must be positive"},
+        Invalid{{{"vehicle.g", "0"}}, "--vehicle.g: must be positive"},
+        Invalid{{{"vehicle.JR", "-1e-6"}}, "--vehicle.JR: must be non-negative"},
+        Invalid{{{"vehicle.drag", "0.1,-0.1,0"}}, "--vehicle.drag: components must be non-negative"},
+        Invalid{{{"vehicle.w_min", "-1"}}, "--vehicle.w_min: must be non-negative"},
+        Invalid{{{"vehicle.w_max", "50"}}, "--vehicle.w_max: must be finite and exceed vehicle.w_min"},
+        Invalid{{{"vehicle.w_max", "300"}},
+                "--vehicle.w_max: the band [w_min, w_max]", "excludes the hover speed 319.2 rad/s"},
+        Invalid{{{"vehicle.w_min", "330"}},
+                "--vehicle.w_min: the band [w_min, w_max]", "excludes the hover speed 319.2 rad/s"},
+        Invalid{{{"target.radius", "0"}}, "--target.radius: must be positive"},
+        Invalid{{{"target.gap_min", "0"}}, "--target.gap_min: must be positive"},
+        Invalid{{{"target.gap_min", "5"}, {"target.gap_max", "4"}}, "--target.gap_max: must be finite and at least"},
+        Invalid{{{"target.times", "5, 3"}}, "--target.times: must be positive, finite and non-decreasing"},
+        Invalid{{{"target.times", "0, 3"}}, "--target.times: must be positive"},
+        Invalid{{{"disturbance.duration", "-0.01"}}, "--disturbance.duration: must be non-negative"},
+        Invalid{{{"disturbance.impulses", "-1:1,2,3"}}, "--disturbance.impulses: impulse 1: time must be non-negative"},
+        Invalid{{{"disturbance.impulses", "1:1,2,3:-1"}}, "--disturbance.impulses: impulse 1: duration"},
+        Invalid{{{"init.tilt_max_deg", "90"}}, "--init.tilt_max_deg: must be in [0, 90)"},
+        Invalid{{{"init.tilt_max_deg", "-1"}}, "--init.tilt_max_deg: must be in [0, 90)"},
+        Invalid{{{"init.omega_max", "-1"}}, "--init.omega_max: must be non-negative"},
+        Invalid{{{"init.yaw_max_deg", "181"}}, "--init.yaw_max_deg: must be in [0, 180]"},
+        Invalid{{{"sim.rtol", "0"}}, "--sim.rtol: must be positive"},
+        Invalid{{{"sim.atol", "-1e-9"}}, "--sim.atol: must be positive"},
+        Invalid{{{"sim.dt_max", "0"}}, "--sim.dt_max: must be positive"},
+        Invalid{{{"sim.dt_min", "1"}, {"sim.dt_max", "0.5"}}, "--sim.dt_min: must not exceed sim.dt_max"},
+        Invalid{{{"sim.psi_max", "3.2"}}, "--sim.psi_max: must be in (0, pi)"},
+        Invalid{{{"init.v_max", "-1"}}, "--init.v_max: must be non-negative"}),
+    [](const auto& tp) { return test_name(tp.param, tp.index); });
+
+TEST(config_validate, RejectsNonFiniteValuesSetDirectly) {
+  Config c;
+  c.sim.dt = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(error_of([&] { validate(c); }).rfind("--sim.dt: must be positive and finite, got nan", 0), 0u);
+  c = Config{};
+  c.init.q.x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(error_of([&] { validate(c); }).rfind("--init.q: must be finite", 0), 0u);
+}
+
+}  // namespace
+}  // namespace varp
