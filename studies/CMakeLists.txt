@@ -7,6 +7,10 @@ target_include_directories(varp_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(varp_studies PUBLIC varp::integrators NLopt::nlopt Boost::program_options Threads::Threads
                       PRIVATE varp_warnings)
 target_compile_definitions(varp_studies PUBLIC VARP_VERSION="${PROJECT_VERSION}")
+if(MPI_CXX_FOUND)
+  target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
+endif()
 
 add_executable(varp main.cpp)
 target_link_libraries(varp PRIVATE varp::studies varp_warnings)

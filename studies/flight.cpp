@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "varp/allocation.hpp"
 #include "varp/integrators/registry.hpp"
@@ -22,6 +23,53 @@ const char* to_string(FlightStatus s) {
 }
 
 const std::vector<std::string>& integrator_names() { return scheme_names(); }
+
+namespace {
+struct MetricDef {
+  const char* name;
+  std::optional<double> (*get)(const Summary&);
+};
+const std::vector<MetricDef>& metric_defs() {
+  using O = std::optional<double>;
+  static const std::vector<MetricDef> defs{
+      {"time_to_target", [](const Summary& s) { return s.time_to_target; }},
+      {"first_arrival", [](const Summary& s) { return s.first_arrival; }},
+      {"final_distance", [](const Summary& s) { return O(s.final_distance); }},
+      {"targets_reached", [](const Summary& s) { return O(s.targets_reached); }},
+      {"max_tilt_deg", [](const Summary& s) { return O(s.max_tilt_deg); }},
+      {"peak_effort", [](const Summary& s) { return O(s.peak_effort); }},
+      {"integrated_effort", [](const Summary& s) { return O(s.integrated_effort); }},
+      {"min_rotor_speed", [](const Summary& s) { return O(s.min_rotor_speed); }},
+      {"max_rotor_speed", [](const Summary& s) { return O(s.max_rotor_speed); }},
+      {"realizable", [](const Summary& s) { return O(s.realizable ? 1.0 : 0.0); }},
+      {"unrealizable_time", [](const Summary& s) { return O(s.unrealizable_time); }},
+      {"max_hdot_torque", [](const Summary& s) { return O(s.max_hdot_torque); }},
+      {"max_orthogonality_defect", [](const Summary& s) { return O(s.max_orthogonality_defect); }},
+      {"t_end", [](const Summary& s) { return O(s.t_end); }},
+      {"ok", [](const Summary& s) { return O(s.status == FlightStatus::ok ? 1.0 : 0.0); }},
+      {"steps", [](const Summary& s) { return O(static_cast<double>(s.steps)); }},
+      {"rhs_evals", [](const Summary& s) { return O(static_cast<double>(s.rhs_evals)); }},
+  };
+  return defs;
+}
+}  // namespace
+
+const std::vector<std::string>& metric_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& d : metric_defs()) v.emplace_back(d.name);
+    return v;
+  }();
+  return names;
+}
+
+std::optional<double> summary_metric(const Summary& s, const std::string& name) {
+  for (const auto& d : metric_defs())
+    if (name == d.name) return d.get(s);
+  std::string valid;
+  for (const auto& n : metric_names()) valid += (valid.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown metric '" + name + "' (valid: " + valid + ")");
+}
 
 namespace {
 

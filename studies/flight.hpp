@@ -63,6 +63,15 @@ struct Summary {
   Vec3 init_rotvec = Vec3::Zero(), init_omega = Vec3::Zero(), init_v = Vec3::Zero();
 };
 
+/// The scalar metrics of a Summary by name (the responses of sweeps and optimisations):
+/// time_to_target, first_arrival, final_distance, targets_reached, max_tilt_deg, peak_effort,
+/// integrated_effort, min_rotor_speed, max_rotor_speed, realizable (0/1), unrealizable_time,
+/// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals.
+const std::vector<std::string>& metric_names();
+/// The metric's value (empty for a time that never happened). Throws std::invalid_argument for an
+/// unknown name (the message lists the valid ones).
+std::optional<double> summary_metric(const Summary& s, const std::string& name);
+
 /// Names accepted by sim.integrator.
 const std::vector<std::string>& integrator_names();
 

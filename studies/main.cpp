@@ -7,6 +7,8 @@
 #include "cli.hpp"
 #include "reproduce.hpp"
 #include "simulate.hpp"
+#include "studies.hpp"
+#include "study.hpp"
 
 namespace {
 
@@ -21,6 +23,10 @@ const std::vector<Command>& commands() {
       {"simulate", "fly one flight; write its trajectory, summary, config and manifest", varp::run_simulate},
       {"scenarios", "list the scenario catalog (the paper's experiments)", varp::run_scenarios},
       {"reproduce", "reproduce the paper's figures from the catalog", varp::run_reproduce},
+      {"converge", "convergence study: error against dt or tolerance, orders, work-precision", varp::run_converge},
+      {"stability", "largest stable step, linearised hover, gain maps, basins of attraction", varp::run_stability},
+      {"montecarlo", "random-initial-condition flights: success rate and distributions", varp::run_montecarlo},
+      {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::run_sweep},
   };
   return list;
 }
@@ -46,6 +52,7 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  varp::study::mpi_init(&argc, &argv);
   varp::cli::set_invocation(argc, argv);
   if (argc < 2) {
     usage(std::cerr);

@@ -416,7 +416,8 @@ TEST(RightJacobian, DexpInvEqualsInverseJacobianTimesVector) {
 // Finding: with the original switch at t^2 = 1e-4 the closed form just above it loses digits to
 // cancellation (1 - h cot h ~ t^2/12 computed from O(1) terms: relative error ~ 2u * 12 / t^2):
 // the jump was 1.06e-11 and the closed form's error 1e-11 there, above the 1e-12 asked for. The
-// switch is now at t^2 = kDexpInvSeriesT2 = 0.05 with the series through t^8 (so3.hpp).
+// switch is now at t^2 = kDexpInvSeriesT2 = 0.05 with the series through t^8 (so3.hpp): measured
+// jump 3.7e-15, worst error over the sweep 5.3e-14 (the closed form just above the switch).
 TEST(RightJacobian, DexpInvCoeffIsAccurateAndContinuousAcrossSeriesSwitch) {
   const double s = so3::kDexpInvSeriesT2;
   const double below = so3::dexp_inv_coeff(std::nextafter(s, 0.0));

@@ -186,7 +186,7 @@ TEST(SundialsClosedForm, QuaternionStaysUnitAtLooseTolerance) {
 // Why the ERK schemes re-integrate up to a chart-switch root (Extras::exact_erk_switch, default)
 // instead of re-centring at ARKODE's interpolated root state: the Hermite dense output is of
 // degree <= 5, so for the 8th-order pair every switch would inject an interpolation error far above
-// the tolerance. Measured here (13 switches, tol 1e-13): 7.9e-14 exact vs 7.0e-8 interpolated.
+// the tolerance. Measured here (13 switches, tol 1e-13): 9.4e-14 exact vs 1.0e-8 interpolated.
 TEST(SundialsClosedForm, V8NeedsTheExactChartSwitch) {
   RigidBody body;
   const LieState<3> s0 = body_initial();

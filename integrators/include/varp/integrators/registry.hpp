@@ -68,4 +68,28 @@ IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::stat
   throw std::invalid_argument("unknown integrator '" + name + "' (valid: " + valid + ")");
 }
 
+/// What a scheme is: its nominal order (for variable-order SUNDIALS methods, the largest order the
+/// method uses) and whether it chooses its own steps (then studies sweep tolerances, not steps).
+struct SchemeInfo {
+  int order = 0;
+  bool adaptive = false;
+};
+
+/// Throws std::invalid_argument for an unknown name.
+inline SchemeInfo scheme_info(const std::string& name) {
+  struct Row {
+    const char* name;
+    SchemeInfo info;
+  };
+  static const Row rows[] = {
+      {"lie-euler", {1, false}},       {"euler-embedded", {1, false}}, {"rkmk2", {2, false}},
+      {"cg3", {3, false}},             {"rkmk4", {4, false}},          {"rkmk45", {5, true}},
+      {"cvode-bdf-quat", {5, true}},   {"cvode-adams-expc", {12, true}},
+      {"arkode-dp5-expc", {5, true}},  {"arkode-v8-expc", {8, true}},
+  };
+  for (const auto& r : rows)
+    if (name == r.name) return r.info;
+  throw std::invalid_argument("unknown integrator '" + name + "'");
+}
+
 }  // namespace varp

@@ -59,8 +59,9 @@ double stage_time_limit(const Sys& sys, double t) {
 /// rounding unit); above, from one sincos of t/2 (sin t = 2 sin(t/2) cos(t/2)).
 inline void exp_coefficients(double t2, double& a, double& b) {
   if (t2 < 1e-2) {
-    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
-    b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+    // Horner form with constant coefficients (no divisions on the critical path).
+    a = 1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 * (1.0 / 362880.0))));
+    b = 0.5 + t2 * (-1.0 / 24.0 + t2 * (1.0 / 720.0 + t2 * (-1.0 / 40320.0 + t2 * (1.0 / 3628800.0))));
   } else {
     const double t = std::sqrt(t2);
     const double s = std::sin(0.5 * t), c = std::cos(0.5 * t);
@@ -91,6 +92,32 @@ inline Mat3 compose_exp(const Mat3& R, const Vec3& w) {
   return out;
 }
 
+/// sum_j Wts[j] k[j] over j in J..., unrolled at compile time; zero coefficients generate no code.
+template <const auto& Wts, std::size_t N, class V, std::size_t... J>
+V weighted_sum(const std::array<V, N>& k, std::index_sequence<J...>) {
+  V acc = V::Zero();
+  (
+      [&] {
+        if constexpr (Wts[J] != 0.0) acc += Wts[J] * k[J];
+      }(),
+      ...);
+  return acc;
+}
+
+/// Stage I (I >= 1) of an explicit RKMK tableau: psi_I = h sum_j a_Ij k_j, X_I = x0 + h sum_j a_Ij l_j,
+/// field at (R0 Exp(psi_I), X_I, t + c_I h), k_I = J_r^-1(psi_I) xi_I, l_I = xdot_I.
+template <class Tab, std::size_t I, class Sys>
+void rkmk_stage(const Sys& sys, const typename Sys::state_type& s0, double t, double h, double t_lim,
+                std::array<Vec3, Tab::stages>& k, std::array<euclid_t<Sys>, Tab::stages>& l,
+                typename Sys::state_type& y, typename Sys::deriv_type& d) {
+  const Vec3 psi = h * weighted_sum<Tab::a[I]>(k, std::make_index_sequence<I>{});
+  y.R = compose_exp(s0.R, psi);
+  y.x = s0.x + h * weighted_sum<Tab::a[I]>(l, std::make_index_sequence<I>{});
+  sys(y, std::min(t + Tab::c[I] * h, t_lim), d);
+  k[I] = so3::dexp_inv(psi, d.xi);
+  l[I] = d.x;
+}
+
 /// Stages 2..S of an explicit RKMK tableau, given the raw field f0 at (s0, t) (stage 1: psi = 0, so
 /// k_1 = xi_1). On exit k, l hold every stage's algebra and Euclidean slopes, and y, d the state and
 /// raw field of the last stage (for FSAL tableaux: the new state and its field).
@@ -99,26 +126,11 @@ void rkmk_stages(const Sys& sys, const typename Sys::state_type& s0,
                  const typename Sys::deriv_type& f0, double t, double h, double t_lim,
                  std::array<Vec3, Tab::stages>& k, std::array<euclid_t<Sys>, Tab::stages>& l,
                  typename Sys::state_type& y, typename Sys::deriv_type& d) {
-  using X = euclid_t<Sys>;
-  constexpr int S = Tab::stages;
   k[0] = f0.xi;
   l[0] = f0.x;
-  for (int i = 1; i < S; ++i) {
-    Vec3 psi = Vec3::Zero();
-    X dx = X::Zero();
-    for (int j = 0; j < i; ++j) {
-      const double a = Tab::a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-      if (a == 0.0) continue;
-      psi += a * k[static_cast<std::size_t>(j)];
-      dx += a * l[static_cast<std::size_t>(j)];
-    }
-    psi *= h;
-    y.R = compose_exp(s0.R, psi);
-    y.x = s0.x + h * dx;
-    sys(y, std::min(t + Tab::c[static_cast<std::size_t>(i)] * h, t_lim), d);
-    k[static_cast<std::size_t>(i)] = so3::dexp_inv(psi, d.xi);
-    l[static_cast<std::size_t>(i)] = d.x;
-  }
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (rkmk_stage<Tab, I + 1>(sys, s0, t, h, t_lim, k, l, y, d), ...);
+  }(std::make_index_sequence<Tab::stages - 1>{});
 }
 
 }  // namespace detail
@@ -170,14 +182,8 @@ struct Rkmk {
     std::array<Vec3, S> k;
     std::array<X, S> l;
     detail::rkmk_stages<Tab>(sys, s, f0, t, h, t_lim, k, l, y, d);
-    Vec3 psi = Vec3::Zero();
-    X dx = X::Zero();
-    for (int i = 0; i < S; ++i) {
-      const double b = Tab::b[static_cast<std::size_t>(i)];
-      if (b == 0.0) continue;
-      psi += b * k[static_cast<std::size_t>(i)];
-      dx += b * l[static_cast<std::size_t>(i)];
-    }
+    const Vec3 psi = detail::weighted_sum<Tab::b>(k, std::make_index_sequence<S>{});
+    const X dx = detail::weighted_sum<Tab::b>(l, std::make_index_sequence<S>{});
     s.R = detail::compose_exp(s.R, h * psi);
     s.x += h * dx;
   }

@@ -55,6 +55,12 @@ struct DormandPrince {
   static constexpr std::array<double, 7> bhat{5179.0 / 57600.0,    0.0, 7571.0 / 16695.0,
                                               393.0 / 640.0,       -92097.0 / 339200.0,
                                               187.0 / 2100.0,      1.0 / 40.0};
+  // Error weights b - bhat (the 5th-order minus the 4th-order update, per unit h).
+  static constexpr std::array<double, 7> e = [] {
+    std::array<double, 7> r{};
+    for (std::size_t i = 0; i < 7; ++i) r[i] = b[i] - bhat[i];
+    return r;
+  }();
 };
 
 /// The full 7-stage tableau for detail::rkmk_stages (the adaptive stepper).
@@ -121,15 +127,8 @@ struct Rkmk45 {
     detail::rkmk_stages<Dp45Tableau>(sys, x0, f0, t, h, detail::stage_time_limit_from_event(t_event), k,
                                      l, x1, f1);
     // Stage 7 sits at psi_7 = h sum_j b_j k_j: x1 (the state of stage 7) is the 5th-order update.
-    Vec3 e_psi = Vec3::Zero();
-    X e_x = X::Zero();
-    for (std::size_t i = 0; i < static_cast<std::size_t>(S); ++i) {
-      const double e = DormandPrince::b[i] - DormandPrince::bhat[i];
-      e_psi += e * k[i];
-      e_x += e * l[i];
-    }
-    e_psi *= h;
-    e_x *= h;
+    const Vec3 e_psi = h * detail::weighted_sum<DormandPrince::e>(k, std::make_index_sequence<S>{});
+    const X e_x = h * detail::weighted_sum<DormandPrince::e>(l, std::make_index_sequence<S>{});
     const double scR = o.atol + o.rtol;
     double sum = (e_psi / scR).squaredNorm();
     for (int j = 0; j < X::RowsAtCompileTime; ++j) {

@@ -1,0 +1,9 @@
+#include <stdexcept>
+
+#include "studies.hpp"
+
+namespace varp {
+
+int run_stability(const std::vector<std::string>&) { throw std::runtime_error("not implemented yet"); }
+
+}  // namespace varp

@@ -1,0 +1,15 @@
+// The study subcommands of `varp` (one file each: converge.cpp, stability.cpp, montecarlo.cpp,
+// sweep.cpp). Each takes the arguments after its name and returns the exit code (cli.hpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace varp {
+
+int run_converge(const std::vector<std::string>& args);
+int run_stability(const std::vector<std::string>& args);
+int run_montecarlo(const std::vector<std::string>& args);
+int run_sweep(const std::vector<std::string>& args);
+
+}  // namespace varp
