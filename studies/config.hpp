@@ -51,6 +51,14 @@ struct TargetOptions {
 struct DisturbanceOptions {
   std::vector<Impulse> impulses;  // disturbance.impulses: "t:fx,fy,fz; ..." (s : N)
   double duration = 0.0;          // disturbance.duration (s); 0 = one step sim.dt (eq. 72)
+  // Random impulses, appended to `impulses` (make_loop, flight.cpp): drawn from
+  // derive_seed(sim.seed, 2), for each one in turn the onset time uniform in
+  // [random_t_min, random_t_max], then fx, fy, fz each uniform in [-random_force, random_force]
+  // (eq. 72: the paper draws them in [-3.25, 3.25] N); duration as the configured ones.
+  int random_count = 0;           // disturbance.random_count
+  double random_t_min = 5.0;      // disturbance.random_t_min (s)
+  double random_t_max = 30.0;     // disturbance.random_t_max (s)
+  double random_force = 3.25;     // disturbance.random_force (N)
 };
 
 struct SimOptions {

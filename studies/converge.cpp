@@ -361,6 +361,9 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
       oj.key("residual").value(est.fit->residual);
       oj.key("points").value(est.fit->n);
       oj.key("error_constant").value(std::exp(est.fit->intercept));
+      // Fixed-step schemes: order more than 0.2 below the nominal one = the scheme is not what it
+      // claims (or the range is not asymptotic: see residual and range).
+      if (!adaptive) oj.key("deficient").value(est.fit->slope < scheme_info(s).order - 0.2);
     } else {
       oj.key("order").null().key("range").null().key("residual").null();
       oj.key("note").value(est.note);

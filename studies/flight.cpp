@@ -235,6 +235,16 @@ DoubleVarpLoop make_loop(const Config& cfg) {
                                                       cfg.target.gap_max, derive_seed(cfg.sim.seed, 1));
   }
   loop.impulses = cfg.disturbance.impulses;
+  if (cfg.disturbance.random_count > 0) {  // random impulses (config.hpp), after the configured ones
+    Rng rng(derive_seed(cfg.sim.seed, 2));
+    const double f = cfg.disturbance.random_force;
+    for (int k = 0; k < cfg.disturbance.random_count; ++k) {
+      Impulse imp;
+      imp.t_hit = rng.uniform(cfg.disturbance.random_t_min, cfg.disturbance.random_t_max);
+      for (int i = 0; i < 3; ++i) imp.F[i] = rng.uniform(-f, f);
+      loop.impulses.push_back(imp);
+    }
+  }
   const double dur = cfg.disturbance.duration > 0.0 ? cfg.disturbance.duration : cfg.sim.dt;  // eq. (72)
   for (auto& i : loop.impulses)
     if (!(i.duration > 0.0)) i.duration = dur;
@@ -281,7 +291,9 @@ Summary run_flight(const Config& cfg, TrajectorySink* sink) {
   try {
     sum.stats = run_scheme(cfg.sim.integrator, loop, x, 0.0, cfg.sim.tf, opt, monitor);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(std::string("--sim.integrator: ") + e.what());
+    // Unknown names are the integrator's; other invalid options name themselves (sim.rtol, ...).
+    const std::string what = e.what();
+    throw ConfigError(what.rfind("unknown integrator", 0) == 0 ? "--sim.integrator: " + what : what);
   } catch (const IntegratorFailure& e) {
     sum.status = FlightStatus::integrator_failure;
     sum.t_end = e.t;

@@ -351,6 +351,16 @@ std::vector<ParamSpec> build_table() {
                  c.disturbance.impulses = parse_impulses("disturbance.impulses", s)),
       VARP_NUM("disturbance.duration", disturbance.duration,
                "impulse duration dT_hit (s); 0 = one step sim.dt, eq. (72)"),
+      VARP_PARAM("disturbance.random_count", integer,
+                 "random impulses drawn from sim.seed, added to disturbance.impulses",
+                 std::to_string(c.disturbance.random_count),
+                 c.disturbance.random_count = parse_int("disturbance.random_count", s)),
+      VARP_NUM("disturbance.random_t_min", disturbance.random_t_min,
+               "random impulses: earliest onset time (s)"),
+      VARP_NUM("disturbance.random_t_max", disturbance.random_t_max,
+               "random impulses: latest onset time (s)"),
+      VARP_NUM("disturbance.random_force", disturbance.random_force,
+               "random impulses: each force component uniform in [-f, f], eq. (72) (N)"),
       // [sim]
       VARP_PARAM("sim.integrator", choice, "integration scheme: " + integrators, c.sim.integrator,
                  c.sim.integrator = std::string(trim(s))),
@@ -616,6 +626,14 @@ void validate(const Config& c) {
               item + "duration must be non-negative and finite, got " + format_number(i.duration));
   }
   non_negative("disturbance.duration", c.disturbance.duration);
+  if (c.disturbance.random_count < 0)
+    invalid("disturbance.random_count", "must be non-negative, got " + std::to_string(c.disturbance.random_count));
+  non_negative("disturbance.random_t_min", c.disturbance.random_t_min);
+  if (!(c.disturbance.random_t_max >= c.disturbance.random_t_min) || !std::isfinite(c.disturbance.random_t_max))
+    invalid("disturbance.random_t_max", "must be finite and at least disturbance.random_t_min = " +
+                                            format_number(c.disturbance.random_t_min) + ", got " +
+                                            format_number(c.disturbance.random_t_max));
+  non_negative("disturbance.random_force", c.disturbance.random_force);
   // [sim]
   const auto& schemes = integrator_names();
   if (std::find(schemes.begin(), schemes.end(), c.sim.integrator) == schemes.end())

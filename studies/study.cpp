@@ -51,6 +51,11 @@ CommonStudyOptions read_common_options(const po::variables_map& vm) {
 std::size_t read_samples(const po::variables_map& vm) {
   const std::size_t n = vm.count("samples") ? vm["samples"].as<std::size_t>() : 0;
   if (n == 0) throw ConfigError("--samples: must be at least 1, got 0");
+  // program_options reads "-5" as 2^64 - 5 for an unsigned option: refuse absurd counts.
+  constexpr std::size_t kMaxSamples = 1000000000;
+  if (n > kMaxSamples)
+    throw ConfigError("--samples: must be between 1 and " + std::to_string(kMaxSamples) + ", got " +
+                      (n > (std::size_t(1) << 63) ? "a negative number" : std::to_string(n)));
   return n;
 }
 
@@ -181,6 +186,19 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
+/// Cut a log back to its last complete line: appending after a truncated line (an interrupted
+/// write) would glue the next record onto it, and a later resume would read the glued line as a
+/// (wrong) row of the truncated record's index.
+void drop_truncated_line(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return;
+  const std::string text = read_text(p);
+  if (text.empty() || text.back() == '\n') return;
+  const std::size_t nl = text.rfind('\n');
+  fs::resize_file(p, nl == std::string::npos ? 0 : nl + 1, ec);
+  if (ec) abort_all("cannot repair '" + p.string() + "': " + ec.message());
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- Evaluator
@@ -188,6 +206,7 @@ std::string read_text(const fs::path& p) {
 Evaluator::Evaluator(std::string study, fs::path out, std::string fingerprint, int jobs, bool progress)
     : study_(std::move(study)), out_(std::move(out)), jobs_(resolve_jobs(jobs)),
       progress_(progress && is_root() && ::isatty(2)) {
+  if (!out_.empty() && !out_.has_filename()) out_ = out_.parent_path();  // "dir/" -> "dir", as OutputDir
   partial_ = out_;
   partial_ += ".partial";
   std::string error;
@@ -240,6 +259,7 @@ std::vector<std::string> Evaluator::run(const std::string& tag, std::size_t n,
     mine.push_back(todo[k]);
 
   const fs::path log_path = partial_ / (tag + "-r" + std::to_string(g_rank) + ".log");
+  drop_truncated_line(log_path);
   std::FILE* log = std::fopen(log_path.c_str(), "ab");
   if (!log) abort_all("cannot append to '" + log_path.string() + "'");
 

@@ -152,7 +152,10 @@ TEST_F(cli_command, MissingOutIsAUsageError) {
 TEST_F(cli_command, UnknownSubcommandExitsTwoListingTheCommands) {
   const Result r = run("frobnicate --out run");
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "varp: unknown command 'frobnicate' (commands: simulate, scenarios, reproduce)\n");
+  EXPECT_EQ(r.err.rfind("varp: unknown command 'frobnicate' (commands: simulate, scenarios, reproduce", 0), 0u)
+      << r.err;
+  for (const char* c : {"converge", "stability", "montecarlo", "sweep"})
+    EXPECT_NE(r.err.find(c), std::string::npos) << c;
   EXPECT_FALSE(fs::exists(dir_ / "run"));
 }
 

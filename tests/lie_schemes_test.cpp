@@ -7,13 +7,14 @@
 //  (a) the pure SO(3)-VARP closed loop, eq. 16 (So3VarpLoop), alpha = 0, two attractive attitudes
 //      and one repulsive one, T = 2 s. Along the trajectory every distance to an attitude stays in
 //      [0.63, 2.12] rad and |W| >= 0.27 rad/s, away from the cone points (d = 0), the cut loci
-//      (d = pi) and W = 0, where the field is not smooth (so3_varp_loop.hpp). The attitudes come from
-//      a seeded search for a configuration whose rkmk5 error reaches its asymptotic h^5 regime
+//      (d = pi) and W = 0, where the field is not smooth (so3_varp_loop.hpp). The attitudes come
+//      from a seeded search for a configuration whose rkmk5 error reaches its asymptotic h^5 regime
 //      above round-off (for many configurations the h^6 term of the Dormand-Prince weights keeps
 //      the local slope above 5.2 down to errors ~1e-13; that is a property of the problem, not a
 //      defect of a scheme, and it would make the order-5 check untestable in double precision).
-//  (b) the double-VARP closed loop DoubleVarpLoop (eq. 68), default gains, from a tilted, rotating
-//      and moving state, two impulses of 0.05 s (onset 0.3 s: on every grid dt0 / 2^k used here;
+//  (b) the double-VARP closed loop DoubleVarpLoop (eq. 68), default gains, from a tilted (0.39 rad),
+//      yawed, rotating (1.06 rad/s) and moving state (it stays upright, R33 >= 0.78, and reaches
+//      ~10 m/s and ~7 m within T), two impulses of 0.05 s (onset 0.3 s: on every grid dt0 / 2^k used here;
 //      onset 0.7234 s: on none), T = 1.5 s. Non-autonomous only through the piecewise-constant
 //      impulse, which integrate_const steps onto.
 //  (c) the torque-free axisymmetric body (RigidBody, OS4 inertia), T = 5 s, against the closed
@@ -73,7 +74,8 @@ So3VarpLoop problem_a(LieState<3>& x0) {
 DoubleVarpLoop problem_b(State& x0) {
   DoubleVarpLoop L;
   L.targets.points = {Vec3(2.0, -1.0, 1.0)};
-  L.impulses = {Impulse{0.3, 0.05, Vec3(2.0, -1.5, 1.0)}, Impulse{0.7234, 0.05, Vec3(-1.0, 2.0, -0.5)}};
+  L.impulses = {Impulse{0.3, 0.05, Vec3(2.0, -1.5, 1.0)},
+                Impulse{0.7234, 0.05, Vec3(-1.0, 2.0, -0.5)}};
   x0.R = so3::Exp(Vec3(0.3, -0.25, 0.5));  // 0.63 rad, tilt 0.39 rad
   W(x0) = Vec3(0.5, -0.4, 0.8);            // 1.06 rad/s
   q(x0) = Vec3::Zero();
@@ -147,8 +149,9 @@ OrderResult measure_order(const Sys& sys, const typename Sys::state_type& x0, do
 }
 
 void print_order(const char* problem, const char* scheme, const OrderResult& r) {
-  std::printf("  %s %-15s dt %.4g..%.4g  err %.2e..%.2e  slope %.3f (resid %.3f)\n", problem, scheme,
-              r.dt.front(), r.dt.back(), r.err.front(), r.err.back(), r.fit.slope, r.fit.residual);
+  std::printf("  %s %-15s dt %.4g..%.4g  err %.2e..%.2e  slope %.3f (resid %.3f)\n", problem,
+              scheme, r.dt.front(), r.dt.back(), r.err.front(), r.err.back(), r.fit.slope,
+              r.fit.residual);
 }
 
 /// The order check itself: |slope - nominal| <= 0.2 (the brief's criterion), with every error at
@@ -162,7 +165,8 @@ void check_order(const char* problem, const Sys& sys, const typename Sys::state_
   const OrderResult r = measure_order<St>(sys, x0, T, ref, dt0, levels);
   print_order(problem, St::name, r);
   EXPECT_NEAR(r.fit.slope, nominal, 0.2) << St::name << " on " << problem;
-  EXPECT_GT(r.err.back(), 10.0 * floor) << St::name << " on " << problem << ": fit range reaches round-off";
+  EXPECT_GT(r.err.back(), 10.0 * floor)
+      << St::name << " on " << problem << ": fit range reaches round-off";
 }
 
 constexpr double kFloorA = 5e-15, kFloorB = 4e-14, kFloorC = 5e-15;
@@ -230,6 +234,28 @@ TEST(LieSchemes, RigidBodyClosedFormSolvesTheOde) {
   }
 }
 
+/// The Lyapunov identity behind the energy test, including self-propulsion: along the flow of
+/// So3VarpLoop, dE/dt = 2 W.Wdot + dV/dt equals energy_rate() = -2 mu |W|^2 + sqrt(2) alpha |W|
+/// (dV/dt by central differences along R Exp(s W); truncation ~ eps^2 |V'''| ~ 1e-10, rounding
+/// ~ u / eps ~ 1e-11, so 1e-8 separates round-off from a wrong gradient or a factor sqrt 2).
+TEST(LieSchemes, So3VarpEnergyRateIdentity) {
+  LieState<3> x0;
+  So3VarpLoop sys = problem_a(x0);
+  sys.params.alpha = 0.3;
+  const double eps = 1e-5;
+  for (const Vec3& rv : {Vec3(0.313, 0.921, -0.612), Vec3(1.0, -0.5, 0.3), Vec3(-0.7, 0.2, 1.1)}) {
+    LieState<3> s;
+    s.R = so3::Exp(rv);
+    s.x = Vec3(0.4, -0.9, 0.5);
+    LieTangent<3> d;
+    sys(s, 0.0, d);
+    const double dV = (so3_varp_potential(sys.params, s.R * so3::Exp(eps * s.x)) -
+                       so3_varp_potential(sys.params, s.R * so3::Exp(-eps * s.x))) /
+                      (2 * eps);
+    EXPECT_NEAR(2.0 * s.x.dot(d.x) + dV, sys.energy_rate(s), 1e-8);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Deliberately wrong schemes: the same slope fit must flag them (slope < nominal - 0.2).
 
@@ -242,7 +268,8 @@ struct WrongC3Tableau : Rk4Tableau {
 /// hold; sum b_i a_ij c_j = 1/6 does not: an order-2 method).
 struct WrongBTableau : Rk4Tableau {
   static constexpr const char* name = "rk4-wrong-b";
-  static constexpr std::array<double, 4> b{1.0 / 6.0, 1.0 / 3.0 + 0.05, 1.0 / 3.0 - 0.05, 1.0 / 6.0};
+  static constexpr std::array<double, 4> b{1.0 / 6.0, 1.0 / 3.0 + 0.05, 1.0 / 3.0 - 0.05,
+                                           1.0 / 6.0};
 };
 
 TEST(LieSchemes, SlopeFitDetectsWrongStageTime) {
@@ -254,8 +281,8 @@ TEST(LieSchemes, SlopeFitDetectsWrongStageTime) {
   const OrderResult bad = measure_order<Rkmk<WrongC3Tableau>>(sys, x0, kTa, ref, 0.1, 5);
   print_order("(a)+sin", "rkmk4", good);
   print_order("(a)+sin", "rk4-wrong-c3", bad);
-  EXPECT_NEAR(good.fit.slope, 4.0, 0.2);   // the problem itself is fine for the fit
-  EXPECT_LT(bad.fit.slope, 4.0 - 0.2);     // sum b c = 0.533 != 1/2: order 1 in t
+  EXPECT_NEAR(good.fit.slope, 4.0, 0.2);  // the problem itself is fine for the fit
+  EXPECT_LT(bad.fit.slope, 4.0 - 0.2);    // sum b c = 0.533 != 1/2: order 1 in t
 }
 
 TEST(LieSchemes, SlopeFitDetectsWrongWeight) {
@@ -316,8 +343,8 @@ void check_tolerance_sweep(const char* problem, const Sys& sys, const typename S
     auto x = x0;
     const IntegratorStats st = run_adaptive(sys, x, T, tol_opts(tol));
     const double err = state_error(x, ref);
-    std::printf("  %s tol %.0e  err %.2e  err/tol %.3g  steps %zu rejected %zu rhs %zu\n", problem, tol,
-                err, err / tol, st.steps, st.rejected, st.rhs_evals);
+    std::printf("  %s tol %.0e  err %.2e  err/tol %.3g  steps %zu rejected %zu rhs %zu\n", problem,
+                tol, err, err / tol, st.steps, st.rejected, st.rhs_evals);
     EXPECT_GT(err / tol, 0.1) << problem << " tol " << tol;
     EXPECT_LT(err / tol, 10.0) << problem << " tol " << tol;
     EXPECT_LT(err, prev) << problem << " tol " << tol;
@@ -370,7 +397,8 @@ TEST(Rkmk45, StepsExactlyOntoEventTimes) {
   EXPECT_EQ(st.t_end, kTb);
   for (const Impulse& i : sys.impulses) {
     for (double te : {i.t_hit, i.t_hit + i.duration}) {  // the times next_event returns
-      EXPECT_NE(std::find(times.begin(), times.end(), te), times.end()) << "event " << te << " missed";
+      EXPECT_NE(std::find(times.begin(), times.end(), te), times.end())
+          << "event " << te << " missed";
     }
   }
   EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
@@ -384,7 +412,8 @@ TEST(Rkmk45, ObserverCanStop) {
   auto x = x0;
   RigidBody s = sys;
   const IntegratorStats st =
-      integrate_adaptive(Rkmk45{}, s, x, 0.0, kTc, tol_opts(1e-8), [&](double, const LieState<3>&) { return ++calls < 5; });
+      integrate_adaptive(Rkmk45{}, s, x, 0.0, kTc, tol_opts(1e-8),
+                         [&](double, const LieState<3>&) { return ++calls < 5; });
   EXPECT_TRUE(st.stopped);
   EXPECT_EQ(calls, 5);
   EXPECT_EQ(st.steps, 4u);
@@ -472,7 +501,8 @@ TEST(Rkmk45, StepBelowDtMinThrowsWithTime) {
 
 TEST(Rkmk45, RegisteredAndRunsThroughRegistry) {
   for (const char* n : {"rkmk2", "rkmk4", "cg3", "rkmk45"})
-    EXPECT_NE(std::find(scheme_names().begin(), scheme_names().end(), n), scheme_names().end()) << n;
+    EXPECT_NE(std::find(scheme_names().begin(), scheme_names().end(), n), scheme_names().end())
+        << n;
   LieState<3> x0;
   RigidBody sys = problem_c(x0);
   const auto ref = rigid_body_axisymmetric(sys.J, x0, kTc);
@@ -493,8 +523,8 @@ TEST(Rkmk45, RegisteredAndRunsThroughRegistry) {
 // ---------------------------------------------------------------------------------------------
 // Group structure: R stays on SO(3) to round-off over 1e5 steps.
 
-/// Max of ||R^T R - I||_F over `steps` steps of dt on the rigid body of (c), its initial rate scaled
-/// by w_scale.
+/// Max of ||R^T R - I||_F over `steps` steps of dt on the rigid body of (c), its initial rate
+/// scaled by w_scale.
 template <class St>
 double max_defect_fixed(std::size_t steps, double dt, double w_scale = 1.0) {
   LieState<3> x;
@@ -502,10 +532,11 @@ double max_defect_fixed(std::size_t steps, double dt, double w_scale = 1.0) {
   x.x *= w_scale;
   St st;
   double worst = 0.0;
-  integrate_const(st, sys, x, 0.0, static_cast<double>(steps) * dt, dt, [&](double, const LieState<3>& y) {
-    worst = std::max(worst, so3::orthogonality_defect(y.R));
-    return true;
-  });
+  integrate_const(st, sys, x, 0.0, static_cast<double>(steps) * dt, dt,
+                  [&](double, const LieState<3>& y) {
+                    worst = std::max(worst, so3::orthogonality_defect(y.R));
+                    return true;
+                  });
   return worst;
 }
 
@@ -526,8 +557,9 @@ TEST(LieSchemes, GroupStructurePreservedOver1e5Steps) {
   const double d_cg = max_defect_fixed<Cg3>(n, dt);
   const double d_r4 = max_defect_fixed<Rkmk4>(n, dt);
   const double d_r5 = max_defect_fixed<Rkmk5Fixed>(n, dt);
-  std::printf("  max ||R^T R - I||: lie-euler (W/4) %.2e rkmk2 %.2e cg3 %.2e rkmk4 %.2e rkmk5 %.2e\n",
-              d_le, d_r2, d_cg, d_r4, d_r5);
+  std::printf(
+      "  max ||R^T R - I||: lie-euler (W/4) %.2e rkmk2 %.2e cg3 %.2e rkmk4 %.2e rkmk5 %.2e\n", d_le,
+      d_r2, d_cg, d_r4, d_r5);
   EXPECT_LT(d_le, 1e-12);
   EXPECT_LT(d_r2, 1e-12);
   EXPECT_LT(d_cg, 1e-12);
@@ -539,10 +571,11 @@ TEST(LieSchemes, GroupStructurePreservedOver1e5Steps) {
   IntegratorOptions o = tol_opts(1e-6);
   o.dt = o.dt_max = dt;
   double worst = 0.0;
-  const IntegratorStats st = integrate_adaptive(Rkmk45{}, sys, x, 0.0, 1000.0, o, [&](double, const LieState<3>& y) {
-    worst = std::max(worst, so3::orthogonality_defect(y.R));
-    return true;
-  });
+  const IntegratorStats st =
+      integrate_adaptive(Rkmk45{}, sys, x, 0.0, 1000.0, o, [&](double, const LieState<3>& y) {
+        worst = std::max(worst, so3::orthogonality_defect(y.R));
+        return true;
+      });
   std::printf("  rkmk45: %zu steps, max defect %.2e\n", st.steps, worst);
   EXPECT_GE(st.steps, n);
   EXPECT_LT(worst, 1e-12);
@@ -617,10 +650,11 @@ void check_energy(double C_inc, double C_bal, double C_glob) {
   const int q = std::min(p, 4), pl = std::min(p + 1, 5);
   const double h1 = 1.0 / 50, h2 = 1.0 / 100;
   const EnergyRun r1 = energy_run<St>(h1), r2 = energy_run<St>(h2);
-  std::printf("  %-12s dE+/h^(p+1) %.3g, %.3g  bal/h^%d %.3g, %.3g  resid/h^%d %.3g, %.3g (ratio %.1f)\n",
-              St::name, r1.max_increase / std::pow(h1, p + 1), r2.max_increase / std::pow(h2, p + 1), pl,
-              r1.max_balance / std::pow(h1, pl), r2.max_balance / std::pow(h2, pl), q,
-              r1.residual / std::pow(h1, q), r2.residual / std::pow(h2, q), r1.residual / r2.residual);
+  std::printf(
+      "  %-12s dE+/h^(p+1) %.3g, %.3g  bal/h^%d %.3g, %.3g  resid/h^%d %.3g, %.3g (ratio %.1f)\n",
+      St::name, r1.max_increase / std::pow(h1, p + 1), r2.max_increase / std::pow(h2, p + 1), pl,
+      r1.max_balance / std::pow(h1, pl), r2.max_balance / std::pow(h2, pl), q,
+      r1.residual / std::pow(h1, q), r2.residual / std::pow(h2, q), r1.residual / r2.residual);
   for (const auto& [r, h] : {std::pair{r1, h1}, std::pair{r2, h2}}) {
     EXPECT_LE(r.max_increase, C_inc * std::pow(h, p + 1)) << St::name << " h " << h;
     EXPECT_LE(r.max_balance, C_bal * std::pow(h, pl)) << St::name << " h " << h;

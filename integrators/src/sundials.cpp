@@ -375,13 +375,12 @@ ARKodeButcherTable fsal_safe(ARKODE_ERKTableID id) {
   TableOwner base{ARKodeButcherTable_LoadERK(id)};
   if (!base.B) return nullptr;
   const int s = base.B->stages;
-  bool fsal = std::abs(base.B->c[s - 1] - 1.0) <= 1e-14;
-  bool needs_fix = fsal;
-  if (fsal) {
-    needs_fix = false;
+  // ERKStep's test (c_s == 1 up to 1e-10) says "FSAL"; the table is if its last row is b.
+  const bool treated_as_fsal = std::abs(base.B->c[s - 1] - 1.0) <= 1e-10;
+  bool needs_fix = false;
+  if (treated_as_fsal)
     for (int j = 0; j < s; ++j)
       if (base.B->A[s - 1][j] != base.B->b[j]) needs_fix = true;
-  }
   if (!needs_fix) return ARKodeButcherTable_Copy(base.B);
   const int n = s + 1;
   std::vector<double> c(n, 0.0), A(static_cast<std::size_t>(n * n), 0.0), b(n, 0.0), d(n, 0.0);

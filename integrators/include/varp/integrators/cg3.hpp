@@ -12,7 +12,8 @@
 // sum_i b_i^2 c_i + 2 sum_{i<j} b_i c_i b_j = 1/3; the tests verify the order numerically.
 //
 // For Y' = A(Y) Y the method is Y_i = exp(h a_{i,i-1} F_{i-1}) ... exp(h a_i1 F_1) Y0; for the
-// right-trivialised Rdot = R [[xi]] (Y = R^T, A = -[[xi]]) the factors appear in the opposite order:
+// right-trivialised Rdot = R [[xi]] (Y = R^T, A = -[[xi]]) the factors appear in the opposite
+// order:
 //   R_i = R0 Exp(h a_i1 xi_1) Exp(h a_i2 xi_2) ... Exp(h a_{i,i-1} xi_{i-1}),
 //   R1  = R0 Exp(h b_1 xi_1) Exp(h b_2 xi_2) Exp(h b_3 xi_3),
 // with the Euclidean part (a commutative group) advanced by the same tableau.
@@ -29,7 +30,8 @@ namespace varp {
 /// Contract: do_step(sys, x, t, h). Precondition: the vector field is smooth on (t, t + h) (stage
 /// times clamped below sys.next_event(t), as in rkmk.hpp). Postcondition: x holds the order-3
 /// approximation at t + h; x.R changes only by right-multiplication with Exp (increment form,
-/// rkmk.hpp; stays on SO(3) to round-off). Cost: 3 field evaluations and 6 Exp per step, no dexp^-1, no allocation.
+/// rkmk.hpp; stays on SO(3) to round-off). Cost: 3 field evaluations and 6 Exp per step, no
+/// dexp^-1, no allocation.
 struct Cg3 {
   static constexpr const char* name = "cg3";
   static constexpr int order = 3;
@@ -52,8 +54,9 @@ struct Cg3 {
     y.x = s.x + h * (a31 * d1.x + a32 * d2.x);
     sys(y, std::min(t + c3 * h, t_lim), d3);
     // R1 = R0 Exp(h b1 xi1) Exp(h b2 xi2) Exp(h b3 xi3), each factor in increment form (rkmk.hpp).
-    s.R = detail::compose_exp(detail::compose_exp(detail::compose_exp(s.R, (h * b1) * d1.xi), (h * b2) * d2.xi),
-                              (h * b3) * d3.xi);
+    s.R = detail::compose_exp(
+        detail::compose_exp(detail::compose_exp(s.R, (h * b1) * d1.xi), (h * b2) * d2.xi),
+        (h * b3) * d3.xi);
     s.x += h * (b1 * d1.x + b2 * d2.x + b3 * d3.x);
   }
 };

@@ -21,7 +21,8 @@ inline const std::vector<std::string>& scheme_names() {
   static const std::vector<std::string> names{
       LieEuler::name, EulerEmbedded::name,
       // [fixed-step Lie-group schemes]
-      Rkmk2::name, Rkmk4::name, Cg3::name,
+      Rkmk2::name, Rkmk4::name, Cg3::name, Rkmk5Fixed::name,
+      Rkmk4BadWeights::name,  // negative control (order 2), see rkmk.hpp
       // [adaptive Lie-group schemes]
       Rkmk45::name,
       // [SUNDIALS schemes]
@@ -58,6 +59,10 @@ IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::stat
   if (name == Rkmk2::name) return detail::run_fixed<Rkmk2>(sys, x, t0, tf, o, std::forward<Obs>(obs));
   if (name == Rkmk4::name) return detail::run_fixed<Rkmk4>(sys, x, t0, tf, o, std::forward<Obs>(obs));
   if (name == Cg3::name) return detail::run_fixed<Cg3>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  if (name == Rkmk5Fixed::name)
+    return detail::run_fixed<Rkmk5Fixed>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  if (name == Rkmk4BadWeights::name)
+    return detail::run_fixed<Rkmk4BadWeights>(sys, x, t0, tf, o, std::forward<Obs>(obs));
   // [adaptive Lie-group schemes: branches]
   if (name == Rkmk45::name) return integrate_adaptive(Rkmk45{}, sys, x, t0, tf, o, std::forward<Obs>(obs));
   // [SUNDIALS schemes: branches]
@@ -69,7 +74,7 @@ IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::stat
 }
 
 /// What a scheme is: its nominal order (for variable-order SUNDIALS methods, the largest order the
-/// method uses) and whether it chooses its own steps (then studies sweep tolerances, not steps).
+/// method uses; for the negative control rkmk4-bad-weights, the order its structure claims) and whether it chooses its own steps (then studies sweep tolerances, not steps).
 struct SchemeInfo {
   int order = 0;
   bool adaptive = false;
@@ -84,6 +89,7 @@ inline SchemeInfo scheme_info(const std::string& name) {
   static const Row rows[] = {
       {"lie-euler", {1, false}},       {"euler-embedded", {1, false}}, {"rkmk2", {2, false}},
       {"cg3", {3, false}},             {"rkmk4", {4, false}},          {"rkmk45", {5, true}},
+      {"rkmk5-fixed", {5, false}},     {"rkmk4-bad-weights", {4, false}},
       {"cvode-bdf-quat", {5, true}},   {"cvode-adams-expc", {12, true}},
       {"arkode-dp5-expc", {5, true}},  {"arkode-v8-expc", {8, true}},
   };

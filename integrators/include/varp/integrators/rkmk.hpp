@@ -42,8 +42,9 @@ using euclid_t = std::remove_cvref_t<decltype(std::declval<typename Sys::state_t
 /// Latest admissible stage time of a step starting at t: the double just below the next
 /// discontinuity, +inf for a system without events.
 inline double stage_time_limit_from_event(double next_event) {
-  return std::isfinite(next_event) ? std::nextafter(next_event, -std::numeric_limits<double>::infinity())
-                                   : std::numeric_limits<double>::infinity();
+  return std::isfinite(next_event)
+             ? std::nextafter(next_event, -std::numeric_limits<double>::infinity())
+             : std::numeric_limits<double>::infinity();
 }
 template <class Sys>
 double stage_time_limit(const Sys& sys, double t) {
@@ -61,7 +62,8 @@ inline void exp_coefficients(double t2, double& a, double& b) {
   if (t2 < 1e-2) {
     // Horner form with constant coefficients (no divisions on the critical path).
     a = 1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 * (1.0 / 362880.0))));
-    b = 0.5 + t2 * (-1.0 / 24.0 + t2 * (1.0 / 720.0 + t2 * (-1.0 / 40320.0 + t2 * (1.0 / 3628800.0))));
+    b = 0.5 +
+        t2 * (-1.0 / 24.0 + t2 * (1.0 / 720.0 + t2 * (-1.0 / 40320.0 + t2 * (1.0 / 3628800.0))));
   } else {
     const double t = std::sqrt(t2);
     const double s = std::sin(0.5 * t), c = std::cos(0.5 * t);
@@ -104,12 +106,13 @@ V weighted_sum(const std::array<V, N>& k, std::index_sequence<J...>) {
   return acc;
 }
 
-/// Stage I (I >= 1) of an explicit RKMK tableau: psi_I = h sum_j a_Ij k_j, X_I = x0 + h sum_j a_Ij l_j,
-/// field at (R0 Exp(psi_I), X_I, t + c_I h), k_I = J_r^-1(psi_I) xi_I, l_I = xdot_I.
+/// Stage I (I >= 1) of an explicit RKMK tableau: psi_I = h sum_j a_Ij k_j, X_I = x0 + h sum_j a_Ij
+/// l_j, field at (R0 Exp(psi_I), X_I, t + c_I h), k_I = J_r^-1(psi_I) xi_I, l_I = xdot_I.
 template <class Tab, std::size_t I, class Sys>
-void rkmk_stage(const Sys& sys, const typename Sys::state_type& s0, double t, double h, double t_lim,
-                std::array<Vec3, Tab::stages>& k, std::array<euclid_t<Sys>, Tab::stages>& l,
-                typename Sys::state_type& y, typename Sys::deriv_type& d) {
+void rkmk_stage(const Sys& sys, const typename Sys::state_type& s0, double t, double h,
+                double t_lim, std::array<Vec3, Tab::stages>& k,
+                std::array<euclid_t<Sys>, Tab::stages>& l, typename Sys::state_type& y,
+                typename Sys::deriv_type& d) {
   const Vec3 psi = h * weighted_sum<Tab::a[I]>(k, std::make_index_sequence<I>{});
   y.R = compose_exp(s0.R, psi);
   y.x = s0.x + h * weighted_sum<Tab::a[I]>(l, std::make_index_sequence<I>{});
@@ -119,8 +122,8 @@ void rkmk_stage(const Sys& sys, const typename Sys::state_type& s0, double t, do
 }
 
 /// Stages 2..S of an explicit RKMK tableau, given the raw field f0 at (s0, t) (stage 1: psi = 0, so
-/// k_1 = xi_1). On exit k, l hold every stage's algebra and Euclidean slopes, and y, d the state and
-/// raw field of the last stage (for FSAL tableaux: the new state and its field).
+/// k_1 = xi_1). On exit k, l hold every stage's algebra and Euclidean slopes, and y, d the state
+/// and raw field of the last stage (for FSAL tableaux: the new state and its field).
 template <class Tab, class Sys>
 void rkmk_stages(const Sys& sys, const typename Sys::state_type& s0,
                  const typename Sys::deriv_type& f0, double t, double h, double t_lim,
@@ -128,9 +131,10 @@ void rkmk_stages(const Sys& sys, const typename Sys::state_type& s0,
                  typename Sys::state_type& y, typename Sys::deriv_type& d) {
   k[0] = f0.xi;
   l[0] = f0.x;
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
+  auto stages_from_2 = [&]<std::size_t... I>(std::index_sequence<I...>) {
     (rkmk_stage<Tab, I + 1>(sys, s0, t, h, t_lim, k, l, y, d), ...);
-  }(std::make_index_sequence<Tab::stages - 1>{});
+  };
+  stages_from_2(std::make_index_sequence<Tab::stages - 1>{});
 }
 
 }  // namespace detail
@@ -150,12 +154,19 @@ struct Rk4Tableau {
   static constexpr const char* name = "rkmk4";
   static constexpr int order = 4;
   static constexpr int stages = 4;
-  static constexpr std::array<std::array<double, 4>, 4> a{{{0.0, 0.0, 0.0, 0.0},
-                                                           {0.5, 0.0, 0.0, 0.0},
-                                                           {0.0, 0.5, 0.0, 0.0},
-                                                           {0.0, 0.0, 1.0, 0.0}}};
+  static constexpr std::array<std::array<double, 4>, 4> a{
+      {{0.0, 0.0, 0.0, 0.0}, {0.5, 0.0, 0.0, 0.0}, {0.0, 0.5, 0.0, 0.0}, {0.0, 0.0, 1.0, 0.0}}};
   static constexpr std::array<double, 4> b{1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
   static constexpr std::array<double, 4> c{0.0, 0.5, 0.5, 1.0};
+};
+
+/// Negative control for the order estimators (varp converge, tests): RK4's nodes and matrix with
+/// equal weights b = (1/4, 1/4, 1/4, 1/4). Consistent (sum b = 1, sum b c = 1/2) but
+/// sum b c^2 = 3/8 != 1/3, so it is only of order 2 while its structure claims 4. Never use it for
+/// results.
+struct Rk4BadWeightsTableau : Rk4Tableau {
+  static constexpr const char* name = "rkmk4-bad-weights";
+  static constexpr std::array<double, 4> b{0.25, 0.25, 0.25, 0.25};
 };
 
 /// Explicit RKMK method over the tableau Tab (static constexpr name, order, stages, a, b, c).
@@ -163,8 +174,9 @@ struct Rk4Tableau {
 /// times are clamped below sys.next_event(t), see the header) and |h sum a_ij k_j| < 2 pi (dexp^-1
 /// is singular at 2 pi; a step that large is far outside any accuracy regime). Postcondition: x
 /// holds the order-Tab::order approximation at t + h; x.R is updated only by right-multiplication
-/// with Exp (in the increment form detail::compose_exp), so it stays on SO(3) to round-off. Cost: Tab::stages field evaluations, stages - 1
-/// dexp^-1 and stages Exp; no allocation (fixed-size Eigen types in std::array).
+/// with Exp (in the increment form detail::compose_exp), so it stays on SO(3) to round-off. Cost:
+/// Tab::stages field evaluations, stages - 1 dexp^-1 and stages Exp; no allocation (fixed-size
+/// Eigen types in std::array).
 template <class Tab>
 struct Rkmk {
   static constexpr const char* name = Tab::name;
@@ -191,5 +203,6 @@ struct Rkmk {
 
 using Rkmk2 = Rkmk<HeunTableau>;
 using Rkmk4 = Rkmk<Rk4Tableau>;
+using Rkmk4BadWeights = Rkmk<Rk4BadWeightsTableau>;
 
 }  // namespace varp

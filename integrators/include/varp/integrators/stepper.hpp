@@ -12,7 +12,10 @@
 //   static constexpr int order;   // nominal order of convergence
 //   static constexpr int stages;  // right-hand-side evaluations per step
 //   template <class Sys> void do_step(const Sys&, state_type& x, double t, double h);
-//   Precondition: the vector field is smooth on (t, t + h). Postcondition: x holds the state at
+//   Precondition: the vector field is smooth on [t, t + h). Discontinuities are right-continuous
+//   (impulses, timed targets take their new value at the event time) and drivers step exactly
+//   onto them, so a stage at t + h of a step that ends on an event must be evaluated just below
+//   next_event(t) (the Lie-group steppers clamp their stage times). Postcondition: x holds the state at
 //   t + h; a Lie stepper keeps x.R on SO(3) to round-off (it updates R only through Exp).
 // Observer: bool operator()(double t, const state_type& x); false stops the integration.
 #pragma once

@@ -11,6 +11,15 @@
 //                      re-initialised.
 //  - arkode-dp5-expc:  the same chart on ARKODE ERKStep with Dormand-Prince 5(4).
 //  - arkode-v8-expc:   the same chart with Fehlberg 13-7-8 (8th order): a high-accuracy reference.
+//    Two ERK details matter for accuracy (both measured, see tests/sundials_test.cpp):
+//    * at a chart-switch root the crossing step is re-integrated from the last accepted state with
+//      the root as stop time, so the chart is re-centred at an integrated state, not at ARKODE's
+//      Hermite interpolant (degree <= 5: a 1e-8 error per run for v8 at tol 1e-13 otherwise);
+//    * ERKStep 6.4 treats every table with c_s = 1 as first-same-as-last (llnl/sundials#311);
+//      Fehlberg 13-7-8 is not, so it runs with one appended stage that makes the shortcut exact
+//      (same method, same embedding: fsal_safe in src/sundials.cpp).
+//    The Fehlberg 7(8) error estimate vanishes identically on pure quadrature components
+//    (xdot = f(t) alone); the systems here are not of that kind.
 //
 // Contract (shared with every scheme, see stepper.hpp / registry.hpp):
 //  - obs(t, x) sees t0 and the state after every accepted internal step (SUNDIALS' one-step mode),
@@ -22,12 +31,14 @@
 //    last step before it.
 //  - after_step(t, x) (if the system has it) runs after every accepted state, before the
 //    observer; true (the vector field changed) re-initialises the integrator there.
-//  - Options: rtol > 0, atol > 0 (scalar, on every coordinate; 0 is rejected because psi restarts
-//    at exactly 0 after every chart switch, where a pure relative error weight is undefined), dt = first step (clamped to
-//    [dt_min, dt_max]; after a re-initialisation SUNDIALS estimates it, except that ERK chart
-//    switches continue with the last step), dt_max, dt_min (the step below which an error-test
-//    failure is fatal), psi_max in (0, pi). Bad values throw std::invalid_argument naming the option
-//    (sim.rtol, ...).
+//  - Options: rtol > 0, atol > 0 (scalars, on every coordinate; atol = 0 is rejected: psi restarts
+//    at exactly 0 after every chart switch, where a pure relative error weight is undefined),
+//    dt = first step (clamped to [dt_min, dt_max]; after a re-initialisation SUNDIALS estimates
+//    it, except that the ERK schemes continue with their current step after a chart switch or an
+//    after_step change), dt_max, dt_min (an error-test or corrector failure at |h| = dt_min is
+//    fatal), psi_max in (0, pi) (checked for every SUNDIALS scheme, used by the expc ones). Bad
+//    values throw std::invalid_argument naming the option (sim.rtol, sim.atol, sim.psi_max,
+//    sim.dt, sim.dt_min, sim.dt_max).
 //  - Every SUNDIALS error flag is thrown as IntegratorFailure with the flag's name, the time and
 //    SUNDIALS' own message. A total step budget (Extras::max_steps) bounds the work of one call:
 //    exceeding it is reported as CV_TOO_MUCH_WORK / ARK_TOO_MUCH_WORK. An exception thrown by the

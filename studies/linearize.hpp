@@ -1,0 +1,114 @@
+// Linearisation of a system on SO(3) x R^N (the System contract of integrators/stepper.hpp) at an
+// equilibrium, by central finite differences in local coordinates, and the spectrum of the result.
+//
+// Local coordinates at an equilibrium (R*, x*): delta = (dtheta, dx) in R^(3+N) with
+//   R = R* Exp(dtheta),  x = x* + dx.
+// With R^T Rdot = [[xi]] (the system's right-trivialised field), dtheta obeys
+//   dtheta' = dexp^-1(dtheta) xi = J_r^-1(dtheta) xi     (so3::dexp_inv),
+// so the field in local coordinates is F(delta) = (dexp^-1(dtheta) xi(delta), xdot(delta)), and
+// the Jacobian is A = dF/ddelta at delta = 0, column j by (F(h e_j) - F(-h e_j)) / (2h).
+// Truncation error O(h^2 |F'''|), round-off O(u |F| / h): h = 1e-5 gives ~1e-10 on the closed loop.
+// For the quadcopter (State = LieState<9>) delta = (dtheta, dW, dq, dv) in R^12.
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "varp/state.hpp"
+
+namespace varp {
+
+/// Default finite-difference step of lie_jacobian.
+inline constexpr double kJacobianStep = 1e-5;
+
+/// The field of `sys` at time t in local coordinates delta = (dtheta, dx) around `eq`:
+/// F(delta) = (dexp^-1(dtheta) xi, xdot) evaluated at R = R_eq Exp(dtheta), x = x_eq + dx.
+template <class Sys>
+Eigen::VectorXd local_field(const Sys& sys, const typename Sys::state_type& eq, double t,
+                            const Eigen::VectorXd& delta) {
+  constexpr int N = Sys::state_type::kDim;
+  typename Sys::state_type s = eq;
+  const Vec3 dtheta = delta.head<3>();
+  s.R = eq.R * so3::Exp(dtheta);
+  s.x = eq.x + delta.tail<N>();
+  typename Sys::deriv_type d;
+  sys(s, t, d);
+  Eigen::VectorXd F(3 + N);
+  F.head<3>() = so3::dexp_inv(dtheta, d.xi);
+  F.tail<N>() = d.x;
+  return F;
+}
+
+/// Jacobian (3+N) x (3+N) of local_field at delta = 0, by central differences of step h.
+/// `sys` is any System of the stepper.hpp contract (only operator() is used: a discrete update or
+/// an event of the system does not enter the linearisation). Precondition: eq is an equilibrium
+/// (or the result is the Jacobian of the field there, in the same coordinates).
+template <class Sys>
+Eigen::MatrixXd lie_jacobian(const Sys& sys, const typename Sys::state_type& eq, double t = 0.0,
+                             double h = kJacobianStep) {
+  constexpr int n = 3 + Sys::state_type::kDim;
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    d[j] = h;
+    const Eigen::VectorXd fp = local_field(sys, eq, t, d);
+    d[j] = -h;
+    const Eigen::VectorXd fm = local_field(sys, eq, t, d);
+    d[j] = 0.0;
+    A.col(j) = (fp - fm) / (2.0 * h);
+  }
+  return A;
+}
+
+/// Eigenvalues of a real square matrix (Eigen::EigenSolver), sorted by decreasing real part, then
+/// decreasing imaginary part, the spectral abscissa max Re(lambda) and, if asked for, the
+/// eigenvectors in the same order.
+struct Spectrum {
+  std::vector<std::complex<double>> eigenvalues;
+  std::vector<Eigen::VectorXcd> eigenvectors;  // empty unless requested
+  double abscissa = 0.0;
+};
+Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors = false);
+
+// ---------------------------------------------------------------- the quadcopter at hover
+
+/// The configuration linearised at hover: cfg with a single fixed target (its final target, the
+/// point a flight settles to) and no impulses (configured or random), so that the field is
+/// autonomous.
+Config hover_config(const Config& cfg);
+
+/// The hover equilibrium of hover_config(cfg): R = I, W = 0, q = q_t, v = 0.
+State hover_equilibrium(const Config& cfg);
+
+/// Closed-loop Jacobian (12 x 12, delta = (dtheta, dW, dq, dv)) of the control law cfg.controller.law
+/// (with its options, e.g. controller.tau2_frame) at hover_equilibrium(cfg).
+/// To support a new law: build its System from the config and call lie_jacobian (linearize.cpp).
+/// Throws ConfigError("--controller.law: ...") for a law without a linearisation.
+Eigen::MatrixXd hover_jacobian(const Config& cfg, double h = kJacobianStep);
+
+/// |F(0)|_inf at hover_equilibrium(cfg): how far the point is from an equilibrium (0 up to round-off).
+double hover_residual(const Config& cfg);
+
+/// A controller variant compared by the stability study: a name and how it changes a Config
+/// (law and options). The first entry is the paper's law (eq. 67 as printed).
+struct ControllerVariant {
+  std::string name;          // e.g. "double-varp/world"
+  std::string law;           // controller.law
+  Tau2Frame tau2_frame = Tau2Frame::world;
+  void apply(Config& c) const {
+    c.controller.law = law;
+    c.controller.tau2_frame = tau2_frame;
+  }
+};
+
+/// Every variant available, paper's law first. To add one (e.g. a damped law, a geometric SE(3)
+/// controller), append it here and give hover_jacobian a branch for its law.
+const std::vector<ControllerVariant>& controller_variants();
+
+/// "world" | "body".
+const char* tau2_frame_text(Tau2Frame f);
+
+}  // namespace varp

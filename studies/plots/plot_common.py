@@ -1,0 +1,226 @@
+"""Shared helpers for the varp plotting scripts (plot_flight.py, plot_converge.py).
+
+Input loading (CSV, INI, JSON) with errors that name the offending file, the common
+matplotlib style (Agg backend), and a deterministic, atomic PNG writer.
+Needs only the Debian packages python3-numpy and python3-matplotlib.
+"""
+
+import configparser
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
+import numpy as np  # noqa: E402
+
+HOVER_RPM = 3048.0  # paper, Section 3.4: RPM_ss = 3048 (from its reference [32])
+HOVER_COLOR = "#f2b705"  # the paper's yellow, dark enough to see on white
+IMPULSE_COLOR = "red"
+SHIFT_COLOR = "magenta"
+DPI = 100
+
+
+class InputError(Exception):
+    """An input file is missing or malformed; the message names the file."""
+
+
+def run_main(prog, main):
+    """Run main(); turn an InputError into a one-line message and exit status 1."""
+    try:
+        status = main()
+    except InputError as e:
+        sys.stderr.write("%s: error: %s\n" % (prog, e))
+        sys.exit(1)
+    sys.exit(status or 0)
+
+
+def warn(prog, msg):
+    sys.stderr.write("%s: warning: %s\n" % (prog, msg))
+
+
+def require_file(path):
+    if not os.path.isfile(path):
+        raise InputError("missing input file %s" % path)
+    return path
+
+
+def _to_float(text):
+    # float() accepts "nan", "inf", "-inf" (any case) as well as the usual forms.
+    return float(text)
+
+
+def load_csv(path, numeric, text=(), min_rows=1):
+    """Read a CSV file with a header row.
+
+    numeric: columns that must parse as floats (empty cell -> nan);
+    text: columns kept as strings. Other columns are ignored.
+    Returns a dict column -> numpy float array (numeric) or list of str (text).
+    """
+    require_file(path)
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise InputError("cannot read %s: %s" % (path, e))
+    if not rows:
+        raise InputError("%s is empty (no header row)" % path)
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in list(numeric) + list(text) if c not in header]
+    if missing:
+        raise InputError("%s lacks column(s) %s (header: %s)"
+                         % (path, ", ".join(missing), ",".join(header)))
+    body = [r for r in rows[1:] if r and any(c.strip() for c in r)]
+    if len(body) < min_rows:
+        raise InputError("%s has %d data row(s), needs at least %d" % (path, len(body), min_rows))
+    idx = {c: header.index(c) for c in list(numeric) + list(text)}
+    out = {c: np.empty(len(body)) for c in numeric}
+    for c in text:
+        out[c] = []
+    for i, r in enumerate(body):
+        line = i + 2
+        if len(r) != len(header):
+            raise InputError("%s line %d has %d fields, the header has %d"
+                             % (path, line, len(r), len(header)))
+        for c in numeric:
+            cell = r[idx[c]].strip()
+            if cell == "":
+                out[c][i] = math.nan
+                continue
+            try:
+                out[c][i] = _to_float(cell)
+            except ValueError:
+                raise InputError("%s line %d column %s: %r is not a number"
+                                 % (path, line, c, cell))
+        for c in text:
+            out[c].append(r[idx[c]].strip())
+    return out
+
+
+def load_json(path, required=True):
+    if not os.path.isfile(path):
+        if required:
+            raise InputError("missing input file %s" % path)
+        return None
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise InputError("%s is not valid JSON: %s" % (path, e))
+
+
+def load_ini(path):
+    """Parse a varp config.ini; returns {section: {key: value}} with quotes stripped."""
+    require_file(path)
+    cp = configparser.ConfigParser(interpolation=None, comment_prefixes=("#", ";"),
+                                   inline_comment_prefixes=None, strict=False)
+    cp.optionxform = str  # keys are case-sensitive (Jx, Ceta, ...)
+    try:
+        with open(path) as f:
+            cp.read_file(f)
+    except (OSError, UnicodeDecodeError, configparser.Error) as e:
+        raise InputError("%s is not a valid INI file: %s" % (path, e))
+    out = {}
+    for s in cp.sections():
+        out[s] = {}
+        for k, v in cp.items(s):
+            v = v.strip()
+            if len(v) >= 2 and v[0] == v[-1] and v[0] in "\"'":
+                v = v[1:-1].strip()
+            out[s][k] = v
+    return out
+
+
+def ini_get(ini, path, section, key, default=None):
+    v = ini.get(section, {}).get(key)
+    if v is None:
+        if default is not None:
+            return default
+        raise InputError("%s lacks [%s] %s" % (path, section, key))
+    return v
+
+
+def parse_vec(text, n, what):
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError("%s: %r is not a list of numbers" % (what, text))
+    if len(v) != n:
+        raise InputError("%s: %r has %d component(s), expected %d" % (what, text, len(v), n))
+    return v
+
+
+def parse_vec_list(text, what):
+    """'x,y,z; x,y,z; ...' -> list of 3-vectors (empty string -> [])."""
+    return [parse_vec(p.strip(), 3, what) for p in text.split(";") if p.strip()]
+
+
+def parse_impulses(text, what):
+    """'t:fx,fy,fz[:duration]; ...' -> list of (t, [fx, fy, fz], duration or None)."""
+    out = []
+    for p in text.split(";"):
+        p = p.strip()
+        if not p:
+            continue
+        parts = p.split(":")
+        if len(parts) not in (2, 3):
+            raise InputError("%s: impulse %r is not 't:fx,fy,fz[:duration]'" % (what, p))
+        try:
+            t = float(parts[0])
+            dur = float(parts[2]) if len(parts) == 3 else None
+        except ValueError:
+            raise InputError("%s: impulse %r has a non-numeric time or duration" % (what, p))
+        out.append((t, parse_vec(parts[1], 3, what), dur))
+    return sorted(out, key=lambda x: x[0])
+
+
+def apply_style():
+    plt.rcParams.update({
+        "figure.dpi": DPI,
+        "savefig.dpi": DPI,
+        "font.size": 11,
+        "axes.titlesize": 12,
+        "axes.labelsize": 11,
+        "legend.fontsize": 9,
+        "xtick.labelsize": 10,
+        "ytick.labelsize": 10,
+        "axes.grid": True,
+        "grid.alpha": 0.35,
+        "grid.linewidth": 0.6,
+        "lines.linewidth": 1.4,
+        "legend.framealpha": 0.85,
+        "svg.hashsalt": "varp",  # (only for SVG; keeps any SVG output deterministic too)
+    })
+
+
+def save_png(fig, path):
+    """Write fig to path atomically (temporary file in the same directory, then rename),
+    without the Software/date metadata, so that reruns give identical bytes."""
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=d)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            fig.savefig(f, format="png", dpi=DPI, metadata={"Software": None})
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    finally:
+        plt.close(fig)
+    return path
+
+
+def scheme_colors(names):
+    """A stable colour per scheme name, in the order given."""
+    cmap = plt.get_cmap("tab10")
+    return {n: cmap(i % 10) for i, n in enumerate(names)}

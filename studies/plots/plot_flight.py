@@ -1,0 +1,601 @@
+#!/usr/bin/python3
+"""Figure panels of the double-VARP paper (Section 3.3) for varp flight results.
+
+  plot_flight.py DIR [--out PNG_DIR] [--window T0,T1]
+      DIR holds trajectory.csv and config.ini (summary.json optional) as written by
+      `varp reproduce` / `varp simulate`; writes trajectory.png (panel a: the path in 3D from two
+      viewpoints) and control.png (panel b: effort, torques, distance, inclination, rotor speeds)
+      into DIR, or into PNG_DIR.
+  plot_flight.py --all PAPER_DIR [--out PNG_DIR]
+      every scenario subdirectory of PAPER_DIR (e.g. results/paper); with --out, the figures of
+      scenario S go to PNG_DIR/S/.
+  plot_flight.py --overlay DIR1 DIR2 ... [--labels a,b,...] --out F.png
+      overlays the trajectories (two 3D views, distance and inclination against time).
+
+Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
+2 on a usage error.
+"""
+
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
+from plot_common import InputError, np, plt  # noqa: E402
+
+PROG = "plot_flight.py"
+TRAJ_COLS = ["t", "qx", "qy", "qz", "dist", "tilt_deg", "effort", "tau_x", "tau_y", "tau_z",
+             "rpm1", "rpm2", "rpm3", "rpm4", "target_index", "target_x", "target_y", "target_z"]
+ROTOR_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd"]
+ROTOR_STYLES = ["-", "--", "-.", (0, (1, 1.2))]  # rotors that coincide stay distinguishable
+VIEWS = [((25, -60), "view 1: equal axis scales"),
+         ((10, 30), "view 2: each axis scaled to the data")]
+
+
+class Flight:
+    """One flight directory: trajectory, configuration and the events derived from them."""
+
+    def __init__(self, d):
+        self.dir = d
+        tpath = os.path.join(d, "trajectory.csv")
+        cpath = os.path.join(d, "config.ini")
+        pc.require_file(tpath)
+        pc.require_file(cpath)
+        self.tr = pc.load_csv(tpath, TRAJ_COLS, min_rows=2)
+        t = self.tr["t"]
+        if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
+            raise InputError("%s: column t is not finite and non-decreasing" % tpath)
+        for c in ("qx", "qy", "qz"):
+            if not np.all(np.isfinite(self.tr[c])):
+                raise InputError("%s: column %s has non-finite values" % (tpath, c))
+        self.ini = pc.load_ini(cpath)
+        self.summary = pc.load_json(os.path.join(d, "summary.json"), required=False)
+        self.name = self._scenario_name(cpath)
+        self.figure = self._paper_figure()
+
+        ini = self.ini
+        self.start_cfg = pc.parse_vec(pc.ini_get(ini, cpath, "init", "q", "0,0,0"), 3,
+                                      cpath + " [init] q")
+        cfg_targets = [pc.parse_vec(pc.ini_get(ini, cpath, "target", "q"), 3,
+                                    cpath + " [target] q")]
+        cfg_targets += pc.parse_vec_list(pc.ini_get(ini, cpath, "target", "list", ""),
+                                         cpath + " [target] list")
+        self.mode = pc.ini_get(ini, cpath, "target", "mode", "fixed")
+
+        # Targets as the simulation activated them (authoritative for random shift times).
+        idx = self.tr["target_index"]
+        tgt = np.column_stack([self.tr["target_x"], self.tr["target_y"], self.tr["target_z"]])
+        self.targets = []      # (index, position) in activation order
+        self.shifts = []       # (time, row) at which the active target changed
+        for i in range(len(t)):
+            if i == 0 or idx[i] != idx[i - 1]:
+                self.targets.append((int(idx[i]), tgt[i]))
+                if i > 0:
+                    self.shifts.append((t[i], i))
+        # Targets of the configuration that never became active within the flight.
+        active = {k for k, _ in self.targets}
+        self.inactive = [(k, np.array(p)) for k, p in enumerate(cfg_targets) if k not in active]
+        self.n_targets = max(len(cfg_targets), len(active))
+
+        # Impulsive disturbances, marked at the position at the impulse time.
+        imp = pc.parse_impulses(pc.ini_get(ini, cpath, "disturbance", "impulses", ""),
+                                cpath + " [disturbance] impulses")
+        self.impulses = []     # (time, position, force)
+        for ti, f, _ in imp:
+            if t[0] <= ti <= t[-1]:
+                p = np.array([np.interp(ti, t, self.tr[c]) for c in ("qx", "qy", "qz")])
+                self.impulses.append((ti, p, f))
+            else:
+                pc.warn(PROG, "%s: impulse at t=%g s lies outside the recorded flight [%g, %g] s"
+                        % (cpath, ti, t[0], t[-1]))
+        try:
+            nrand = int(float(pc.ini_get(ini, cpath, "disturbance", "random_count", "0")))
+        except ValueError:
+            raise InputError("%s: [disturbance] random_count is not a number" % cpath)
+        if nrand > 0:
+            pc.warn(PROG, "%s: %d random impulse(s) are drawn from the seed and not listed in "
+                    "config.ini; they are not marked" % (cpath, nrand))
+
+        # Hover speed from the vehicle parameters (3048 RPM for the paper's OS4 values).
+        try:
+            m = float(pc.ini_get(ini, cpath, "vehicle", "mass", "nan"))
+            g = float(pc.ini_get(ini, cpath, "vehicle", "g", "nan"))
+            b = float(pc.ini_get(ini, cpath, "vehicle", "b", "nan"))
+            self.hover_rpm = math.sqrt(m * g / (2 * b)) * 60 / (2 * math.pi)
+        except (ValueError, ZeroDivisionError):
+            self.hover_rpm = float("nan")
+        if not math.isfinite(self.hover_rpm):
+            self.hover_rpm = pc.HOVER_RPM
+
+    def _scenario_name(self, cpath):
+        if isinstance(self.summary, dict) and self.summary.get("scenario"):
+            return str(self.summary["scenario"])
+        with open(cpath) as f:
+            for line in f:
+                if line.startswith("# scenario:"):
+                    return line.split(":", 1)[1].strip()
+        return os.path.basename(os.path.normpath(self.dir))
+
+    def _paper_figure(self):
+        """The paper figure of this scenario, from the parent's summary.csv, if present."""
+        path = os.path.join(os.path.dirname(os.path.normpath(self.dir)), "summary.csv")
+        if not os.path.isfile(path):
+            return ""
+        try:
+            s = pc.load_csv(path, [], text=["scenario", "figure"], min_rows=0)
+        except InputError:
+            return ""
+        for n, fig in zip(s["scenario"], s["figure"]):
+            if n == self.name:
+                return fig
+        return ""
+
+    # -- derived quantities -------------------------------------------------------------------
+    def pos(self):
+        return np.column_stack([self.tr["qx"], self.tr["qy"], self.tr["qz"]])
+
+    def start(self):
+        return self.pos()[0]
+
+    def target_label(self, k):
+        return "T" if self.n_targets == 1 else "T%d" % (k + 1)
+
+    def title(self):
+        s = "Scenario %s" % self.name
+        if self.figure:
+            s += " (paper %s)" % self.figure
+        return s
+
+    def params_line(self):
+        g = self.ini.get("gains", {})
+        sim = self.ini.get("sim", {})
+        ctl = self.ini.get("controller", {})
+        parts = ["C1=%s" % g.get("C1", "?"), "l1=%s" % g.get("l1", "?"),
+                 "C2=%s" % g.get("C2", "?"), "l2=%s" % g.get("l2", "?"),
+                 "C_eta=%s" % g.get("Ceta", "?"), "mu=%s" % g.get("mu", "?"),
+                 "tau2 frame: %s" % ctl.get("tau2_frame", "?"),
+                 "%s, dt=%s s, tf=%s s" % (sim.get("integrator", "?"), sim.get("dt", "?"),
+                                           sim.get("tf", "?"))]
+        return "VARP parameters: " + ", ".join(parts)
+
+    def status_line(self):
+        s = self.summary
+        if not isinstance(s, dict):
+            return ""
+        out = ["status %s" % s.get("status", "?")]
+        if s.get("reason"):
+            out[0] += " (%s)" % s["reason"]
+        tt = s.get("time_to_target")
+        if isinstance(tt, (int, float)):
+            out.append("time to target %.2f s" % tt)
+        fd = s.get("final_distance")
+        if isinstance(fd, (int, float)):
+            out.append("final distance %.3g m" % fd)
+        if "targets_reached" in s:
+            out.append("targets reached %s of %d" % (s["targets_reached"], self.n_targets))
+        return ", ".join(out)
+
+    def events(self):
+        """(time, kind) of impulses and target shifts, for marking the time axes."""
+        ev = [(ti, "impulse") for ti, _, _ in self.impulses]
+        ev += [(ts, "shift") for ts, _ in self.shifts]
+        return sorted(ev)
+
+    def early_window(self):
+        t = self.tr["t"]
+        t0, t1 = t[0], t[-1]
+        ev = self.events()
+        if ev:
+            te = ev[0][0]
+            lo = max(t0, te - 2.0)
+            return lo, min(t1, lo + 10.0), "around the first %s" % ev[0][1]
+        return t0, min(t1, t0 + 10.0), "first %g s" % (min(t1, t0 + 10.0) - t0)
+
+
+# -- 3D trajectory --------------------------------------------------------------------------------
+def _ideal_chain(fl):
+    pts = [fl.start()] + [p for _, p in fl.targets]
+    return np.array(pts)
+
+
+def _set_3d_limits(ax, pts, equal):
+    lo = pts.min(axis=0)
+    hi = pts.max(axis=0)
+    span = hi - lo
+    if equal:
+        s = max(span.max(), 1e-3) * 1.08
+        mid = (lo + hi) / 2
+        lo, hi = mid - s / 2, mid + s / 2
+        ax.set_box_aspect((1, 1, 1), zoom=1.1)
+    else:
+        s = np.maximum(span, max(1e-3, 1e-3 * span.max()))
+        mid = (lo + hi) / 2
+        lo, hi = mid - 0.54 * s, mid + 0.54 * s
+        ax.set_box_aspect((1, 1, 0.9), zoom=1.1)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+
+
+def _label_axes_3d(ax):
+    ax.set_xlabel("x (m)", labelpad=8)
+    ax.set_ylabel("y (m)", labelpad=8)
+    ax.set_zlabel("z (m)", labelpad=8)
+
+
+def _place_labels(ax, items):
+    """Label 3D points in the projected plane, offset by a few points, moving a label to
+    another corner of its point when it would overlap an earlier one. Limits and view must be
+    final (the projection is taken now)."""
+    from mpl_toolkits.mplot3d import proj3d
+    M = ax.get_proj()
+    pts = []
+    for p, _, _ in items:
+        x, y, _ = proj3d.proj_transform(p[0], p[1], p[2], M)
+        pts.append((x, y))
+    pts = np.array(pts)
+    # Scale of the projected plane: the projected corners of the axes box.
+    xl, yl, zl = ax.get_xlim(), ax.get_ylim(), ax.get_zlim()
+    corners = np.array([proj3d.proj_transform(a, b, c, M)[:2]
+                        for a in xl for b in yl for c in zl])
+    scale = max(np.ptp(corners[:, 0]), np.ptp(corners[:, 1]), 1e-12)
+    offsets = [(7, 7), (7, -18), (-26, 7), (-26, -18), (7, 20), (7, -30)]
+    used = []  # (projected point, offset index)
+    for (p2, (_, text, style)) in zip(pts, items):
+        choice = 0
+        for j in range(len(offsets)):
+            clash = any(np.hypot(*(p2 - q)) < 0.05 * scale and jj == j for q, jj in used)
+            if not clash:
+                choice = j
+                break
+        used.append((p2, choice))
+        ax.annotate(text, xy=(p2[0], p2[1]), xycoords="data", xytext=offsets[choice],
+                    textcoords="offset points", zorder=8,
+                    bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.7),
+                    **style)
+
+
+def _draw_markers_3d(ax, fl, with_labels=True, ideal=True):
+    handles = []
+    if ideal:
+        ch = _ideal_chain(fl)
+        h, = ax.plot(ch[:, 0], ch[:, 1], ch[:, 2], "k--", lw=1.2, label="ideal path")
+        handles.append(h)
+    s = fl.start()
+    tg = np.array([p for _, p in fl.targets])
+    h = ax.scatter(tg[:, 0], tg[:, 1], tg[:, 2], marker="x", s=90, c="magenta", linewidths=2.2,
+                   depthshade=False, label="target", zorder=5)
+    handles.append(h)
+    if fl.inactive:
+        ia = np.array([p for _, p in fl.inactive])
+        h = ax.scatter(ia[:, 0], ia[:, 1], ia[:, 2], marker="x", s=60, c="grey", linewidths=1.5,
+                       depthshade=False, label="target never activated")
+        handles.append(h)
+    if with_labels:
+        items = [(s, "S", dict(fontsize=12, fontweight="bold", color="black"))]
+        seen = {}
+        for k, p in fl.targets:
+            key = tuple(np.round(p, 9))
+            lab = fl.target_label(k)
+            seen[key] = seen[key] + "," + lab if key in seen else lab
+        for key, lab in seen.items():
+            items.append((np.array(key), lab,
+                          dict(fontsize=12, fontweight="bold", color="darkmagenta")))
+        for k, p in fl.inactive:
+            items.append((p, fl.target_label(k), dict(fontsize=10, color="grey")))
+        _place_labels(ax, items)
+    if fl.impulses:
+        ip = np.array([p for _, p, _ in fl.impulses])
+        h = ax.scatter(ip[:, 0], ip[:, 1], ip[:, 2], marker="*", s=220, c="red",
+                       depthshade=False, label="impulse hit", zorder=6)
+        handles.append(h)
+    if fl.mode == "timed" and fl.shifts:
+        sp = fl.pos()[[i for _, i in fl.shifts]]
+        h = ax.scatter(sp[:, 0], sp[:, 1], sp[:, 2], marker="^", s=60, facecolors="none",
+                       edgecolors="darkmagenta", linewidths=1.5, depthshade=False,
+                       label="position at target shift")
+        handles.append(h)
+    return handles
+
+
+def plot_trajectory(fl, out):
+    pc.apply_style()
+    fig = plt.figure(figsize=(16, 9.5))
+    p = fl.pos()
+    tg = np.array([q for _, q in fl.targets])
+    allpts = np.vstack([p, tg] + ([np.array([q for _, q in fl.inactive])] if fl.inactive else []))
+    handles = []
+    for j, ((elev, azim), sub) in enumerate(VIEWS):
+        ax = fig.add_subplot(1, 2, j + 1, projection="3d")
+        h_traj, = ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:blue", lw=1.6,
+                          label="trajectory (centre of mass)")
+        ends = np.array([p[0], p[-1]])
+        h_ends = ax.scatter(ends[:, 0], ends[:, 1], ends[:, 2], s=160, facecolors="none",
+                            edgecolors="red", linewidths=1.8, depthshade=False,
+                            label="start / arrival", zorder=7)
+        _set_3d_limits(ax, allpts, equal=(j == 0))
+        ax.view_init(elev=elev, azim=azim)
+        hs = _draw_markers_3d(ax, fl)
+        _label_axes_3d(ax)
+        ax.set_title("%s (elev %d, azim %d)" % (sub, elev, azim))
+        if j == 0:
+            handles = [h_traj, h_ends] + hs
+    fig.suptitle("%s: target approaching trajectory\n%s" % (fl.title(), fl.params_line()),
+                 fontsize=13)
+    notes = []
+    for ti, q, f in fl.impulses:
+        notes.append("impulse t=%g s, F=(%g, %g, %g) N at (%.2f, %.2f, %.2f) m"
+                     % (ti, f[0], f[1], f[2], q[0], q[1], q[2]))
+    for ts, _ in fl.shifts:
+        notes.append("target shift t=%.2f s" % ts)
+    st = fl.status_line()
+    foot = st + ("" if not notes else ("\n" if st else "") + "; ".join(notes))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False,
+               bbox_to_anchor=(0.5, 0.045))
+    if foot:
+        fig.text(0.5, 0.012, foot, ha="center", va="bottom", fontsize=10)
+    fig.subplots_adjust(left=0.0, right=0.97, top=0.88, bottom=0.12, wspace=0.16)
+    return pc.save_png(fig, out)
+
+
+# -- control figures ------------------------------------------------------------------------------
+def _mark_events(ax, fl, legend=False):
+    done = set()
+    for te, kind in fl.events():
+        color = pc.IMPULSE_COLOR if kind == "impulse" else pc.SHIFT_COLOR
+        lab = None
+        if legend and kind not in done:
+            lab = "impulse" if kind == "impulse" else "target shift"
+            done.add(kind)
+        ax.axvline(te, color=color, ls=":", lw=1.3, label=lab, zorder=1)
+
+
+def _rpm_panel(ax, fl, mask, title, hover=True):
+    t = fl.tr["t"][mask]
+    any_finite = False
+    for i in range(4):
+        r = fl.tr["rpm%d" % (i + 1)][mask]
+        any_finite |= bool(np.any(np.isfinite(r)))
+        ax.plot(t, r, color=ROTOR_COLORS[i], ls=ROTOR_STYLES[i], lw=1.3,
+                label="rotor %d" % (i + 1))
+    if hover:
+        ax.axhline(fl.hover_rpm, color=pc.HOVER_COLOR, ls="--", lw=2.2, zorder=5,
+                   label="hover %.0f RPM" % fl.hover_rpm)
+    if not any_finite:
+        ax.text(0.5, 0.5, "rotor speeds not available (nan)", transform=ax.transAxes,
+                ha="center", va="center", color="grey")
+    ax.set_title(title)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("rotor speed (RPM)")
+    ax.ticklabel_format(axis="y", useOffset=False)
+
+
+def plot_control(fl, out, window=None):
+    pc.apply_style()
+    tr = fl.tr
+    t = tr["t"]
+    fig = plt.figure(figsize=(16, 11))
+    gs = fig.add_gridspec(3, 6, hspace=0.42, wspace=0.9, left=0.06, right=0.985, top=0.9,
+                          bottom=0.06)
+
+    ax = fig.add_subplot(gs[0, 0:3])
+    ax.plot(t, tr["effort"], color="tab:blue")
+    _mark_events(ax, fl)
+    ax.set_title("control effort")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("effort (rad/s$^2$)")
+
+    ax = fig.add_subplot(gs[0, 3:6])
+    for c, col in zip(("tau_x", "tau_y", "tau_z"), ("tab:blue", "tab:orange", "tab:green")):
+        ax.plot(t, tr[c], color=col, label=r"$\tau_%s$" % c[-1])
+    _mark_events(ax, fl)
+    ax.set_title(r"torque components $\tau_{VARP}$ (eq. 69)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("torque (N m)")
+    ax.legend(loc="upper right", ncol=3)
+
+    ax = fig.add_subplot(gs[1, 0:3])
+    ax.plot(t, tr["dist"], color="tab:blue", label="distance")
+    _mark_events(ax, fl, legend=True)
+    s = fl.summary
+    if isinstance(s, dict) and isinstance(s.get("time_to_target"), (int, float)) \
+            and math.isfinite(s["time_to_target"]):
+        ax.axvline(s["time_to_target"], color="tab:green", ls="--", lw=1.2,
+                   label="settled (%.1f s)" % s["time_to_target"])
+    ax.set_title("distance to the current target" if fl.shifts else "distance to target")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("distance (m)")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right")
+
+    ax = fig.add_subplot(gs[1, 3:6])
+    ax.plot(t, tr["tilt_deg"], color="tab:blue")
+    _mark_events(ax, fl)
+    ax.set_title(r"inclination to vertical $\theta = \arccos(e_z^T R e_z)$")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(r"$\theta$ (deg)")
+    ax.set_ylim(bottom=0)
+
+    ax = fig.add_subplot(gs[2, 0:2])
+    _rpm_panel(ax, fl, np.ones(len(t), bool), "rotor speeds, whole flight")
+    _mark_events(ax, fl)
+    ax.legend(loc="upper right", ncol=1, fontsize=8)
+
+    if window is None:
+        w0, w1, why = fl.early_window()
+    else:
+        w0, w1 = window
+        why = "chosen window"
+    mask = (t >= w0) & (t <= w1)
+    if mask.sum() < 2:
+        raise InputError("%s: fewer than two samples in the window [%g, %g] s"
+                         % (os.path.join(fl.dir, "trajectory.csv"), w0, w1))
+    ax = fig.add_subplot(gs[2, 2:4])
+    _rpm_panel(ax, fl, mask, "rotor speeds, %.4g-%.4g s (%s)" % (w0, w1, why))
+    _mark_events(ax, fl)
+    ax.set_xlim(w0, w1)
+
+    ax = fig.add_subplot(gs[2, 4:6])
+    rp = np.vstack([tr["rpm%d" % (i + 1)][mask] for i in range(4)])
+    with np.errstate(invalid="ignore"):
+        mean = np.mean(rp, axis=0)
+    for i in range(4):
+        ax.plot(t[mask], rp[i] - mean, color=ROTOR_COLORS[i], ls=ROTOR_STYLES[i], lw=1.3,
+                label="rotor %d" % (i + 1))
+    _mark_events(ax, fl)
+    ax.set_xlim(w0, w1)
+    ax.set_title("rotor speed minus 4-rotor mean, %.4g-%.4g s" % (w0, w1))
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("speed difference (RPM)")
+    ax.legend(loc="upper right", ncol=2, fontsize=8)
+
+    st = fl.status_line()
+    fig.suptitle("%s: control figures\n%s%s" % (fl.title(), fl.params_line(),
+                                                  ("\n" + st) if st else ""), fontsize=12)
+    return pc.save_png(fig, out)
+
+
+# -- overlay --------------------------------------------------------------------------------------
+def plot_overlay(flights, labels, out):
+    pc.apply_style()
+    fig = plt.figure(figsize=(16, 12))
+    gs = fig.add_gridspec(2, 2, height_ratios=[1.7, 1], hspace=0.18, wspace=0.08, left=0.05,
+                          right=0.98, top=0.89, bottom=0.06)
+    cmap = plt.get_cmap("tab10")
+    allpts = np.vstack([f.pos() for f in flights] +
+                       [np.array([q for _, q in f.targets]) for f in flights])
+    handles = []
+    for j, ((elev, azim), sub) in enumerate(VIEWS):
+        ax = fig.add_subplot(gs[0, j], projection="3d")
+        hs = []
+        for k, (f, lab) in enumerate(zip(flights, labels)):
+            p = f.pos()
+            h, = ax.plot(p[:, 0], p[:, 1], p[:, 2], color=cmap(k % 10), lw=1.5, label=lab)
+            hs.append(h)
+            ax.scatter([p[-1, 0]], [p[-1, 1]], [p[-1, 2]], s=110, facecolors="none",
+                       edgecolors=cmap(k % 10), linewidths=1.5, depthshade=False)
+            if f.impulses:
+                ip = np.array([q for _, q, _ in f.impulses])
+                ax.scatter(ip[:, 0], ip[:, 1], ip[:, 2], marker="*", s=160, c="red",
+                           depthshade=False)
+        _set_3d_limits(ax, allpts, equal=(j == 0))
+        ax.view_init(elev=elev, azim=azim)
+        hs += _draw_markers_3d(ax, flights[0])
+        for f in flights[1:]:
+            a = np.array([q for _, q in f.targets])
+            b = np.array([q for _, q in flights[0].targets])
+            if a.shape != b.shape or not np.allclose(a, b):
+                ax.scatter(a[:, 0], a[:, 1], a[:, 2], marker="+", s=80, c="magenta",
+                           depthshade=False)
+        s0 = flights[0].start()
+        hst = ax.scatter([s0[0]], [s0[1]], [s0[2]], s=160, facecolors="none", edgecolors="red",
+                         linewidths=1.8, depthshade=False, label="start")
+        _label_axes_3d(ax)
+        ax.set_title("%s (elev %d, azim %d)" % (sub, elev, azim))
+        if j == 0:
+            handles = hs + [hst]
+    fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 8), frameon=False,
+               bbox_to_anchor=(0.5, 0.96))
+    ax = fig.add_subplot(gs[1, 0])
+    for k, (f, lab) in enumerate(zip(flights, labels)):
+        ax.plot(f.tr["t"], f.tr["dist"], color=cmap(k % 10), label=lab)
+    ax.set_title("distance to the current target")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("distance (m)")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right")
+    ax = fig.add_subplot(gs[1, 1])
+    for k, (f, lab) in enumerate(zip(flights, labels)):
+        ax.plot(f.tr["t"], f.tr["tilt_deg"], color=cmap(k % 10), label=lab)
+    ax.set_title("inclination to vertical")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(r"$\theta$ (deg)")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right")
+    names = sorted({f.name for f in flights})
+    fig.suptitle("Overlay of %d flights (%s): %s" % (len(flights), ", ".join(names),
+                                                     " vs ".join(labels)), fontsize=13)
+    return pc.save_png(fig, out)
+
+
+# -- driver ---------------------------------------------------------------------------------------
+def plot_dir(d, out_dir, window):
+    fl = Flight(d)
+    od = out_dir or d
+    a = plot_trajectory(fl, os.path.join(od, "trajectory.png"))
+    b = plot_control(fl, os.path.join(od, "control.png"), window)
+    print("%s: wrote %s, %s" % (fl.name, a, b))
+
+
+def parse_window(text):
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError("--window wants T0,T1 (s), got %r" % text)
+    if not b > a:
+        raise argparse.ArgumentTypeError("--window: T1 must exceed T0")
+    return a, b
+
+
+def main():
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("dir", nargs="?", help="one flight directory (trajectory.csv, config.ini)")
+    g.add_argument("--all", metavar="PAPER_DIR",
+                   help="plot every scenario subdirectory of PAPER_DIR")
+    g.add_argument("--overlay", nargs="+", metavar="DIR", help="overlay these flights")
+    ap.add_argument("--labels", help="comma-separated legend labels for --overlay")
+    ap.add_argument("--out", help="output directory (DIR/--all) or PNG file (--overlay)")
+    ap.add_argument("--window", type=parse_window,
+                    help="time window T0,T1 (s) of the early rotor-speed panels "
+                         "(default: first 10 s, or from 2 s before the first impulse/shift)")
+    a = ap.parse_args()
+
+    if a.overlay:
+        if not a.out:
+            ap.error("--overlay needs --out F.png")
+        labels = a.labels.split(",") if a.labels else [
+            os.path.basename(os.path.normpath(d)) for d in a.overlay]
+        if len(labels) != len(a.overlay):
+            ap.error("--labels has %d label(s) for %d directories" % (len(labels), len(a.overlay)))
+        flights = [Flight(d) for d in a.overlay]
+        print("wrote %s" % plot_overlay(flights, labels, a.out))
+        return 0
+    if a.labels:
+        ap.error("--labels is only for --overlay")
+
+    if a.all:
+        if not os.path.isdir(a.all):
+            raise InputError("missing directory %s" % a.all)
+        subs = sorted(e for e in os.listdir(a.all)
+                      if os.path.isdir(os.path.join(a.all, e)) and any(
+                          os.path.exists(os.path.join(a.all, e, f))
+                          for f in ("trajectory.csv", "summary.json")))
+        if not subs:
+            raise InputError("%s has no scenario subdirectory (none holds trajectory.csv)"
+                             % a.all)
+        failed = []
+        for s in subs:
+            try:
+                plot_dir(os.path.join(a.all, s), os.path.join(a.out, s) if a.out else None,
+                         a.window)
+            except InputError as e:
+                sys.stderr.write("%s: error: %s\n" % (PROG, e))
+                failed.append(s)
+        if failed:
+            sys.stderr.write("%s: error: %d of %d scenario(s) failed: %s\n"
+                             % (PROG, len(failed), len(subs), ", ".join(failed)))
+            return 1
+        return 0
+
+    if not os.path.isdir(a.dir):
+        raise InputError("missing directory %s" % a.dir)
+    plot_dir(a.dir, a.out, a.window)
+    return 0
+
+
+if __name__ == "__main__":
+    pc.run_main(PROG, main)

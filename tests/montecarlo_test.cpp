@@ -1,0 +1,350 @@
+// `varp montecarlo` driven as a user would (the built binary VARP_EXE): the results do not depend
+// on --jobs or the MPI rank count, a killed study resumes to the outputs of an uninterrupted one,
+// a failure's replay command reproduces the flight, the Wilson interval is right, and bad input
+// is refused (exit 2) without touching anything.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::size_t count_lines(const fs::path& p) {
+  const std::string t = read_file(p);
+  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
+}
+
+/// The number after "key": in a JSON text (first occurrence); NaN for null or absent.
+double json_number(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-+0-9.eE]+|null)")) || m[1] == "null")
+    return std::nan("");
+  return std::stod(m[1]);
+}
+
+std::string json_text(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([^,\\n]+)"))) return {};
+  return m[1];
+}
+
+/// A simple CSV reader (fields may be double-quoted); rows as name -> text.
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::istringstream in(read_file(p));
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  const auto fields = [](const std::string& l) {
+    std::vector<std::string> f(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      const char c = l[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < l.size() && l[i + 1] == '"') {
+          f.back() += '"';
+          ++i;
+        } else if (c == '"') {
+          quoted = false;
+        } else {
+          f.back() += c;
+        }
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        f.emplace_back();
+      } else {
+        f.back() += c;
+      }
+    }
+    return f;
+  };
+  while (std::getline(in, line)) {
+    const auto f = fields(line);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    std::map<std::string, std::string> r;
+    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) r[header[i]] = f[i];
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+class montecarlo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("varp_montecarlo_test-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  /// Run `PREFIX varp ARGS` (ARGS as shell words) in the working directory.
+  Result run(const std::string& args, const std::string& prefix = "") const {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + " '" VARP_EXE "' " + args +
+                            " > stdout.txt 2> stderr.txt";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(dir_ / "stdout.txt");
+    r.err = read_file(dir_ / "stderr.txt");
+    return r;
+  }
+
+  /// Start `varp ARGS` in the background, SIGKILL it once `log` holds at least `rows` lines.
+  /// Returns false if the study finished first.
+  bool kill_midway(const std::string& args, const fs::path& log, std::size_t rows) const {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VARP_EXE "' " + args + " >/dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    bool killed = false;
+    for (;;) {
+      int status = 0;
+      if (::waitpid(pid, &status, WNOHANG) == pid) break;  // finished on its own
+      if (fs::exists(log) && count_lines(log) >= rows) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        killed = WIFSIGNALED(status);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return killed;
+  }
+
+  fs::path dir_;
+};
+
+const char* const kOutputs[] = {"samples.csv", "summary.json", "failures.csv", "config.ini"};
+
+void expect_same_outputs(const fs::path& a, const fs::path& b) {
+  for (const char* f : kOutputs) {
+    ASSERT_TRUE(fs::exists(a / f)) << a / f;
+    EXPECT_EQ(read_file(a / f), read_file(b / f)) << f << " differs between " << a << " and " << b;
+  }
+}
+
+constexpr const char* kStudy =
+    "montecarlo --samples 60 --seed 11 --scenario horizontal --sim.tf=60 --disturbance.random_count=1 "
+    "--init.tilt_max_deg=35";
+
+TEST_F(montecarlo, WritesTheFiveFilesWithOneRowPerFlightAndNoTrajectories) {
+  const Result r = run(std::string(kStudy) + " --jobs 2 --out mc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_ / "mc")) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"config.ini", "failures.csv", "manifest.json", "samples.csv",
+                                             "summary.json"}));
+  const auto rows = read_csv(dir_ / "mc" / "samples.csv");
+  ASSERT_EQ(rows.size(), 60u);
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].at("index"), std::to_string(i));
+  EXPECT_FALSE(fs::exists(dir_ / "mc.partial")) << "the partial logs are removed once committed";
+  // Timestamps only in the manifest.
+  EXPECT_EQ(read_file(dir_ / "mc" / "summary.json").find("utc"), std::string::npos);
+  EXPECT_NE(read_file(dir_ / "mc" / "manifest.json").find("created_utc"), std::string::npos);
+  EXPECT_NE(read_file(dir_ / "mc" / "config.ini").find("random = true"), std::string::npos);
+}
+
+TEST_F(montecarlo, JobsOneAndTwoGiveByteIdenticalResults) {
+  const Result a = run(std::string(kStudy) + " --jobs 1 --out j1");
+  const Result b = run(std::string(kStudy) + " --jobs 2 --out j2");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  expect_same_outputs(dir_ / "j1", dir_ / "j2");
+  // And the study has both outcomes, so that the comparison covers failures.csv rows.
+  const auto failures = read_csv(dir_ / "j1" / "failures.csv");
+  EXPECT_GT(failures.size(), 0u);
+  EXPECT_LT(failures.size(), 60u);
+}
+
+TEST_F(montecarlo, OneAndTwoMpiRanksGiveByteIdenticalResults) {
+#ifndef VARP_HAVE_MPI
+  GTEST_SKIP() << "varp built without MPI";
+#endif
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not on PATH";
+  const std::string mpi =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe";
+  const Result a = run(std::string(kStudy) + " --jobs 1 --out r1", mpi + " -np 1");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const Result b = run(std::string(kStudy) + " --jobs 1 --out r2", mpi + " -np 2");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const Result c = run(std::string(kStudy) + " --jobs 2 --out plain");
+  ASSERT_EQ(c.code, 0) << c.err;
+  expect_same_outputs(dir_ / "r1", dir_ / "r2");
+  expect_same_outputs(dir_ / "r1", dir_ / "plain");
+  // Both ranks did a share of the flights (rank 0 reports its own count).
+  EXPECT_NE(b.out.find("flown"), std::string::npos) << b.out;
+  EXPECT_EQ(b.out.find("60 flown"), std::string::npos) << "rank 0 flew everything: " << b.out;
+}
+
+TEST_F(montecarlo, KilledStudyResumesToTheOutputsOfAnUninterruptedOne) {
+  const std::string study = "montecarlo --samples 3000 --sim.tf=30 --seed 5 --jobs 2 --quiet";
+  ASSERT_TRUE(kill_midway(study + " --out killed", dir_ / "killed.partial" / "samples-r0.log", 200))
+      << "the study finished before it could be killed";
+  ASSERT_FALSE(fs::exists(dir_ / "killed")) << "a killed study has no outputs";
+  const std::size_t logged = count_lines(dir_ / "killed.partial" / "samples-r0.log");
+  ASSERT_GE(logged, 200u);
+  ASSERT_LT(logged, 3000u);
+
+  const Result resumed = run("montecarlo --samples 3000 --sim.tf=30 --seed 5 --jobs 2 --out killed");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(resumed.out, m, std::regex("(\\d+) flown, (\\d+) resumed"))) << resumed.out;
+  EXPECT_GE(std::stoul(m[2]), logged - 2) << "the logged flights were not flown again";  // a kill may cut one line
+  EXPECT_EQ(std::stoul(m[1]) + std::stoul(m[2]), 3000u);
+
+  const Result ref = run(study + " --out reference");
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  expect_same_outputs(dir_ / "killed", dir_ / "reference");
+  EXPECT_FALSE(fs::exists(dir_ / "killed.partial"));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST_F(montecarlo, ReplayCommandOfAFailureReproducesItsSummary) {
+  const Result r = run(std::string(kStudy) + " --out mc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto samples = read_csv(dir_ / "mc" / "samples.csv");
+  const auto failures = read_csv(dir_ / "mc" / "failures.csv");
+  ASSERT_FALSE(failures.empty());
+  std::size_t n_fail = 0;
+  for (const auto& s : samples) n_fail += s.at("success") == "0";
+  EXPECT_EQ(failures.size(), n_fail);
+  // Replay the first and the last failure.
+  for (const auto* f : {&failures.front(), &failures.back()}) {
+    const std::string replay = f->at("replay");
+    ASSERT_EQ(replay.rfind("varp simulate ", 0), 0u) << replay;
+    EXPECT_NE(replay.find("--sim.seed=" + f->at("seed")), std::string::npos) << replay;
+    EXPECT_NE(replay.find("--scenario=horizontal"), std::string::npos) << replay;
+    EXPECT_NE(replay.find("--disturbance.random_count=1"), std::string::npos) << replay;
+    const std::string args = replay.substr(std::string("varp ").size());
+    const Result s = run(args);  // writes ./replay in the working directory
+    ASSERT_TRUE(s.code == 0 || s.code == 3) << s.err;
+    const std::string json = read_file(dir_ / "replay" / "summary.json");
+    const auto& row = samples.at(std::stoul(f->at("index")));
+    EXPECT_EQ(json_text(json, "final_distance"), row.at("final_distance"));
+    EXPECT_EQ(json_text(json, "final_distance"), f->at("final_distance"));
+    const std::string ttt = json_text(json, "time_to_target");
+    EXPECT_EQ(ttt == "null" ? std::string() : ttt, row.at("time_to_target"));
+    EXPECT_EQ(json_text(json, "max_tilt_deg"), row.at("max_tilt_deg"));
+    EXPECT_EQ(json_text(json, "peak_effort"), row.at("peak_effort"));
+    EXPECT_EQ(json_text(json, "status"), "\"" + row.at("status") + "\"");
+  }
+}
+
+TEST_F(montecarlo, WilsonIntervalContainsTheRateAndHasTheRightWidth) {
+  const Result r = run(std::string(kStudy) + " --out mc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = read_file(dir_ / "mc" / "summary.json");
+  const auto samples = read_csv(dir_ / "mc" / "samples.csv");
+  std::size_t k = 0;
+  for (const auto& s : samples) {
+    const bool success = s.at("status") == "ok" && !s.at("time_to_target").empty() && s.at("realizable") == "1";
+    EXPECT_EQ(s.at("success"), success ? "1" : "0");
+    k += success;
+  }
+  const double n = 60.0;
+  EXPECT_EQ(json_number(json, "successes"), static_cast<double>(k));
+  ASSERT_GT(k, 0u);
+  ASSERT_LT(k, 60u);
+  const double rate = json_number(json, "success_rate"), lo = json_number(json, "lower"),
+               hi = json_number(json, "upper");
+  EXPECT_EQ(rate, static_cast<double>(k) / n);
+  EXPECT_LE(lo, rate);
+  EXPECT_GE(hi, rate);
+  // Independently: the roots in p of (p_hat - p)^2 = z^2 p (1 - p) / n.
+  const double z = 1.959963984540054, ph = static_cast<double>(k) / n;
+  const double a = 1.0 + z * z / n, b = -(2.0 * ph + z * z / n), c = ph * ph;
+  const double disc = std::sqrt(b * b - 4.0 * a * c);
+  EXPECT_NEAR(lo, (-b - disc) / (2.0 * a), 1e-12);
+  EXPECT_NEAR(hi, (-b + disc) / (2.0 * a), 1e-12);
+  EXPECT_NEAR(hi - lo, disc / a, 1e-12);
+  // The quantiles are ordered.
+  for (const char* d : {"time_to_target", "peak_effort", "max_tilt_deg", "min_rotor_speed", "max_rotor_speed"}) {
+    const auto at = json.find("\"" + std::string(d) + "\": {");
+    ASSERT_NE(at, std::string::npos) << d;
+    const std::string sub = json.substr(at, json.find('}', at) - at);
+    double prev = -INFINITY;
+    for (const char* q : {"min", "q05", "q25", "median", "q75", "q95", "max"}) {
+      const double x = json_number(sub, q);
+      EXPECT_GE(x, prev) << d << " " << q;
+      prev = x;
+    }
+  }
+}
+
+TEST_F(montecarlo, ZeroOrNegativeSamplesAreRefusedWithoutOutputs) {
+  for (const char* bad : {"0", "-3"}) {
+    const Result r = run(std::string("montecarlo --samples ") + bad + " --out mc");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("--samples"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "mc"));
+    EXPECT_FALSE(fs::exists(dir_ / "mc.partial"));
+  }
+  const Result r = run("montecarlo --samples 5 --sim.dt=-1 --out mc");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--sim.dt"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "mc.partial"));
+}
+
+TEST_F(montecarlo, ResumingWithAChangedConfigurationIsRefusedAndTouchesNothing) {
+  const std::string study = "montecarlo --samples 3000 --sim.tf=30 --jobs 2 --quiet --out mc";
+  // An existing, complete --out of an earlier study ...
+  ASSERT_EQ(run("montecarlo --samples 10 --sim.tf=5 --quiet --out mc").code, 0);
+  const std::string old_samples = read_file(dir_ / "mc" / "samples.csv");
+  // ... and an interrupted rerun into it.
+  ASSERT_TRUE(kill_midway(study, dir_ / "mc.partial" / "samples-r0.log", 100));
+  const std::string fp = read_file(dir_ / "mc.partial" / "fingerprint");
+  const std::string log = read_file(dir_ / "mc.partial" / "samples-r0.log");
+  for (const char* changed : {" --gains.C1=3", " --seed 2", " --disturbance.random_count=1"}) {
+    const Result r = run(study + changed);
+    EXPECT_EQ(r.code, 2) << changed;
+    EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("different configuration"), std::string::npos) << r.err;
+    EXPECT_EQ(read_file(dir_ / "mc.partial" / "fingerprint"), fp);
+    EXPECT_EQ(read_file(dir_ / "mc.partial" / "samples-r0.log"), log);
+    EXPECT_EQ(read_file(dir_ / "mc" / "samples.csv"), old_samples);
+  }
+  // --jobs and --quiet are not part of the configuration: this one resumes.
+  const Result ok = run("montecarlo --samples 3000 --sim.tf=30 --jobs 1 --out mc");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(read_csv(dir_ / "mc" / "samples.csv").size(), 3000u);
+}
+
+}  // namespace

@@ -1,0 +1,451 @@
+// `varp stability` and the hover linearisation (studies/linearize.hpp): the finite-difference
+// Jacobian against closed forms, NOTES.md's hover data points and the drag crossing against the
+// Routh-Hurwitz boundary, the grids (jobs-independent, rows equal to direct flights), the step
+// brackets (rerun directly) and the rejection of bad options.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "catalog.hpp"
+#include "config.hpp"
+#include "flight.hpp"
+#include "linearize.hpp"
+#include "output.hpp"
+#include "params.hpp"
+
+namespace varp {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------------
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> v;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = s.find(sep, start);
+    v.push_back(s.substr(start, k == std::string::npos ? std::string::npos : k - start));
+    if (k == std::string::npos) return v;
+    start = k + 1;
+  }
+}
+
+/// A CSV file as a header and rows of cells (no quoting: the study's files have none).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> lines;  // raw rows
+  int col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Csv read_csv(const fs::path& p) {
+  Csv c;
+  std::istringstream in(read_file(p));
+  std::string line;
+  if (std::getline(in, line)) c.header = split(line, ',');
+  while (std::getline(in, line)) {
+    c.lines.push_back(line);
+    c.rows.push_back(split(line, ','));
+  }
+  return c;
+}
+
+/// Every number following `"key": ` in a JSON text, in order.
+std::vector<double> json_numbers(const std::string& text, const std::string& key) {
+  std::vector<double> v;
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    v.push_back(std::stod((*it)[1].str()));
+  return v;
+}
+
+/// NOTES.md's checked gain set (section "Stability").
+Gains notes_gains() {
+  Gains g;
+  g.C1 = 2.0;
+  g.l1 = 1.0;
+  g.C2 = 0.005;
+  g.l2 = 50.0;
+  g.Ceta = 0.1;
+  g.mu = 0.5;
+  return g;
+}
+const char* kNotesGainFlags =
+    "--gains.C1=2 --gains.l1=1 --gains.C2=0.005 --gains.l2=50 --gains.Ceta=0.1 --gains.mu=0.5";
+
+/// A fresh working directory per test; `run` executes VARP_EXE there.
+class stability_command : public ::testing::Test {
+ protected:
+  struct Result {
+    int code = -1;
+    std::string out, err;
+  };
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("varp_stability_test-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Result run(const std::string& args) const {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" VARP_EXE "' stability " + args +
+                            " > stdout.txt 2> stderr.txt";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(dir_ / "stdout.txt");
+    r.err = read_file(dir_ / "stderr.txt");
+    return r;
+  }
+  std::vector<std::string> entries_starting_with(const std::string& prefix) const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind(prefix, 0) == 0) v.push_back(n);
+    }
+    return v;
+  }
+  fs::path dir_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The Jacobian against closed forms
+// ---------------------------------------------------------------------------------------------
+
+/// A pure SO(3) attraction to Rt with friction: xi = -a Log(Rt^T R) + W, Wdot = -k Log(Rt^T R) - c W.
+/// In the local coordinates R = Rt Exp(dtheta) the field is exactly linear along each coordinate
+/// axis (Log(Exp(dtheta)) = dtheta, dexp^-1(dtheta) dtheta = dtheta), with Jacobian
+/// [[-a I, I], [-k I, -c I]].
+struct Attraction {
+  using state_type = LieState<3>;
+  using deriv_type = LieTangent<3>;
+  Mat3 Rt;
+  double a, k, c;
+  void operator()(const state_type& s, double, deriv_type& d) const {
+    const Vec3 L = so3::Log(Rt.transpose() * s.R);
+    d.xi = -a * L + s.x;
+    d.x = -k * L - c * s.x;
+  }
+};
+
+TEST(lie_jacobian, PureSo3AttractionAtARotatedEquilibriumMatchesItsClosedForm) {
+  Attraction sys{so3::Exp(Vec3(0.3, -1.1, 0.7)), 0.4, 2.5, 0.6};
+  LieState<3> eq;
+  eq.R = sys.Rt;
+  const Eigen::MatrixXd A = lie_jacobian(sys, eq);
+  Eigen::MatrixXd exact = Eigen::MatrixXd::Zero(6, 6);
+  exact.block<3, 3>(0, 0) = -sys.a * Mat3::Identity();
+  exact.block<3, 3>(0, 3) = Mat3::Identity();
+  exact.block<3, 3>(3, 0) = -sys.k * Mat3::Identity();
+  exact.block<3, 3>(3, 3) = -sys.c * Mat3::Identity();
+  EXPECT_LT((A - exact).cwiseAbs().maxCoeff(), 1e-7) << A;
+  // Its spectrum: s^2 + (a + c) s + (a c + k) = 0, a complex pair of real part -(a + c)/2.
+  const Spectrum sp = spectrum(A);
+  ASSERT_EQ(sp.eigenvalues.size(), 6u);
+  EXPECT_NEAR(sp.abscissa, -(sys.a + sys.c) / 2.0, 1e-7);
+  const double im = std::sqrt(sys.a * sys.c + sys.k - 0.25 * (sys.a + sys.c) * (sys.a + sys.c));
+  EXPECT_NEAR(sp.eigenvalues.front().imag(), im, 1e-7);  // sorted: +im first
+  for (std::size_t i = 1; i < sp.eigenvalues.size(); ++i)
+    EXPECT_LE(sp.eigenvalues[i].real(), sp.eigenvalues[i - 1].real());
+}
+
+/// eq. (68) linearised by hand at hover (R = I, W = 0, q = q_t, v = 0), delta = (dtheta, dW, dq, dv):
+///   dtheta' = dW;  dW' = -C1 dtheta - mu dW + C2 (dq_y, -dq_x, 0)  (tau2 = C2 e_z x (q_t - q));
+///   dq' = dv;      dv' = g (dtheta_y, -dtheta_x, -C_eta dq_z) - Gamma dv / M.
+/// Both tau2 frames agree at R = I (the two forms differ by R only, and eps = 0 there).
+Eigen::MatrixXd hover_jacobian_by_hand(const Config& c) {
+  const Gains& k = c.gains;
+  const VehicleParams& p = c.vehicle;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(12, 12);
+  A.block<3, 3>(0, 3) = Mat3::Identity();
+  A.block<3, 3>(3, 0) = -k.C1 * Mat3::Identity();
+  A.block<3, 3>(3, 3) = -k.mu * Mat3::Identity();
+  A(3, 7) = k.C2;
+  A(4, 6) = -k.C2;
+  A.block<3, 3>(6, 9) = Mat3::Identity();
+  A(9, 1) = p.g;
+  A(10, 0) = -p.g;
+  A(11, 8) = -p.g * k.Ceta;  // dvdot_z / dq_z = -g C_eta
+  for (int i = 0; i < 3; ++i) A(9 + i, 9 + i) = -p.drag[i] / p.mass;
+  return A;
+}
+
+TEST(hover_jacobian, ClosedLoopMatchesTheHandDerivedLinearisationInBothFrames) {
+  for (const Tau2Frame frame : {Tau2Frame::world, Tau2Frame::body}) {
+    Config c;
+    c.gains = notes_gains();
+    c.target.q = Vec3(4.0, -1.0, 2.0);
+    c.controller.tau2_frame = frame;
+    EXPECT_LT(hover_residual(c), 1e-12);
+    const Eigen::MatrixXd A = hover_jacobian(c);
+    EXPECT_LT((A - hover_jacobian_by_hand(c)).cwiseAbs().maxCoeff(), 1e-7)
+        << tau2_frame_text(frame) << "\n"
+        << A;
+  }
+}
+
+TEST(hover_jacobian, SpectralAbscissaAtZeroDragIsTheHorizontalQuarticsRoot) {
+  // Horizontal channel at Gamma = 0: s^4 + mu s^3 + C1 s^2 + g C2 = 0 has no s term, so by
+  // Routh-Hurwitz it has a root with positive real part; the vertical pair is +-i sqrt(g C_eta).
+  Config c;
+  c.gains = notes_gains();
+  c.vehicle.drag = Vec3::Zero();
+  const Spectrum sp = spectrum(hover_jacobian(c));
+  EXPECT_GT(sp.abscissa, 0.0);
+  const std::complex<double> s = sp.eigenvalues.front();
+  const Gains& k = c.gains;
+  const std::complex<double> quartic = s * s * s * s + k.mu * s * s * s + k.C1 * s * s + c.vehicle.g * k.C2;
+  EXPECT_LT(std::abs(quartic), 1e-8);
+}
+
+// ---------------------------------------------------------------------------------------------
+// NOTES.md's data points and the drag crossing, through the command
+// ---------------------------------------------------------------------------------------------
+
+/// The Routh-Hurwitz boundary of the horizontal channel with isotropic drag gamma (kg/s):
+/// p(s) = (s^2 + mu s + C1)(s^2 + b s) + g C2, b = gamma / M, has a pair on the imaginary axis
+/// where a3 a2 a1 = a1^2 + a3^2 a0 (a3 = mu + b, a2 = C1 + mu b, a1 = C1 b, a0 = g C2).
+double hurwitz_crossing(const Gains& k, const VehicleParams& p) {
+  const auto h = [&](double gamma) {
+    const double b = gamma / p.mass, a3 = k.mu + b, a2 = k.C1 + k.mu * b, a1 = k.C1 * b, a0 = p.g * k.C2;
+    return a3 * a2 * a1 - a1 * a1 - a3 * a3 * a0;
+  };
+  double lo = 0.0, hi = 0.01;  // h(0) < 0 (unstable), h(0.01) > 0
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (h(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST_F(stability_command, ReproducesTheNotesHoverAbscissaeAndTheDragCrossing) {
+  const Result r = run(std::string("--out run --analyses hover,drag --drag-sweep 0:0.1:11 ") + kNotesGainFlags);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"hover.json", "drag_sweep.csv", "drag_crossing.json", "config.ini", "manifest.json"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "run" / f)) << f;
+
+  // NOTES.md: +0.0032 at Gamma = 0, -0.0046 at 0.01 I, -0.075 at diag(0.1, 0.1, 0.1); tolerance:
+  // half a unit of the last digit NOTES.md gives.
+  const Csv d = read_csv(dir_ / "run/drag_sweep.csv");
+  std::map<std::string, std::map<std::string, double>> a;  // variant -> gamma -> abscissa
+  for (const auto& row : d.rows)
+    if (row[d.col("kind")] == "isotropic")
+      a[row[d.col("variant")]][row[d.col("gamma")]] = std::stod(row[d.col("spectral_abscissa")]);
+  ASSERT_EQ(a.size(), 2u);
+  for (const auto& [variant, by_gamma] : a) {
+    ASSERT_TRUE(by_gamma.count("0") && by_gamma.count("0.01") && by_gamma.count("0.1")) << variant;
+    EXPECT_GT(by_gamma.at("0"), 0.0) << variant;
+    EXPECT_LT(by_gamma.at("0.01"), 0.0) << variant;
+    EXPECT_NEAR(by_gamma.at("0"), 0.0032, 5e-5) << variant;
+    EXPECT_NEAR(by_gamma.at("0.01"), -0.0046, 5e-5) << variant;
+    EXPECT_NEAR(by_gamma.at("0.1"), -0.075, 5e-4) << variant;
+  }
+
+  // The crossing: inside (0, 0.01), bisected to 1e-6, on the Routh-Hurwitz boundary.
+  const std::string cj = read_file(dir_ / "run/drag_crossing.json");
+  const std::vector<double> crossings = json_numbers(cj, "crossing");
+  ASSERT_EQ(crossings.size(), 2u) << cj;
+  Config c;
+  c.gains = notes_gains();
+  const double exact = hurwitz_crossing(c.gains, c.vehicle);
+  for (const double x : crossings) {
+    EXPECT_GT(x, 0.0);
+    EXPECT_LT(x, 0.01);
+    EXPECT_NEAR(x, exact, 1e-6);
+  }
+
+  // hover.json at the configured drag diag(0.1, 0.1, 0.15): the horizontal pair -0.0747 leads
+  // (the vertical pair is at -0.15 / (2 M) = -0.115).
+  const std::string hj = read_file(dir_ / "run/hover.json");
+  const std::vector<double> ab = json_numbers(hj, "spectral_abscissa");
+  ASSERT_EQ(ab.size(), 2u) << hj;
+  for (const double x : ab) EXPECT_NEAR(x, -0.075, 5e-4);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Grids
+// ---------------------------------------------------------------------------------------------
+
+const char* kGridArgs =
+    "--analyses gains,basin --x gains.C1=2:6:3 --y gains.C2=log:0.01:0.04:3 "
+    "--tilt 0:40:3 --omega 0:1:3 --yaw 0,90";
+
+TEST_F(stability_command, GridsAreByteIdenticalForOneAndTwoJobsAndRowsEqualDirectFlights) {
+  const Result r1 = run(std::string("--out j1 --jobs 1 ") + kGridArgs);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  const Result r2 = run(std::string("--out j2 --jobs 2 ") + kGridArgs);
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  for (const char* f : {"gain_map.csv", "basin.csv", "config.ini"})
+    EXPECT_EQ(read_file(dir_ / "j1" / f), read_file(dir_ / "j2" / f)) << f;
+  EXPECT_TRUE(entries_starting_with("j1.partial").empty());  // resume logs removed
+
+  // gain_map.csv: 2 variants x 3 x 3, the header names the parameters; a row equals a direct flight.
+  const Csv g = read_csv(dir_ / "j1/gain_map.csv");
+  ASSERT_EQ(g.rows.size(), 18u);
+  EXPECT_EQ(g.header[2], "gains.C1");
+  EXPECT_EQ(g.header[3], "gains.C2");
+  EXPECT_EQ(g.rows[0][3], "0.01");
+  EXPECT_EQ(g.rows[1][3], "0.02");  // geometric: sqrt(0.01 * 0.04)
+  const auto flight_cells = [](const Summary& s) {
+    return std::string(to_string(s.status)) + "," + (s.time_to_target ? csv_number(*s.time_to_target) : "") + "," +
+           csv_number(s.final_distance) + "," + csv_number(s.peak_effort) + "," + (s.realizable ? "1" : "0") + "," +
+           csv_number(s.max_tilt_deg) + "," + csv_number(s.t_end);
+  };
+  {
+    const std::size_t k = 13;  // body frame, C1 = 4, C2 = 0.02
+    const auto& row = g.rows[k];
+    Config c;
+    apply_scenario(c, "horizontal");
+    c.controller.tau2_frame = row[1] == "body" ? Tau2Frame::body : Tau2Frame::world;
+    set_param(c, "gains.C1", row[2]);
+    set_param(c, "gains.C2", row[3]);
+    const std::string expected = row[0] + "," + row[1] + "," + row[2] + "," + row[3] + "," + flight_cells(run_flight(c));
+    EXPECT_EQ(g.lines[k], expected);
+  }
+
+  // basin.csv: the origin succeeds for every variant and yaw 0; a row equals a direct flight.
+  const Csv b = read_csv(dir_ / "j1/basin.csv");
+  ASSERT_EQ(b.rows.size(), 2u * 2u * 3u * 3u);
+  int origins = 0;
+  for (const auto& row : b.rows)
+    if (row[b.col("yaw_deg")] == "0" && row[b.col("tilt_deg")] == "0" && row[b.col("omega")] == "0") {
+      ++origins;
+      EXPECT_EQ(row[b.col("success")], "1") << row[1];
+      EXPECT_EQ(row[b.col("status")], "ok");
+    }
+  EXPECT_EQ(origins, 2);
+  {
+    const std::size_t k = 9 + 5;  // world frame, yaw 90, tilt 20, omega 1
+    const auto& row = b.rows[k];
+    ASSERT_EQ(row[2], "90");
+    Config c;
+    apply_scenario(c, "horizontal");
+    c.controller.tau2_frame = row[1] == "body" ? Tau2Frame::body : Tau2Frame::world;
+    const double deg = so3::kPi / 180.0;
+    const double yaw = std::stod(row[2]) * deg, tilt = std::stod(row[3]) * deg, omega = std::stod(row[4]);
+    c.init.rotvec = so3::Log(so3::Exp(yaw * Vec3::UnitZ()) * so3::Exp(tilt * Vec3::UnitX()));
+    c.init.omega = omega * Vec3::UnitX();
+    const Summary s = run_flight(c);
+    const bool success = s.status == FlightStatus::ok && s.time_to_target && s.realizable;
+    const std::string expected =
+        row[0] + "," + row[1] + "," + row[2] + "," + row[3] + "," + row[4] + "," + (success ? "1" : "0") + "," + flight_cells(s);
+    EXPECT_EQ(b.lines[k], expected);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Largest stable step
+// ---------------------------------------------------------------------------------------------
+
+/// Keeps the position of the last recorded row (the final state).
+class LastPosition final : public TrajectorySink {
+ public:
+  void row(const FlightSample& s) override { q_final = q(s.x); }
+  Vec3 q_final = Vec3::Zero();
+};
+
+TEST_F(stability_command, StepBracketsAreTightAndTheirEndsPassAndFailTheCriterion) {
+  const Result r = run("--out run --analyses dt --schemes lie-euler,rkmk2,rkmk45 --dt-tol 0.05");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv m = read_csv(dir_ / "run/max_dt.csv");
+  ASSERT_EQ(m.rows.size(), 3u);
+  EXPECT_EQ(m.header[0], "scheme");
+  EXPECT_EQ(m.header[1], "dt_stable");
+  EXPECT_EQ(m.header[2], "dt_unstable");
+  EXPECT_EQ(m.header[3], "criterion");
+  EXPECT_EQ(m.rows[2][0], "rkmk45");
+  EXPECT_EQ(m.rows[2][1], "n/a (adaptive)");
+
+  // The criterion, independently: the reference is rkmk4 at sim.dt / 16 of the base.
+  Config base;
+  apply_scenario(base, "horizontal");
+  const auto final_q = [](const Config& c, Summary& s) {
+    LastPosition sink;
+    s = run_flight(c, &sink);
+    return sink.q_final;
+  };
+  Config rc = base;
+  rc.sim.integrator = "rkmk4";
+  rc.sim.dt = base.sim.dt / 16;
+  Summary rs;
+  const Vec3 q_ref = final_q(rc, rs);
+  ASSERT_EQ(rs.status, FlightStatus::ok);
+  const auto passes = [&](const std::string& scheme, double dt) {
+    Config c = base;
+    c.sim.integrator = scheme;
+    c.sim.dt = dt;
+    Summary s;
+    const Vec3 qf = final_q(c, s);
+    return s.status == FlightStatus::ok && s.time_to_target.has_value() && (qf - q_ref).norm() <= 0.05;
+  };
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& row = m.rows[i];
+    const double lo = std::stod(row[1]), hi = std::stod(row[2]);
+    EXPECT_LT(lo, hi) << row[0];
+    EXPECT_LE((hi - lo) / lo, 0.01 + 1e-12) << row[0];
+    EXPECT_GE(lo, base.sim.dt) << row[0];
+    EXPECT_TRUE(passes(row[0], lo)) << row[0] << " at " << row[1];
+    EXPECT_FALSE(passes(row[0], hi)) << row[0] << " at " << row[2];
+  }
+  // Lie-Euler's bound is near the linear one for the attitude pair -mu/2 +- i sqrt(C1 - mu^2/4):
+  // |1 + h lambda| < 1 iff h < mu / C1 = 0.125 s (default gains).
+  EXPECT_NEAR(std::stod(m.rows[0][1]), 0.125, 0.02);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input
+// ---------------------------------------------------------------------------------------------
+
+TEST_F(stability_command, BadOptionsExitTwoNamingTheOptionAndLeaveNoOutput) {
+  struct Bad {
+    std::string args, message;
+  };
+  const std::vector<Bad> cases{
+      {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin)"},
+      {"--analyses gains --x gains.C1=8:1:8", "--x: reversed range '8:1:8'"},
+      {"--analyses gains --x gains.nope=1:8:8", "--x: unknown parameter 'gains.nope'"},
+      {"--analyses gains --y controller.tau2_frame=0:1:2", "--y: 'controller.tau2_frame' is not a numeric parameter"},
+      {"--analyses drag --drag-sweep 0:0.2", "--drag-sweep: expected 'LO:HI:N'"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run("--out run " + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find("varp stability: " + c.message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_TRUE(entries_starting_with("run").empty()) << c.args << ": leftover " << entries_starting_with("run").front();
+  }
+}
+
+}  // namespace
+}  // namespace varp
