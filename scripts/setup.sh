@@ -13,6 +13,7 @@ VARP_PACKAGES=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   openmpi-bin libopenmpi-dev
+  python3-matplotlib python3-numpy   # figures: studies/plots/*.py (run with /usr/bin/python3)
 )
 
 missing=()

@@ -8,8 +8,9 @@ namespace varp {
 // starts at the origin; z is up. Distances are a few metres, as the paper's panels suggest
 // (trajectory discrepancies "of the order of millimeters", speeds near hover). Final times are
 // long enough for every flight to settle within sim.arrive_tol with the default gains (the test
-// catalog_test.cpp checks it). Gain set 1 is Gains{} (NOTES.md's checked set); set 2 is faster
-// and wider (Section 3.9: "wider trajectory ... considerably lesser time").
+// catalog_test.cpp checks it). Gain set 1 is Gains{} (the defaults, README "Gains"); set 2 doubles
+// the positional steering C2 (Section 3.9: "wider trajectory"; the paper also says "considerably
+// lesser time", which this law does not show here: see README "What the results show").
 namespace {
 
 Gains gain_set_2() {
@@ -34,6 +35,9 @@ void base(Config& c, Vec3 target, double tf) {
   c.sim.tf = tf;
 }
 
+// Seeds of the four random-initial-condition scenarios: each gives an initial tilt of 15-20 deg,
+// the upper part of the distribution (README "Random initial conditions"); every one of seeds
+// 1-12 reaches the target, so the choice shows the harder cases, not the lucky ones.
 void random_ic(Config& c, std::uint64_t seed) {
   c.init.random = true;
   c.sim.seed = seed;
@@ -44,19 +48,19 @@ const std::vector<Entry>& entries() {
       {{"above", "Fig. 2", "target above the start, favourable initial conditions"},
        [](Config& c) { base(c, Vec3(2.0, 1.5, 3.0), 90.0); }},
       {{"above-random", "Fig. 3", "target above the start, random initial conditions"},
-       [](Config& c) { base(c, Vec3(2.0, 1.5, 3.0), 90.0); random_ic(c, 3); }},
+       [](Config& c) { base(c, Vec3(2.0, 1.5, 3.0), 90.0); random_ic(c, 4); }},
       {{"below", "Fig. 4", "target below the start, favourable initial conditions"},
        [](Config& c) { base(c, Vec3(2.0, 1.5, -3.0), 90.0); }},
       {{"below-random", "Fig. 5", "target below the start, random initial conditions"},
-       [](Config& c) { base(c, Vec3(2.0, 1.5, -3.0), 90.0); random_ic(c, 3); }},
+       [](Config& c) { base(c, Vec3(2.0, 1.5, -3.0), 90.0); random_ic(c, 5); }},
       {{"horizontal", "Fig. 6", "target at the same height, favourable initial conditions"},
        [](Config& c) { base(c, Vec3(4.0, 0.0, 0.0), 90.0); }},
       {{"horizontal-random", "Fig. 7", "target at the same height, random initial conditions"},
-       [](Config& c) { base(c, Vec3(4.0, 0.0, 0.0), 90.0); random_ic(c, 3); }},
+       [](Config& c) { base(c, Vec3(4.0, 0.0, 0.0), 90.0); random_ic(c, 7); }},
       {{"vertical", "Fig. 8", "target vertically below the start, favourable initial conditions"},
        [](Config& c) { base(c, Vec3(0.0, 0.0, -3.0), 90.0); }},
       {{"vertical-random", "Fig. 9", "target vertically below the start, random initial conditions"},
-       [](Config& c) { base(c, Vec3(0.0, 0.0, -3.0), 90.0); random_ic(c, 3); }},
+       [](Config& c) { base(c, Vec3(0.0, 0.0, -3.0), 90.0); random_ic(c, 6); }},
       {{"impulse-single", "Fig. 10", "one impulsive force (eq. 72) during the approach"},
        [](Config& c) {
          base(c, Vec3(4.0, 2.0, 2.0), 100.0);

@@ -196,7 +196,7 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
   const Config& cfg = cmd.config();
   const auto& vm = cmd.vm();
   std::vector<std::string> schemes =
-      vm.count("schemes") ? parse_names(vm["schemes"].as<std::string>()) : scheme_names();
+      vm.count("schemes") ? parse_names(vm["schemes"].as<std::string>()) : default_study_schemes();
   for (const auto& s : schemes)
     if (std::find(scheme_names().begin(), scheme_names().end(), s) == scheme_names().end()) {
       std::string valid;
@@ -424,7 +424,7 @@ int run_converge(const std::vector<std::string>& args) {
     cmd.own_options().add_options()
         ("problem", cli::po::value<std::string>()->default_value("flight"),
          "flight | rigid-body | so3-varp (see the file header)")
-        ("schemes", cli::po::value<std::string>(), "comma-separated schemes (default: all)")
+        ("schemes", cli::po::value<std::string>(), "comma-separated schemes (default: all but the negative control rkmk4-bad-weights)")
         ("dts", cli::po::value<std::string>()->default_value("0.04,0.02,0.01,0.005,0.0025,0.00125"),
          "steps of the fixed-step schemes (s)")
         ("tols", cli::po::value<std::string>()->default_value("1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10"),

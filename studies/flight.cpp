@@ -157,7 +157,13 @@ class FlightMonitor {
     sum_.status = status;
     sum_.reason = why;
     sum_.final_distance = s.dist;
-    last_ = s;  // the stopping state is written by flush() (outputs not evaluated there)
+    last_ = s;  // the stopping state is written by flush(); its outputs are not evaluated (NaN)
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    last_.eta = last_.effort = nan;
+    last_.tau.setConstant(nan);
+    last_.w2.setConstant(nan);
+    last_.rpm.setConstant(nan);
+    last_.tilt_deg = s.x.R.allFinite() ? inclination(s.x.R) * 180.0 / so3::kPi : nan;
     recorded_last_ = false;
     ++n_;
     return false;

@@ -143,7 +143,13 @@ std::string replay_command(const Config& base, const std::string& seed) {
   for (const auto& p : param_table()) {
     if (p.name == "init.random" || p.name == "sim.seed") continue;
     const std::string v = p.get(base);
-    if (v != p.get(ref)) argv.push_back("--" + p.name + "=" + v);
+    if (v == p.get(ref)) continue;
+    if (v.empty()) {  // an empty list: "--name=" is not accepted, "--name ''" is
+      argv.push_back("--" + p.name);
+      argv.push_back("");
+    } else {
+      argv.push_back("--" + p.name + "=" + v);
+    }
   }
   argv.push_back("--init.random=true");
   argv.push_back("--sim.seed=" + seed);
@@ -165,8 +171,9 @@ void check_out(fs::path out) {
                       "replace it");
 }
 
-void write_distribution(JsonWriter& j, std::vector<double> v) {
+void write_distribution(JsonWriter& j, std::vector<double> v, const char* population) {
   j.begin_object();
+  j.key("over").value(population);
   j.key("count").value(v.size());
   if (v.empty()) {
     for (const char* k : {"min", "q05", "q25", "median", "q75", "q95", "max", "mean"}) j.key(k).null();
@@ -296,7 +303,7 @@ int run_montecarlo(const std::vector<std::string>& args) {
       j.key("quantile_method").value("linear interpolation at (n - 1) p (type 7)");
       for (const auto& d : distribution_columns()) {
         j.key(d);
-        write_distribution(j, dist[d]);
+        write_distribution(j, dist[d], d == "time_to_target" ? "settled flights" : "all flights");
       }
       j.end_object();
       j.key("replay").value(replay_command(base, "SEED"));

@@ -732,7 +732,7 @@ Settings read_settings(const cli::RunCommand& cmd, const Config& base) {
   if (!(s.drag.lo >= 0.0)) throw ConfigError("--drag-sweep: drag must be non-negative, got " + s.drag.text());
   // dt
   const std::string st = vm["schemes"].as<std::string>();
-  s.schemes = parse_names("--schemes", st.empty() ? joined(scheme_names(), ",") : st, scheme_names(), "scheme");
+  s.schemes = parse_names("--schemes", st.empty() ? joined(default_study_schemes(), ",") : st, scheme_names(), "scheme");
   s.dt_tol = vm["dt-tol"].as<double>();
   if (!(s.dt_tol > 0.0) || !std::isfinite(s.dt_tol))
     throw ConfigError("--dt-tol: must be positive, got " + format_number(s.dt_tol));

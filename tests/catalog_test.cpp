@@ -99,6 +99,17 @@ TEST(CatalogRandom, RandomInitialConditionsRepeatForASeedAndChangeWithIt) {
   EXPECT_LE(v(xa).norm(), a.init.v_max);
 }
 
+// The four random-initial-condition scenarios are four different draws (not one seed reused).
+TEST(CatalogRandom, RandomScenariosStartFromDistinctStates) {
+  const char* names[] = {"above-random", "below-random", "horizontal-random", "vertical-random"};
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      const State a = initial_state(scenario(names[i])), b = initial_state(scenario(names[j]));
+      EXPECT_GT((a.R - b.R).norm() + (a.x.head<3>() - b.x.head<3>()).norm(), 1e-3)
+          << names[i] << " vs " << names[j];
+    }
+}
+
 // Timed shifts: drawn from the seed, with gaps in [gap_min, gap_max].
 TEST(CatalogShift, RandomShiftTimesAreSeededAndWithinTheGapBounds) {
   const Config c = scenario("shift-random-1");

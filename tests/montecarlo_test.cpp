@@ -166,6 +166,9 @@ constexpr const char* kStudy =
 TEST_F(montecarlo, WritesTheFiveFilesWithOneRowPerFlightAndNoTrajectories) {
   const Result r = run(std::string(kStudy) + " --jobs 2 --out mc");
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "no progress on stderr when it is not a terminal: " << r.err;
+  EXPECT_NE(r.out.find("60 flights"), std::string::npos) << r.out;
+  EXPECT_TRUE(run(std::string(kStudy) + " --quiet --out mc").out.empty()) << "--quiet";
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir_ / "mc")) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
@@ -297,7 +300,10 @@ TEST_F(montecarlo, WilsonIntervalContainsTheRateAndHasTheRightWidth) {
   EXPECT_NEAR(hi - lo, disc / a, 1e-12);
   // The quantiles are ordered.
   for (const char* d : {"time_to_target", "peak_effort", "max_tilt_deg", "min_rotor_speed", "max_rotor_speed"}) {
-    const auto at = json.find("\"" + std::string(d) + "\": {");
+    std::string key = "\"";
+    key += d;
+    key += "\": {";
+    const auto at = json.find(key);
     ASSERT_NE(at, std::string::npos) << d;
     const std::string sub = json.substr(at, json.find('}', at) - at);
     double prev = -INFINITY;

@@ -21,12 +21,13 @@ import math
 import os
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_common as pc  # noqa: E402
 from plot_common import InputError, np, plt  # noqa: E402
 
 PROG = "plot_flight.py"
-TRAJ_COLS = ["t", "qx", "qy", "qz", "dist", "tilt_deg", "effort", "tau_x", "tau_y", "tau_z",
+TRAJ_COLS = ["t", "qx", "qy", "qz", "R33", "dist", "tilt_deg", "effort", "tau_x", "tau_y", "tau_z",
              "rpm1", "rpm2", "rpm3", "rpm4", "target_index", "target_x", "target_y", "target_z"]
 ROTOR_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd"]
 ROTOR_STYLES = ["-", "--", "-.", (0, (1, 1.2))]  # rotors that coincide stay distinguishable
@@ -50,6 +51,7 @@ class Flight:
         for c in ("qx", "qy", "qz"):
             if not np.all(np.isfinite(self.tr[c])):
                 raise InputError("%s: column %s has non-finite values" % (tpath, c))
+        self._mask_stop_row(tpath)
         self.ini = pc.load_ini(cpath)
         self.summary = pc.load_json(os.path.join(d, "summary.json"), required=False)
         self.name = self._scenario_name(cpath)
@@ -108,6 +110,31 @@ class Flight:
             self.hover_rpm = float("nan")
         if not math.isfinite(self.hover_rpm):
             self.hover_rpm = pc.HOVER_RPM
+        self.rpm_band = []
+        for key in ("w_min", "w_max"):
+            try:
+                w = float(pc.ini_get(ini, cpath, "vehicle", key, "nan"))
+            except ValueError:
+                raise InputError("%s: [vehicle] %s is not a number" % (cpath, key))
+            if math.isfinite(w):
+                self.rpm_band.append((key, w * 60 / (2 * math.pi)))
+
+    def _mask_stop_row(self, tpath):
+        """A stopped flight (e.g. diverged) ends with a row whose derived columns (tilt, effort,
+        torques, rotor speeds) are all written as 0 although the attitude is tilted: they were
+        not evaluated. Plot them as gaps rather than as a drop to zero."""
+        tr = self.tr
+        derived = ["tilt_deg", "effort", "tau_x", "tau_y", "tau_z", "rpm1", "rpm2", "rpm3", "rpm4"]
+        last = len(tr["t"]) - 1
+        if all(tr[c][last] == 0 for c in derived):
+            r33 = tr["R33"][last]
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, r33)))) if math.isfinite(r33) else 0
+            if tilt > 1e-3:
+                for c in derived:
+                    tr[c][last] = math.nan
+                pc.warn(PROG, "%s: the last row (t=%g s) has tilt, effort, torques and rotor "
+                        "speeds all 0 although R33=%.6g (tilt %.3g deg); not plotted"
+                        % (tpath, tr["t"][last], r33, tilt))
 
     def _scenario_name(self, cpath):
         if isinstance(self.summary, dict) and self.summary.get("scenario"):
@@ -173,6 +200,10 @@ class Flight:
         fd = s.get("final_distance")
         if isinstance(fd, (int, float)):
             out.append("final distance %.3g m" % fd)
+        if s.get("realizable") is False:
+            ut = s.get("unrealizable_time")
+            out.append("rotor speeds outside [w_min, w_max]" +
+                       (" for %.3g s" % ut if isinstance(ut, (int, float)) else ""))
         if "targets_reached" in s:
             out.append("targets reached %s of %d" % (s["targets_reached"], self.n_targets))
         return ", ".join(out)
@@ -360,6 +391,15 @@ def _rpm_panel(ax, fl, mask, title, hover=True):
         any_finite |= bool(np.any(np.isfinite(r)))
         ax.plot(t, r, color=ROTOR_COLORS[i], ls=ROTOR_STYLES[i], lw=1.3,
                 label="rotor %d" % (i + 1))
+    # Realizable band [w_min, w_max], drawn only when the speeds come near it (within 5%).
+    rp = np.concatenate([fl.tr["rpm%d" % (i + 1)][mask] for i in range(4)])
+    rp = rp[np.isfinite(rp)]
+    if len(rp):
+        lo, hi = rp.min(), rp.max()
+        for key, w in fl.rpm_band:
+            if (key == "w_max" and hi > 0.95 * w) or (key == "w_min" and lo < 1.05 * w):
+                ax.axhline(w, color="dimgrey", ls="-.", lw=1.4, zorder=4,
+                           label="%s %.0f RPM" % (key, w))
     if hover:
         ax.axhline(fl.hover_rpm, color=pc.HOVER_COLOR, ls="--", lw=2.2, zorder=5,
                    label="hover %.0f RPM" % fl.hover_rpm)
@@ -408,7 +448,7 @@ def plot_control(fl, out, window=None):
     ax.set_xlabel("t (s)")
     ax.set_ylabel("distance (m)")
     ax.set_ylim(bottom=0)
-    ax.legend(loc="upper right")
+    ax.legend(loc="best")
 
     ax = fig.add_subplot(gs[1, 3:6])
     ax.plot(t, tr["tilt_deg"], color="tab:blue")

@@ -78,6 +78,7 @@ IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::stat
 struct SchemeInfo {
   int order = 0;
   bool adaptive = false;
+  bool negative_control = false;  // a deliberately flawed scheme (studies leave it out by default)
 };
 
 /// Throws std::invalid_argument for an unknown name.
@@ -89,13 +90,24 @@ inline SchemeInfo scheme_info(const std::string& name) {
   static const Row rows[] = {
       {"lie-euler", {1, false}},       {"euler-embedded", {1, false}}, {"rkmk2", {2, false}},
       {"cg3", {3, false}},             {"rkmk4", {4, false}},          {"rkmk45", {5, true}},
-      {"rkmk5-fixed", {5, false}},     {"rkmk4-bad-weights", {4, false}},
+      {"rkmk5-fixed", {5, false}},     {"rkmk4-bad-weights", {4, false, true}},
       {"cvode-bdf-quat", {5, true}},   {"cvode-adams-expc", {12, true}},
       {"arkode-dp5-expc", {5, true}},  {"arkode-v8-expc", {8, true}},
   };
   for (const auto& r : rows)
     if (name == r.name) return r.info;
   throw std::invalid_argument("unknown integrator '" + name + "'");
+}
+
+/// The schemes a study uses when none are named: every scheme but the negative controls.
+inline const std::vector<std::string>& default_study_schemes() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& n : scheme_names())
+      if (!scheme_info(n).negative_control) v.push_back(n);
+    return v;
+  }();
+  return names;
 }
 
 }  // namespace varp
