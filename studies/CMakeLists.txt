@@ -6,7 +6,8 @@ add_library(varp::studies ALIAS varp_studies)
 target_include_directories(varp_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(varp_studies PUBLIC varp::integrators NLopt::nlopt Boost::program_options Threads::Threads
                       PRIVATE varp_warnings)
-target_compile_definitions(varp_studies PUBLIC VARP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(varp_studies PUBLIC VARP_VERSION="${PROJECT_VERSION}"
+                           PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)

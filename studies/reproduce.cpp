@@ -4,6 +4,7 @@
 #include "reproduce.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "output.hpp"
 #include "params.hpp"
 #include "simulate.hpp"
+#include "studies.hpp"
 
 namespace varp {
 
@@ -78,6 +80,48 @@ std::string summary_md(const std::vector<Row>& rows) {
   return out;
 }
 
+/// Run a plotting script of studies/plots with /usr/bin/python3 (the plotting path: Debian's
+/// matplotlib, README). Throws if it fails.
+void run_plot(const std::string& script, const std::vector<std::string>& args) {
+  const fs::path path = fs::path(VARP_PLOTS_DIR) / script;
+  std::string cmd = "/usr/bin/python3 " + cli::shell_join({path.string()});
+  for (const auto& a : args) cmd += " " + cli::shell_join({a});
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0)
+    throw std::runtime_error("the plotting step '" + cmd + "' failed (exit status " + std::to_string(rc) +
+                             "); --no-figures skips it");
+}
+
+/// The studies of the report: each a `varp` command line (argv after "varp"), an output
+/// directory under --out, and its plotting script. Sizes fit in a few minutes on 2 cores.
+struct ReproStudy {
+  std::vector<std::string> args;
+  std::string dir;
+  int (*run)(const std::vector<std::string>&);
+  std::string plot;
+};
+
+const std::vector<ReproStudy>& reproduce_studies() {
+  static const std::vector<ReproStudy> list{
+      {{"converge", "--problem", "rigid-body", "--init.omega=1,0.5,2", "--init.rotvec=0.3,-0.2,0.1",
+        "--sim.tf=2"},
+       "converge-rigid-body", run_converge, "plot_converge.py"},
+      {{"converge", "--scenario", "impulse-double", "--sim.tf=12", "--disturbance.duration=0.05",
+        "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
+       "converge-flight", run_converge, "plot_converge.py"},
+      {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
+       run_stability, ""},
+      {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
+        "hover,drag"},
+       "stability-notes-gains", run_stability, ""},
+      {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
+       run_stability, ""},
+      {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
+       run_montecarlo, ""},
+  };
+  return list;
+}
+
 }  // namespace
 
 int run_reproduce(const std::vector<std::string>& args) {
@@ -87,9 +131,11 @@ int run_reproduce(const std::vector<std::string>& args) {
                         "flown and written to\nDIR/paper/<scenario>/ like `varp simulate`, with "
                         "DIR/paper/summary.csv and DIR/paper/summary.md.\nParameter flags and --config "
                         "apply to every scenario, after its own defaults.");
-    cmd.own_options().add_options()(
-        "scenarios", cli::po::value<std::string>(),
-        "comma-separated subset of the catalog (default: all, in the paper's order)");
+    cmd.own_options().add_options()
+        ("scenarios", cli::po::value<std::string>(),
+         "comma-separated subset of the catalog (default: all, in the paper's order)")
+        ("no-studies", cli::po::bool_switch(), "only the catalog (no convergence, stability, Monte Carlo)")
+        ("no-figures", cli::po::bool_switch(), "no figures and no report (no Python needed)");
     if (!cmd.parse(args)) return cli::exit_ok;
     if (cmd.vm().count("scenario")) throw cli::UsageError("--scenario: not used by reproduce (see --scenarios)");
     const fs::path out = cmd.out().value_or(fs::path("results"));
@@ -137,7 +183,25 @@ int run_reproduce(const std::vector<std::string>& args) {
       j.end_array().end_object();
       write_file_atomic(paper.path() / "manifest.json", j.str());
     }
+    const bool figures = !cmd.vm()["no-figures"].as<bool>();
+    if (figures) run_plot("plot_flight.py", {"--all", paper.path().string()});
     paper.commit();
+
+    if (!cmd.vm()["no-studies"].as<bool>()) {
+      for (const auto& st : reproduce_studies()) {
+        std::vector<std::string> a = st.args;
+        a.push_back("--out");
+        a.push_back((out / st.dir).string());
+        a.push_back("--quiet");
+        if (!cmd.quiet()) std::cerr << "  varp " << cli::shell_join(a) << "\n";
+        const std::vector<std::string> sub(a.begin() + 1, a.end());
+        const int rc = st.run(sub);
+        if (rc != cli::exit_ok)
+          throw std::runtime_error("the study 'varp " + cli::shell_join(a) + "' failed (exit " + std::to_string(rc) + ")");
+        if (figures && !st.plot.empty()) run_plot(st.plot, {(out / st.dir).string()});
+      }
+    }
+    if (figures) run_plot("report.py", {out.string()});
 
     int failed = 0;
     for (const auto& r : rows) failed += r.s.status != FlightStatus::ok;
