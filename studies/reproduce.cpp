@@ -195,7 +195,19 @@ int run_reproduce(const std::vector<std::string>& args) {
         a.push_back("--quiet");
         if (!cmd.quiet()) std::cerr << "  varp " << cli::shell_join(a) << "\n";
         const std::vector<std::string> sub(a.begin() + 1, a.end());
+        // The study's manifest records its own command line, not reproduce's.
+        const std::vector<std::string> saved = cli::invocation();
+        std::vector<std::string> argv_s{"varp"};
+        argv_s.insert(argv_s.end(), a.begin(), a.end());
+        std::vector<const char*> argv_c;
+        for (const auto& x : argv_s) argv_c.push_back(x.c_str());
+        cli::set_invocation(static_cast<int>(argv_c.size()), argv_c.data());
         const int rc = st.run(sub);
+        {
+          std::vector<const char*> back;
+          for (const auto& x : saved) back.push_back(x.c_str());
+          cli::set_invocation(static_cast<int>(back.size()), back.data());
+        }
         if (rc != cli::exit_ok)
           throw std::runtime_error("the study 'varp " + cli::shell_join(a) + "' failed (exit " + std::to_string(rc) + ")");
         if (figures && !st.plot.empty()) run_plot(st.plot, {(out / st.dir).string()});

@@ -49,8 +49,9 @@ def command_of(d):
     m = os.path.join(d, "manifest.json")
     if not os.path.exists(m):
         return None
-    c = load_json(m).get("command")
-    if not c:
+    j = load_json(m)
+    c = j.get("command_line") or j.get("command")
+    if not c or " " not in c:
         return None
     # Show the command as a user types it (the binary by its name).
     parts = c.split(" ", 1)

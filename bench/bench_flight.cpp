@@ -1,6 +1,12 @@
 // A 20 s double-VARP flight (DoubleVarpLoop: default gains and vehicle, tau2 world frame, target
 // (3, -2, 1) m, start at the origin tilted 0.3 rad with yaw 0.2 rad and body rate
-// (0.2, -0.15, 0.15) rad/s) with each SUNDIALS scheme, through run_scheme() as a flight calls it:
+// (0.2, -0.15, 0.15) rad/s) at matched accuracy (final error ~1e-8), through run_scheme() as a
+// flight calls it. Lie-group schemes:
+//   BM_Flight/rkmk4        dt = 0.02 s           (error 1.3e-8, 4000 RHS evaluations)
+//   BM_Flight/rkmk5-fixed  dt = 0.07 s           (error ~1e-8)
+//   BM_Flight/rkmk45       rtol = atol = 1e-9    (error 7.3e-9, ~2100 RHS evaluations)
+// (lie-euler and cg3 would need dt ~1e-9 s and ~1e-3 s for 1e-8: not benchmarked as flights.)
+// SUNDIALS schemes:
 //   BM_Flight/cvode-bdf-quat    rtol = atol = 5e-11
 //   BM_Flight/cvode-adams-expc  rtol = atol = 3e-10
 //   BM_Flight/arkode-dp5-expc   rtol = atol = 5e-9
@@ -49,10 +55,11 @@ const State& reference() {
   return ref;
 }
 
-void run_flight(benchmark::State& state, const char* scheme, double tol) {
+void run_flight(benchmark::State& state, const char* scheme, double tol, double dt = 0.01) {
   IntegratorOptions o;
   o.rtol = tol;
   o.atol = tol;
+  o.dt = dt;
   IntegratorStats st;
   State x;
   for (auto _ : state) {
@@ -69,6 +76,15 @@ void run_flight(benchmark::State& state, const char* scheme, double tol) {
   state.counters["final_error"] = so3::Log(x.R.transpose() * ref.R).norm() + (x.x - ref.x).norm();
   state.counters["tol"] = tol;
 }
+
+void BM_Flight_rkmk4(benchmark::State& state) { run_flight(state, "rkmk4", 1e-8, 0.02); }
+BENCHMARK(BM_Flight_rkmk4)->Name("BM_Flight/rkmk4")->Unit(benchmark::kMillisecond);
+
+void BM_Flight_rkmk5_fixed(benchmark::State& state) { run_flight(state, "rkmk5-fixed", 1e-8, 0.07); }
+BENCHMARK(BM_Flight_rkmk5_fixed)->Name("BM_Flight/rkmk5-fixed")->Unit(benchmark::kMillisecond);
+
+void BM_Flight_rkmk45(benchmark::State& state) { run_flight(state, "rkmk45", 1e-9); }
+BENCHMARK(BM_Flight_rkmk45)->Name("BM_Flight/rkmk45")->Unit(benchmark::kMillisecond);
 
 void BM_Flight_cvode_bdf_quat(benchmark::State& state) {
   run_flight(state, sundials::kCvodeBdfQuat, 5e-11);
