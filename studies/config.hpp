@@ -4,21 +4,59 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "varp/disturbance.hpp"
 #include "varp/double_varp.hpp"
+#include "varp/geometric_se3.hpp"
 #include "varp/targets.hpp"
 #include "varp/vehicle.hpp"
 
 namespace varp {
 
 struct ControllerOptions {
-  std::string law = "double-varp";        // controller.law
+  // controller.law: double-varp (eqs. 61-69) | double-varp-damped | so3-varp-full |
+  // geometric-se3 (lib/include/varp/laws.hpp).
+  std::string law = "double-varp";          // controller.law
   Tau2Frame tau2_frame = Tau2Frame::world;  // controller.tau2_frame: world (eq. 67) | body
+  // controller.plant: ideal (the law's thrust and torque act exactly; eq. 68 for double-varp: the
+  // paper's experiments) | rotors (allocation, rotor band, motors, eq. 26; plant_loop.hpp).
+  std::string plant = "ideal";              // controller.plant
 };
+
+/// The controller's own copy of the vehicle parameters (model.*): each unset entry equals the
+/// vehicle's, so --vehicle.mass=0.7 alone changes both and --model.mass=0.7 alone makes the
+/// controller believe a mass the vehicle does not have (a model mismatch).
+struct ModelOverrides {
+  std::optional<double> mass, Jx, Jy, Jz, b, gamma, JR, r, g;  // model.<name>, units as vehicle.*
+  std::optional<Vec3> drag;                                      // model.drag (kg/s)
+};
+
+/// The vehicle as the controller knows it: cfg.vehicle with the model.* overrides applied (the rotor
+/// band and motor_tau are the vehicle's: they belong to the plant).
+inline VehicleParams model_vehicle(const VehicleParams& v, const ModelOverrides& m) {
+  VehicleParams p = v;
+  p.mass = m.mass.value_or(v.mass);
+  p.Jx = m.Jx.value_or(v.Jx);
+  p.Jy = m.Jy.value_or(v.Jy);
+  p.Jz = m.Jz.value_or(v.Jz);
+  p.b = m.b.value_or(v.b);
+  p.gamma = m.gamma.value_or(v.gamma);
+  p.JR = m.JR.value_or(v.JR);
+  p.r = m.r.value_or(v.r);
+  p.g = m.g.value_or(v.g);
+  p.drag = m.drag.value_or(v.drag);
+  return p;
+}
+
+/// Whether the model equals the vehicle in every parameter a controller uses (no mismatch).
+inline bool same_model(const VehicleParams& a, const VehicleParams& b) {
+  return a.mass == b.mass && a.Jx == b.Jx && a.Jy == b.Jy && a.Jz == b.Jz && a.b == b.b &&
+         a.gamma == b.gamma && a.JR == b.JR && a.r == b.r && a.g == b.g && a.drag == b.drag;
+}
 
 struct InitialConditions {
   Vec3 q = Vec3::Zero();       // init.q (m), world
@@ -79,7 +117,9 @@ struct SimOptions {
 
 struct Config {
   VehicleParams vehicle;
+  ModelOverrides model;
   Gains gains;
+  Se3Gains se3;  // gains.se3_kx, gains.se3_kv, gains.se3_kR, gains.se3_kW (geometric_se3.hpp)
   ControllerOptions controller;
   InitialConditions init;
   TargetOptions target;

@@ -6,8 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "varp/allocation.hpp"
-#include "varp/integrators/registry.hpp"
+#include "flight_run.hpp"
 #include "varp/random.hpp"
 
 namespace varp {
@@ -23,6 +22,17 @@ const char* to_string(FlightStatus s) {
 }
 
 const std::vector<std::string>& integrator_names() { return scheme_names(); }
+
+IntegratorOptions integrator_options(const SimOptions& sim) {
+  IntegratorOptions opt;
+  opt.dt = sim.dt;
+  opt.rtol = sim.rtol;
+  opt.atol = sim.atol;
+  opt.dt_max = sim.dt_max;
+  opt.dt_min = sim.dt_min;
+  opt.psi_max = sim.psi_max;
+  return opt;
+}
 
 namespace {
 struct MetricDef {
@@ -49,6 +59,14 @@ const std::vector<MetricDef>& metric_defs() {
       {"ok", [](const Summary& s) { return O(s.status == FlightStatus::ok ? 1.0 : 0.0); }},
       {"steps", [](const Summary& s) { return O(static_cast<double>(s.steps)); }},
       {"rhs_evals", [](const Summary& s) { return O(static_cast<double>(s.rhs_evals)); }},
+      {"saturation_time_1", [](const Summary& s) { return O(s.saturation_time[0]); }},
+      {"saturation_time_2", [](const Summary& s) { return O(s.saturation_time[1]); }},
+      {"saturation_time_3", [](const Summary& s) { return O(s.saturation_time[2]); }},
+      {"saturation_time_4", [](const Summary& s) { return O(s.saturation_time[3]); }},
+      {"saturation_time", [](const Summary& s) { return O(s.max_saturation_time()); }},
+      {"max_torque_error", [](const Summary& s) { return O(s.max_torque_error); }},
+      {"max_thrust_error", [](const Summary& s) { return O(s.max_thrust_error); }},
+      {"met_target", [](const Summary& s) { return O(s.met_target() ? 1.0 : 0.0); }},
   };
   return defs;
 }
@@ -70,160 +88,6 @@ std::optional<double> summary_metric(const Summary& s, const std::string& name) 
   for (const auto& n : metric_names()) valid += (valid.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown metric '" + name + "' (valid: " + valid + ")");
 }
-
-namespace {
-
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
-
-/// Observer of a flight: the physical outputs of eq. (69)-(70) at every accepted state, the
-/// metrics, the recorded rows and the stop conditions.
-///
-/// The algebraic loop of eq. (69) (NOTES.md): tau_VARP needs beta = [[h]] and betadot, which depend
-/// on the rotor speeds that the allocation computes from tau_VARP itself. Resolved explicitly:
-///  1. h is taken from the rotor speeds allocated at the previous step;
-///  2. a first allocation without the betadot term gives speeds w0 and h0 = h(w0);
-///  3. betadot = (h0_k - h0_{k-1}) / (t_k - t_{k-1}) (backward difference, 0 at t0), and the final
-///     torque tau_VARP = tau0 + betadot is allocated.
-/// Feeding the finite difference of the final speeds back instead is unstable: a yaw torque tau_z
-/// changes -w1+w2-w3+w4 by tau_z / (2 gamma w_ss), so betadot would amplify tau_z by
-/// J_R / (2 gamma w_ss dt) = 12.5 at dt = 0.01 s (README "Rotor-inertia term").
-class FlightMonitor {
- public:
-  FlightMonitor(const Config& cfg, const DoubleVarpLoop& loop, TrajectorySink* sink, Summary& sum)
-      : cfg_(cfg), loop_(loop), sink_(sink), sum_(sum),
-        reached_(loop.targets.size(), false) {}
-
-  bool operator()(double t, const State& x) {
-    FlightSample s;
-    s.t = t;
-    s.x = x;
-    s.target_index = loop_.targets.current_index(t);
-    s.target = loop_.targets.current(t);
-    const Vec3 eps = s.target - q(x);
-    s.dist = eps.norm();
-    sum_.t_end = t;
-    if (!x.R.allFinite() || !x.x.allFinite()) return stop(s, FlightStatus::diverged, "the state is not finite");
-    sum_.max_orthogonality_defect =
-        std::max(sum_.max_orthogonality_defect, so3::orthogonality_defect(x.R));
-    if (!is_upright(x.R))
-      return stop(s, FlightStatus::undefined_state,
-                  "R33 = " + fmt(x.R(2, 2)) + " <= 0: the drone is upside down and the thrust of eq. (52) is undefined");
-    if (s.dist > cfg_.sim.max_dist)
-      return stop(s, FlightStatus::diverged,
-                  "distance to target " + fmt(s.dist) + " m exceeds sim.max_dist = " + fmt(cfg_.sim.max_dist) + " m");
-
-    const VehicleParams& p = loop_.vehicle;
-    s.eta = throttle(loop_.gains, eps);
-    const VarpTorques tq = varp_torques(loop_.gains, x.R, W(x), eps, loop_.tau2_frame);
-    const double R33 = x.R(2, 2);
-    if (first_) h_prev_ = Vec3::Zero();
-    const Vec3 tau0 = tau_varp(p, tq.Wdot, W(x), h_prev_, Vec3::Zero());           // eq. (69), betadot = 0
-    const Vec3 h0 = rotor_momentum(p, clamp_speeds(allocate_squared(p, tau0, s.eta, R33)));
-    const Vec3 hdot = first_ ? Vec3::Zero() : Vec3((h0 - h0_prev_) / (t - t_prev_));
-    s.tau = tau0 + hdot;                                                             // eq. (69)
-    s.w2 = allocate_squared(p, s.tau, s.eta, R33);                                   // eq. (49)
-    const Vec4 w = rotor_speeds(s.w2);
-    for (int i = 0; i < 4; ++i) s.rpm[i] = rad_to_rpm(w[i]);                         // eq. (70)
-    s.effort = control_effort(p, s.tau);                                             // eq. (50)
-    s.tilt_deg = inclination(x.R) * 180.0 / so3::kPi;
-    h_prev_ = rotor_momentum(p, clamp_speeds(s.w2));
-    h0_prev_ = h0;
-
-    update_metrics(s, w, hdot.norm());
-    if (sink_ && (n_ % static_cast<std::size_t>(cfg_.sim.record_every) == 0 || t >= cfg_.sim.tf))
-      sink_->row(s);
-    last_ = s;
-    recorded_last_ = (n_ % static_cast<std::size_t>(cfg_.sim.record_every) == 0) || t >= cfg_.sim.tf;
-    ++n_;
-    t_prev_ = t;
-    first_ = false;
-    return true;
-  }
-
-  /// Write the last state if it was not recorded (a stop between recording instants).
-  void flush() {
-    if (sink_ && n_ > 0 && !recorded_last_) sink_->row(last_);
-  }
-
- private:
-  static Vec4 clamp_speeds(const Vec4& w2) { return w2.cwiseMax(0.0).cwiseSqrt(); }
-
-  bool stop(const FlightSample& s, FlightStatus status, const std::string& why) {
-    sum_.status = status;
-    sum_.reason = why;
-    sum_.final_distance = s.dist;
-    last_ = s;  // the stopping state is written by flush(); its outputs are not evaluated (NaN)
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    last_.eta = last_.effort = nan;
-    last_.tau.setConstant(nan);
-    last_.w2.setConstant(nan);
-    last_.rpm.setConstant(nan);
-    last_.tilt_deg = s.x.R.allFinite() ? inclination(s.x.R) * 180.0 / so3::kPi : nan;
-    recorded_last_ = false;
-    ++n_;
-    return false;
-  }
-
-  void update_metrics(const FlightSample& s, const Vec4& w, double hdot_norm) {
-    const auto& tg = loop_.targets;
-    const int last_index = static_cast<int>(tg.size()) - 1;
-    const double tol = cfg_.sim.arrive_tol;
-    if (s.dist < tol) reached_[static_cast<std::size_t>(s.target_index)] = true;
-    if (tg.mode == TargetMode::on_approach && s.target_index > 0)
-      reached_[static_cast<std::size_t>(s.target_index - 1)] = true;  // shifted within radius
-    if (s.target_index == last_index && s.dist < tol) {
-      if (!inside_since_) inside_since_ = s.t;
-      if (!sum_.first_arrival) sum_.first_arrival = s.t;
-    } else {
-      inside_since_.reset();
-    }
-    sum_.time_to_target = inside_since_;
-    sum_.targets_reached = static_cast<int>(std::count(reached_.begin(), reached_.end(), true));
-    sum_.final_distance = s.dist;
-    sum_.max_tilt_deg = std::max(sum_.max_tilt_deg, s.tilt_deg);
-    sum_.peak_effort = std::max(sum_.peak_effort, s.effort);
-    if (!first_) sum_.integrated_effort += 0.5 * (s.effort + last_.effort) * (s.t - t_prev_);
-    sum_.max_hdot_torque = std::max(sum_.max_hdot_torque, hdot_norm);
-    const VehicleParams& p = loop_.vehicle;
-    bool ok = true;
-    for (int i = 0; i < 4; ++i) {
-      if (!(s.w2[i] >= 0.0)) {
-        ok = false;
-        continue;
-      }
-      if (w[i] < p.w_min || w[i] > p.w_max) ok = false;
-      if (first_speed_) {
-        sum_.min_rotor_speed = sum_.max_rotor_speed = w[i];
-        first_speed_ = false;
-      }
-      sum_.min_rotor_speed = std::min(sum_.min_rotor_speed, w[i]);
-      sum_.max_rotor_speed = std::max(sum_.max_rotor_speed, w[i]);
-    }
-    if (!ok) {
-      sum_.realizable = false;
-      if (!first_) sum_.unrealizable_time += s.t - t_prev_;
-    }
-  }
-
-  const Config& cfg_;
-  const DoubleVarpLoop& loop_;
-  TrajectorySink* sink_;
-  Summary& sum_;
-  std::vector<bool> reached_;
-  std::optional<double> inside_since_;
-  FlightSample last_;
-  Vec3 h_prev_ = Vec3::Zero(), h0_prev_ = Vec3::Zero();
-  double t_prev_ = 0.0;
-  std::size_t n_ = 0;
-  bool first_ = true, first_speed_ = true, recorded_last_ = false;
-};
-
-}  // namespace
 
 DoubleVarpLoop make_loop(const Config& cfg) {
   DoubleVarpLoop loop;
@@ -279,36 +143,11 @@ State initial_state(const Config& cfg) {
 }
 
 Summary run_flight(const Config& cfg, TrajectorySink* sink) {
-  Summary sum;
-  sum.integrator = cfg.sim.integrator;
-  DoubleVarpLoop loop = make_loop(cfg);
-  State x = initial_state(cfg);
-  sum.init_rotvec = so3::Log(x.R);
-  sum.init_omega = W(x);
-  sum.init_v = v(x);
-  FlightMonitor monitor(cfg, loop, sink, sum);
-  IntegratorOptions opt;
-  opt.dt = cfg.sim.dt;
-  opt.rtol = cfg.sim.rtol;
-  opt.atol = cfg.sim.atol;
-  opt.dt_max = cfg.sim.dt_max;
-  opt.dt_min = cfg.sim.dt_min;
-  opt.psi_max = cfg.sim.psi_max;
-  try {
-    sum.stats = run_scheme(cfg.sim.integrator, loop, x, 0.0, cfg.sim.tf, opt, monitor);
-  } catch (const std::invalid_argument& e) {
-    // Unknown names are the integrator's; other invalid options name themselves (sim.rtol, ...).
-    const std::string what = e.what();
-    throw ConfigError(what.rfind("unknown integrator", 0) == 0 ? "--sim.integrator: " + what : what);
-  } catch (const IntegratorFailure& e) {
-    sum.status = FlightStatus::integrator_failure;
-    sum.t_end = e.t;
-    sum.reason = e.what();
-  }
-  sum.steps = sum.stats.steps;
-  sum.rhs_evals = sum.stats.rhs_evals;
-  monitor.flush();
-  return sum;
+  const std::string& law = cfg.controller.law;
+  if (law == "double-varp" || law == "double-varp-damped") return detail::fly_varp(cfg, sink);
+  if (law == "so3-varp-full") return detail::fly_so3_full(cfg, sink);
+  if (law == "geometric-se3") return detail::fly_se3(cfg, sink);
+  throw ConfigError("--controller.law: unknown control law '" + law + "'");
 }
 
 }  // namespace varp

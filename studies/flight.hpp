@@ -3,6 +3,8 @@
 // the metrics, and stop with a status when the state diverges or becomes undefined.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,9 +25,14 @@ struct FlightSample {
   double dist = 0.0;      // |q_t - q| (m)
   double tilt_deg = 0.0;  // inclination to vertical (deg)
   double effort = 0.0;    // eq. (50) (rad/s^2)
-  Vec3 tau = Vec3::Zero();  // tau_VARP, eq. (69) (N m), body frame
+  Vec3 tau = Vec3::Zero();  // the law's rotor torque, tau_VARP of eq. (69) (N m), body frame
   Vec4 w2 = Vec4::Zero();   // squared rotor speeds, eq. (49) with eta ((rad/s)^2)
-  Vec4 rpm = Vec4::Zero();  // eq. (70); NaN where w^2 < 0
+  // eq. (70): the allocated speeds (ideal plant; NaN where w^2 < 0), the applied ones (rotors).
+  Vec4 rpm = Vec4::Zero();
+  // Not in trajectory.csv (its columns are fixed): the rotors plant's realised values.
+  double thrust_cmd = 0.0, thrust_real = 0.0;             // (N)
+  Vec3 net_cmd = Vec3::Zero(), net_real = Vec3::Zero();   // torque balance (N m), plant_loop.hpp; 0 (ideal)
+  std::array<bool, 4> saturated{};                        // rotor i clipped to the band
   int target_index = 0;
   Vec3 target = Vec3::Zero();
 };
@@ -56,6 +63,18 @@ struct Summary {
   double unrealizable_time = 0.0;  // (s)
   double max_hdot_torque = 0.0;    // |hdot| of eq. (69): size of the rotor-inertia term (N m)
   double max_orthogonality_defect = 0.0;
+  // Rotor limits (controller.plant = rotors: the speeds were clipped to [w_min, w_max]; ideal:
+  // the allocated speeds were outside it, the command acted anyway).
+  std::array<double, 4> saturation_time{};  // per rotor (s)
+  double max_torque_error = 0.0;  // max |realised - commanded| body torque (N m); 0 on the ideal plant
+  double max_thrust_error = 0.0;  // max |realised - commanded| thrust (N); 0 on the ideal plant
+  std::string law, plant;         // controller.law, controller.plant
+  double max_saturation_time() const {
+    return *std::max_element(saturation_time.begin(), saturation_time.end());
+  }
+  /// Settled on the final target with status ok, whatever the saturation (the flight met its
+  /// target despite it).
+  bool met_target() const { return status == FlightStatus::ok && time_to_target.has_value(); }
   std::size_t steps = 0;
   std::size_t rhs_evals = 0;
   IntegratorStats stats;  // the scheme's counters (rejections, projections, chart switches)
@@ -66,7 +85,9 @@ struct Summary {
 /// The scalar metrics of a Summary by name (the responses of sweeps and optimisations):
 /// time_to_target, first_arrival, final_distance, targets_reached, max_tilt_deg, peak_effort,
 /// integrated_effort, min_rotor_speed, max_rotor_speed, realizable (0/1), unrealizable_time,
-/// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals.
+/// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals,
+/// saturation_time_1..4, saturation_time (their max), max_torque_error, max_thrust_error,
+/// met_target (0/1).
 const std::vector<std::string>& metric_names();
 /// The metric's value (empty for a time that never happened). Throws std::invalid_argument for an
 /// unknown name (the message lists the valid ones).
@@ -75,6 +96,9 @@ std::optional<double> summary_metric(const Summary& s, const std::string& name);
 /// Names accepted by sim.integrator.
 const std::vector<std::string>& integrator_names();
 
+/// The integrator options of sim.* (dt, rtol, atol, dt_max, dt_min, psi_max).
+IntegratorOptions integrator_options(const SimOptions& sim);
+
 /// The closed loop of cfg (targets, impulses with their durations resolved).
 DoubleVarpLoop make_loop(const Config& cfg);
 
@@ -82,7 +106,8 @@ DoubleVarpLoop make_loop(const Config& cfg);
 /// init.random is set.
 State initial_state(const Config& cfg);
 
-/// Run the flight. Precondition: validate(cfg) passed.
+/// Run the flight: the system of cfg's law and plant (systems.hpp). Precondition: validate(cfg)
+/// passed.
 Summary run_flight(const Config& cfg, TrajectorySink* sink = nullptr);
 
 }  // namespace varp

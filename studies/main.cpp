@@ -27,6 +27,7 @@ const std::vector<Command>& commands() {
       {"stability", "largest stable step, linearised hover, gain maps, basins of attraction", varp::run_stability},
       {"montecarlo", "random-initial-condition flights: success rate and distributions", varp::run_montecarlo},
       {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::run_sweep},
+      {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::run_compare},
   };
   return list;
 }

@@ -244,6 +244,15 @@ Tau2Frame parse_tau2_frame(const char* name, const std::string& s) {
   bad_value(name, "expected world or body, got " + squote(s));
 }
 
+const char* rotor_spin_name(RotorSpin r) { return r == RotorSpin::paper ? "paper" : "physical"; }
+
+RotorSpin parse_rotor_spin(const char* name, const std::string& s) {
+  const std::string_view t = trim(s);
+  if (t == "paper") return RotorSpin::paper;
+  if (t == "physical") return RotorSpin::physical;
+  bad_value(name, "expected paper or physical, got " + squote(s));
+}
+
 const char* target_mode_name(TargetMode m) {
   switch (m) {
     case TargetMode::fixed: return "fixed";
@@ -267,10 +276,7 @@ std::string joined(const std::vector<std::string>& v) {
   return s;
 }
 
-const std::vector<std::string>& law_names() {
-  static const std::vector<std::string> names{"double-varp"};
-  return names;
-}
+std::string opt_text(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
 
 // One table entry per parameter. NAME is a string literal "section.key", FIELD the Config member.
 #define VARP_NUM(NAME, FIELD, DOC)                                                              \
@@ -283,6 +289,21 @@ const std::vector<std::string>& law_names() {
             [](Config& c, const std::string& s) { PARSE; }, nullptr}
 #define VARP_VEC3(NAME, FIELD, DOC) \
   VARP_PARAM(NAME, vec3, DOC, vec3_text(c.FIELD), c.FIELD = parse_vec3(NAME, s))
+// model.FIELD: unset (empty text) = the vehicle's value. The number accessor (sweeps) sets it to
+// the vehicle's value first, so that varying it starts from the vehicle.
+#define VARP_MODEL(FIELD, DOC)                                                                 \
+  ParamSpec{"model." #FIELD, DOC, ParamType::number,                                          \
+            [](const Config& c) { return opt_text(c.model.FIELD); },                          \
+            [](Config& c, const std::string& s) {                                             \
+              if (trim(s).empty())                                                            \
+                c.model.FIELD.reset();                                                        \
+              else                                                                            \
+                c.model.FIELD = parse_number("model." #FIELD, s);                             \
+            },                                                                                \
+            [](Config& c) -> double* {                                                        \
+              if (!c.model.FIELD) c.model.FIELD = c.vehicle.FIELD;                            \
+              return &*c.model.FIELD;                                                         \
+            }}
 
 std::vector<ParamSpec> build_table() {
   const std::string integrators = joined(integrator_names());
@@ -300,6 +321,26 @@ std::vector<ParamSpec> build_table() {
       VARP_VEC3("vehicle.drag", vehicle.drag, "translational drag diag(Gamma) x,y,z (kg/s)"),
       VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s)"),
       VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s)"),
+      VARP_NUM("vehicle.motor_tau", vehicle.motor_tau,
+               "first-order motor time constant of the rotors plant (s); 0 = instantaneous"),
+      VARP_PARAM("vehicle.rotor_spin", choice,
+                 "rotor momentum signs: paper (eq. 26 as written) | physical (consistent with the "
+                 "yaw torque; matters with motor dynamics)",
+                 rotor_spin_name(c.vehicle.rotor_spin),
+                 c.vehicle.rotor_spin = parse_rotor_spin("vehicle.rotor_spin", s)),
+      // [model]: the controller's copy of the vehicle parameters (config.hpp ModelOverrides).
+      VARP_MODEL(mass, "controller's vehicle mass (kg); empty = vehicle.mass"),
+      VARP_MODEL(Jx, "controller's inertia about body x (kg m^2); empty = vehicle.Jx"),
+      VARP_MODEL(Jy, "controller's inertia about body y (kg m^2); empty = vehicle.Jy"),
+      VARP_MODEL(Jz, "controller's inertia about body z (kg m^2); empty = vehicle.Jz"),
+      VARP_MODEL(b, "controller's thrust coefficient (N s^2); empty = vehicle.b"),
+      VARP_MODEL(gamma, "controller's rotor drag coefficient (N m s^2); empty = vehicle.gamma"),
+      VARP_MODEL(JR, "controller's rotor inertia (kg m^2); empty = vehicle.JR"),
+      VARP_MODEL(r, "controller's arm length (m); empty = vehicle.r"),
+      VARP_MODEL(g, "controller's gravitational acceleration (m/s^2); empty = vehicle.g"),
+      VARP_PARAM("model.drag", vec3, "controller's drag diag(Gamma) x,y,z (kg/s); empty = vehicle.drag",
+                 c.model.drag ? vec3_text(*c.model.drag) : std::string(),
+                 if (trim(s).empty()) c.model.drag.reset(); else c.model.drag = parse_vec3("model.drag", s)),
       // [gains]: eqs. (61), (63), (65), (67).
       VARP_NUM("gains.C1", gains.C1, "attitude attraction C1, eq. (65) (1/s^2)"),
       VARP_NUM("gains.l1", gains.l1, "attitude Gaussian width l1, eq. (65) (rad^2)"),
@@ -307,9 +348,20 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("gains.l2", gains.l2, "positional Gaussian width l2, eq. (67) (m^2)"),
       VARP_NUM("gains.Ceta", gains.Ceta, "throttle sensitivity C_eta, eq. (63) (1/m)"),
       VARP_NUM("gains.mu", gains.mu, "angular friction mu, eq. (61) (1/s)"),
+      VARP_NUM("gains.kv", gains.kv,
+               "double-varp-damped: velocity term, steering vector eps - kv v (s)"),
+      VARP_NUM("gains.kappa", gains.kappa,
+               "so3-varp-full: attitude error feedback kappa, eq. (35) (1/s^2)"),
+      VARP_NUM("gains.se3_kx", se3.kx, "geometric-se3: position gain kx (N/m)"),
+      VARP_NUM("gains.se3_kv", se3.kv, "geometric-se3: velocity gain kv (N s/m)"),
+      VARP_NUM("gains.se3_kR", se3.kR, "geometric-se3: attitude gain kR (N m/rad)"),
+      VARP_NUM("gains.se3_kW", se3.kW, "geometric-se3: angular-velocity gain kW (N m s/rad)"),
       // [controller]
       VARP_PARAM("controller.law", text, "control law: " + joined(law_names()), c.controller.law,
                  c.controller.law = std::string(trim(s))),
+      VARP_PARAM("controller.plant", choice,
+                 "plant: ideal (command acts exactly, eq. 68) | rotors (allocation, band, motors, eq. 26)",
+                 c.controller.plant, c.controller.plant = std::string(trim(s))),
       VARP_PARAM("controller.tau2_frame", choice,
                  "frame of tau_2: world (eq. 67 as printed) | body (frame-consistent)",
                  tau2_frame_name(c.controller.tau2_frame),
@@ -386,12 +438,24 @@ std::vector<ParamSpec> build_table() {
 #undef VARP_NUM
 #undef VARP_PARAM
 #undef VARP_VEC3
+#undef VARP_MODEL
 
 [[noreturn]] void unknown_parameter(std::string_view name) {
   throw ConfigError("unknown parameter " + squote(name));
 }
 
 }  // namespace
+
+const std::vector<std::string>& law_names() {
+  static const std::vector<std::string> names{"double-varp", "double-varp-damped", "so3-varp-full",
+                                              "geometric-se3"};
+  return names;
+}
+
+const std::vector<std::string>& plant_names() {
+  static const std::vector<std::string> names{"ideal", "rotors"};
+  return names;
+}
 
 const char* value_hint(ParamType t) {
   switch (t) {
@@ -565,6 +629,23 @@ void validate(const Config& c) {
   if (!(p.w_max > p.w_min) || !std::isfinite(p.w_max))
     invalid("vehicle.w_max", "must be finite and exceed vehicle.w_min = " + format_number(p.w_min) +
                                  ", got " + format_number(p.w_max));
+  non_negative("vehicle.motor_tau", p.motor_tau);
+  // [model]: only the entries set (the others are the vehicle's, checked above).
+  const ModelOverrides& m = c.model;
+  const auto model_positive = [](const char* name, const std::optional<double>& x) {
+    if (x) positive(name, *x);
+  };
+  model_positive("model.mass", m.mass);
+  model_positive("model.Jx", m.Jx);
+  model_positive("model.Jy", m.Jy);
+  model_positive("model.Jz", m.Jz);
+  model_positive("model.b", m.b);
+  model_positive("model.gamma", m.gamma);
+  if (m.JR) non_negative("model.JR", *m.JR);
+  model_positive("model.r", m.r);
+  model_positive("model.g", m.g);
+  if (m.drag && (!m.drag->allFinite() || !(m.drag->minCoeff() >= 0.0)))
+    invalid("model.drag", "components must be non-negative and finite, got " + vec3_text(*m.drag));
   const double hover = p.hover_speed();
   if (!(hover >= p.w_min && hover <= p.w_max)) {
     char buf[64];
@@ -581,11 +662,21 @@ void validate(const Config& c) {
   positive("gains.l2", g.l2);
   non_negative("gains.Ceta", g.Ceta);
   non_negative("gains.mu", g.mu);
+  non_negative("gains.kv", g.kv);
+  non_negative("gains.kappa", g.kappa);
+  non_negative("gains.se3_kx", c.se3.kx);
+  non_negative("gains.se3_kv", c.se3.kv);
+  non_negative("gains.se3_kR", c.se3.kR);
+  non_negative("gains.se3_kW", c.se3.kW);
   // [controller]
   const auto& laws = law_names();
   if (std::find(laws.begin(), laws.end(), c.controller.law) == laws.end())
     invalid("controller.law",
             "unknown control law " + squote(c.controller.law) + " (valid: " + joined(laws) + ")");
+  const auto& plants = plant_names();
+  if (std::find(plants.begin(), plants.end(), c.controller.plant) == plants.end())
+    invalid("controller.plant",
+            "unknown plant " + squote(c.controller.plant) + " (valid: " + joined(plants) + ")");
   // [init]
   finite3("init.q", c.init.q);
   finite3("init.v", c.init.v);

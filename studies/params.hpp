@@ -43,9 +43,14 @@ struct ParamSpec {
   std::string key() const { return name.substr(name.find('.') + 1); }
 };
 
-/// Every parameter, grouped by section in the order vehicle, gains, controller, init, target,
-/// disturbance, sim.
+/// Every parameter, grouped by section in the order vehicle, model, gains, controller, init,
+/// target, disturbance, sim.
 const std::vector<ParamSpec>& param_table();
+
+/// Names accepted by controller.law, in the order of comparisons (the paper's law first).
+const std::vector<std::string>& law_names();
+/// Names accepted by controller.plant.
+const std::vector<std::string>& plant_names();
 
 /// The entry named `name`, or nullptr.
 const ParamSpec* find_param(std::string_view name);

@@ -102,6 +102,14 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("unrealizable_time").value(s.unrealizable_time);
   j.key("max_hdot_torque").value(s.max_hdot_torque);
   j.key("max_orthogonality_defect").value(s.max_orthogonality_defect);
+  j.key("law").value(s.law.empty() ? cfg.controller.law : s.law);
+  j.key("plant").value(s.plant.empty() ? cfg.controller.plant : s.plant);
+  j.key("saturation_time");
+  j.numbers(s.saturation_time.data(), 4);
+  j.key("max_saturation_time").value(s.max_saturation_time());
+  j.key("max_torque_error").value(s.max_torque_error);
+  j.key("max_thrust_error").value(s.max_thrust_error);
+  j.key("met_target").value(s.met_target());
   j.key("steps").value(s.steps);
   j.key("rhs_evals").value(s.rhs_evals);
   j.key("stats").begin_object();
@@ -194,7 +202,7 @@ std::string g4(const std::optional<double>& x) { return x ? g4(*x) + " s" : "nev
 int run_simulate(const std::vector<std::string>& args) {
   return cli::guarded("simulate", [&]() -> int {
     cli::RunCommand cmd("simulate", "--out DIR [options]",
-                        "Fly one flight of the double-VARP closed loop and write DIR/trajectory.csv, "
+                        "Fly one flight (controller.law on controller.plant) and write DIR/trajectory.csv, "
                         "DIR/summary.json,\nDIR/config.ini (the effective configuration, accepted by "
                         "--config) and DIR/manifest.json.\nExit status: 0 ok, 1 failure, 2 usage or "
                         "configuration error, 3 the flight stopped (diverged or\nundefined state; the "

@@ -27,6 +27,19 @@ struct Gains {
   double l2 = 50.0;    // positional Gaussian width (m^2), eq. (67)
   double Ceta = 0.1;   // throttle sensitivity (1/m), eq. (63)
   double mu = 0.5;     // angular friction (1/s), eq. (61)
+  // Extensions (controller.law, laws.hpp); the paper's law uses neither.
+  // double-varp-damped: velocity term of the positional potential's steering vector eps - kv v
+  // (s). Default 4 s: at hover with Gamma = 0 and the other defaults the linearised horizontal
+  // channel s^4 + mu s^3 + C1 s^2 + C2 g kv s + C2 g is Hurwitz for kv in (0.13, 10) s, its
+  // abscissa is about -0.10 (+0.003 at kv = 0, the paper's law), and the vertical channel
+  // s^2 + g Ceta kv s + g Ceta is overdamped (abscissa -0.27); see README "Controller variants".
+  double kv = 4.0;
+  // so3-varp-full: error feedback gain kappa of eq. (35)-(36) (1/s^2). Eq. (36) feeds back the
+  // attitude error only: the drone's error to its reference obeys e'' = -kappa e (undamped, at
+  // sqrt(kappa) rad/s) wherever the drone cannot follow the reference exactly, and a motor lag tau
+  // makes it grow at about kappa tau / 2. Default 1: a weak pull (1 rad/s) that keeps the drift of
+  // kappa = 0 bounded while that growth stays small (README "Controller variants").
+  double kappa = 1.0;
 };
 
 /// Throttle eta = exp(C_eta eps_z), eq. (63).
@@ -44,6 +57,16 @@ inline Vec3 tau2(const Gains& g, const Mat3& R_WB, const Vec3& eps_W, Tau2Frame 
   const double k = g.C2 * std::exp(-eps_W.squaredNorm() / g.l2);
   if (frame == Tau2Frame::world) return k * R_WB.col(2).cross(eps_W);  // eq. (67) as printed
   return k * Vec3::UnitZ().cross(R_WB.transpose() * eps_W);  // body form, NOTES.md
+}
+
+/// tau_2 with a steering vector other than eps: C2 exp(-|eps|^2 / l2) [[(R e_z) x steer]] (the
+/// Gaussian still of the position error eps). steer = eps is eq. (67); the damped variant
+/// (double-varp-damped) steers along eps - kv v.
+inline Vec3 tau2_steer(const Gains& g, const Mat3& R_WB, const Vec3& eps_W, const Vec3& steer_W,
+                       Tau2Frame frame) {
+  const double k = g.C2 * std::exp(-eps_W.squaredNorm() / g.l2);
+  if (frame == Tau2Frame::world) return k * R_WB.col(2).cross(steer_W);
+  return k * Vec3::UnitZ().cross(R_WB.transpose() * steer_W);
 }
 
 /// The three pseudo-torques, and the closed loop's angular acceleration

@@ -38,9 +38,10 @@ inline double rotor_thrust(const VehicleParams& p, const Vec4& w) {
 }
 
 /// Rotor angular momentum h (kg m^2/s, body frame), beta = [[h]] = (-w1+w2-w3+w4) J_R chi_z,
-/// eq. (26).
+/// eq. (26) (p.rotor_spin = paper), or its opposite (physical, see RotorSpin in vehicle.hpp).
 inline Vec3 rotor_momentum(const VehicleParams& p, const Vec4& w) {
-  return Vec3(0.0, 0.0, p.JR * (-w[0] + w[1] - w[2] + w[3]));
+  const double h = p.JR * (-w[0] + w[1] - w[2] + w[3]);
+  return Vec3(0.0, 0.0, p.rotor_spin == RotorSpin::paper ? h : -h);
 }
 
 /// Plant derivatives of eq. (26): chidot (as a vector Wdot) and vdot, in matrix form:

@@ -9,6 +9,16 @@
 
 namespace varp {
 
+/// Spin directions of the rotors in the rotor momentum h (plant.hpp). `paper`: eq. (26) as written,
+/// h = J_R (-w1 + w2 - w3 + w4) e_z, with the yaw torque gamma (-w1^2 + w2^2 - w3^2 + w4^2). In
+/// that pairing a rotor's drag torque on the body and the reaction of its spin-up have opposite
+/// signs, which is not physical (a motor pushes rotor and body apart both when it overcomes drag
+/// and when it accelerates: both act on the body opposite to the rotor's spin). `physical`:
+/// h = -J_R (-w1 + w2 - w3 + w4) e_z, the momentum consistent with the yaw torque's signs. Only
+/// the rotors plant with motor dynamics feels the difference (the reaction torque -hdot); see
+/// README "Rotors plant".
+enum class RotorSpin { paper, physical };
+
 struct VehicleParams {
   double mass = 0.650;    // M_q (kg), Table 1
   double Jx = 7.5e-3;     // (kg m^2), Table 1
@@ -27,6 +37,12 @@ struct VehicleParams {
   // thrust-to-weight ratio (500/319.2)^2 = 2.45, typical of small quadrotors (2 to 3).
   double w_min = 100.0;
   double w_max = 500.0;
+  // Assumption (NOTES.md): first-order motor time constant (s) of the rotors plant
+  // (controller.plant = rotors): wdot = (w_cmd - w) / motor_tau; 0 = instantaneous motors.
+  // 0.05 s is the value NOTES.md calls common in simulators. The idealised plant (the default,
+  // eq. 68) has no motors and ignores it.
+  double motor_tau = 0.05;
+  RotorSpin rotor_spin = RotorSpin::paper;  // eq. (26) as written (see RotorSpin)
 
   Vec3 inertia() const { return Vec3(Jx, Jy, Jz); }  // diag(J) (kg m^2)
   /// Hover speed w_ss = sqrt(M g / (2 b)), eq. (38): 319.2 rad/s = 3048 rpm for Table 1.
