@@ -66,16 +66,6 @@ std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
   return s;
 }
 
-std::string csv_quote(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (const char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + "\"";
-}
-
 std::string num(double x) { return format_number(x); }
 std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
 

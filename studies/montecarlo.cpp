@@ -60,16 +60,6 @@ const std::vector<std::string>& distribution_columns() {
   return c;
 }
 
-std::string csv_quote(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (const char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + "\"";
-}
-
 std::string num(double x) { return format_number(x); }
 std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
 

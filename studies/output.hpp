@@ -92,6 +92,10 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
+/// A CSV field: quoted (with doubled quotes) when it holds a comma, quote or line break; line
+/// breaks become spaces.
+std::string csv_quote(const std::string& s);
+
 /// Trajectory number format: %.10g, with "nan", "inf", "-inf" for non-finite values.
 std::string csv_number(double x);
 /// Append csv_number(x) to out (no allocation beyond out's growth).
