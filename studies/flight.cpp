@@ -67,6 +67,10 @@ const std::vector<MetricDef>& metric_defs() {
       {"max_torque_error", [](const Summary& s) { return O(s.max_torque_error); }},
       {"max_thrust_error", [](const Summary& s) { return O(s.max_thrust_error); }},
       {"met_target", [](const Summary& s) { return O(s.met_target() ? 1.0 : 0.0); }},
+      {"itae", [](const Summary& s) { return O(s.itae); }},
+      {"band_violation", [](const Summary& s) { return O(s.limits.band_violation); }},
+      {"min_w2", [](const Summary& s) { return O(s.limits.min_w2); }},
+      {"min_r33", [](const Summary& s) { return O(s.limits.min_r33); }},
   };
   return defs;
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config.hpp"
+#include "flight_limits.hpp"
 #include "varp/closed_loop.hpp"
 #include "varp/integrators/options.hpp"
 #include "varp/plant.hpp"
@@ -63,6 +64,10 @@ struct Summary {
   double unrealizable_time = 0.0;  // (s)
   double max_hdot_torque = 0.0;    // |hdot| of eq. (69): size of the rotor-inertia term (N m)
   double max_orthogonality_defect = 0.0;
+  // ITAE-like smooth time measure int_0^t_end t |q_t - q| dt (m s^2), trapezoidal over the accepted
+  // states: continuous in the gains where time_to_target (a settling time) is piecewise constant.
+  double itae = 0.0;
+  FlightLimits limits;  // worst-case margins of the rotor band, w^2 >= 0 and R33 > 0 (flight_limits.hpp)
   // Rotor limits (controller.plant = rotors: the speeds were clipped to [w_min, w_max]; ideal:
   // the allocated speeds were outside it, the command acted anyway).
   std::array<double, 4> saturation_time{};  // per rotor (s)
@@ -87,7 +92,7 @@ struct Summary {
 /// integrated_effort, min_rotor_speed, max_rotor_speed, realizable (0/1), unrealizable_time,
 /// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals,
 /// saturation_time_1..4, saturation_time (their max), max_torque_error, max_thrust_error,
-/// met_target (0/1).
+/// met_target (0/1), itae, band_violation, min_w2, min_r33 (flight_limits.hpp).
 const std::vector<std::string>& metric_names();
 /// The metric's value (empty for a time that never happened). Throws std::invalid_argument for an
 /// unknown name (the message lists the valid ones).

@@ -96,6 +96,7 @@ class FlightMonitor {
 
  private:
   bool stop(const FlightSample& s, FlightStatus status, const std::string& why) {
+    sum_.limits.add_attitude(s.x.R);  // an upside-down stop counts in the R33 margin
     sum_.status = status;
     sum_.reason = why;
     sum_.final_distance = s.dist;
@@ -135,6 +136,9 @@ class FlightMonitor {
     sum_.max_tilt_deg = std::max(sum_.max_tilt_deg, s.tilt_deg);
     sum_.peak_effort = std::max(sum_.peak_effort, s.effort);
     if (!first_) sum_.integrated_effort += 0.5 * (s.effort + last_.effort) * (s.t - t_prev_);
+    if (!first_) sum_.itae += 0.5 * (s.t * s.dist + t_prev_ * last_.dist) * (s.t - t_prev_);
+    sum_.limits.add_rotors(s.w2, sys_.vehicle.w_min, sys_.vehicle.w_max);
+    sum_.limits.add_attitude(s.x.R);
     sum_.max_hdot_torque = std::max(sum_.max_hdot_torque, hdot_norm);
     sum_.max_torque_error = std::max(sum_.max_torque_error, (s.net_real - s.net_cmd).norm());
     sum_.max_thrust_error = std::max(sum_.max_thrust_error, std::fabs(s.thrust_real - s.thrust_cmd));

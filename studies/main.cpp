@@ -28,6 +28,7 @@ const std::vector<Command>& commands() {
       {"montecarlo", "random-initial-condition flights: success rate and distributions", varp::run_montecarlo},
       {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::run_sweep},
       {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::run_compare},
+      {"optimize", "NLopt search of the gains: time to target and effort under rotor limits", varp::run_optimize},
   };
   return list;
 }

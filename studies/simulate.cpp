@@ -110,6 +110,10 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("max_torque_error").value(s.max_torque_error);
   j.key("max_thrust_error").value(s.max_thrust_error);
   j.key("met_target").value(s.met_target());
+  j.key("itae").value(s.itae);
+  j.key("band_violation").value(s.limits.band_violation);
+  j.key("min_w2").value(s.limits.min_w2);
+  j.key("min_r33").value(s.limits.min_r33);
   j.key("steps").value(s.steps);
   j.key("rhs_evals").value(s.rhs_evals);
   j.key("stats").begin_object();

@@ -201,6 +201,60 @@ void drop_truncated_line(const fs::path& p) {
 
 }  // namespace
 
+// ---------------------------------------------------------------- parallel_map
+
+std::vector<std::string> parallel_map(std::size_t n, int jobs,
+                                      const std::function<std::string(std::size_t)>& fn) {
+  std::vector<std::string> out(n);
+  std::vector<std::size_t> mine;
+  for (std::size_t i = static_cast<std::size_t>(g_rank); i < n; i += static_cast<std::size_t>(g_size))
+    mine.push_back(i);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr first_error;
+  std::mutex mu;
+  auto worker = [&] {
+    for (;;) {
+      if (failed.load()) return;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= mine.size()) return;
+      try {
+        out[mine[k]] = fn(mine[k]);  // distinct elements: no lock needed
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failed.exchange(true)) first_error = std::current_exception();
+        return;
+      }
+    }
+  };
+  const int nthreads = std::max(1, std::min<int>(resolve_jobs(jobs), static_cast<int>(mine.size())));
+  if (nthreads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nthreads; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  if (first_error) {
+    if (g_size > 1) {
+      try {
+        std::rethrow_exception(first_error);
+      } catch (const std::exception& e) {
+        abort_all(e.what());
+      }
+    }
+    std::rethrow_exception(first_error);
+  }
+  if (g_size > 1) {
+    std::string mine_text;
+    for (const std::size_t i : mine) mine_text += std::to_string(i) + "\t" + out[i] + "\n";
+    std::vector<char> have(n, 0);
+    for (const std::size_t i : mine) have[i] = 1;
+    read_log_text(all_gather(mine_text), out, have);
+  }
+  return out;
+}
+
 // ---------------------------------------------------------------- Evaluator
 
 Evaluator::Evaluator(std::string study, fs::path out, std::string fingerprint, int jobs, bool progress)

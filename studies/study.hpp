@@ -43,6 +43,14 @@ void mpi_init(int* argc, char*** argv);
 /// Threads to use for --jobs N (0 = hardware concurrency).
 int resolve_jobs(int jobs);
 
+/// Evaluate fn(0..n-1) on `jobs` threads (0 = all cores) of every MPI rank (item i on rank
+/// i % size), without logging: for studies whose items are cheap and whose runs are not resumed
+/// item by item (varp optimize evaluates one scenario set per call). fn must be deterministic in i;
+/// returns the n results in index order on every rank. An exception thrown by fn is rethrown
+/// (under MPI: every rank stops).
+std::vector<std::string> parallel_map(std::size_t n, int jobs,
+                                      const std::function<std::string(std::size_t)>& fn);
+
 /// One resumable, parallel study run.
 class Evaluator {
  public:
