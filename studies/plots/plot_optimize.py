@@ -1,0 +1,141 @@
+#!/usr/bin/python3
+"""Figures of a `varp optimize` output directory.
+
+Usage: plot_optimize.py DIR [DIR ...]
+
+For each DIR (written by `varp optimize --out DIR`) writes into DIR:
+  history.png     objective of every evaluation (feasible / infeasible) and the best feasible
+                  objective so far, against the evaluation number, phases shaded
+  pareto.png      the Pareto front (aggregated time against aggregated effort) of pareto.csv,
+                  with the start and best points (only if pareto.csv exists)
+  validation.png  start against best gains on the held-out flights: time and effort per flight
+                  (only if validation.csv exists)
+"""
+import math
+import os
+import sys
+
+import plot_common as pc
+from plot_common import np, plt
+
+PROG = "plot_optimize.py"
+
+
+def history_columns(path):
+    with open(pc.require_file(path), encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+    return header
+
+
+def plot_history(d):
+    path = os.path.join(d, "history.csv")
+    h = pc.load_csv(path, ["eval", "objective", "feasible", "best_objective", "time", "effort"],
+                    text=["phase"])
+    fig, ax = plt.subplots(figsize=(9, 5))
+    ev = h["eval"]
+    feas = h["feasible"] > 0.5
+    obj = h["objective"]
+    # Shade the phases.
+    phases = h["phase"]
+    start = 0
+    colors = {"start": "#dddddd", "global": "#e8f0ff", "local": "#e8ffe8", "search": "#e8f0ff"}
+    for i in range(1, len(phases) + 1):
+        if i == len(phases) or phases[i] != phases[start]:
+            name = phases[start]
+            c = colors.get(name, "#fff3e0")
+            ax.axvspan(ev[start] - 0.5, ev[i - 1] + 0.5, color=c, lw=0)
+            if i - start > max(3, len(phases) // 30):
+                ax.text(0.5 * (ev[start] + ev[i - 1]), 1.0, name, transform=ax.get_xaxis_transform(),
+                        ha="center", va="bottom", fontsize=8)
+            start = i
+    ax.semilogy(ev[feas], obj[feas], ".", ms=4, color="tab:blue", label="feasible evaluation")
+    if (~feas).any():
+        ax.semilogy(ev[~feas], obj[~feas], "x", ms=4, color="tab:red", label="infeasible evaluation")
+    best = h["best_objective"]
+    ax.semilogy(ev, best, "-", color="black", lw=1.5, label="best feasible so far")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("objective  w_t T + w_e E  (s)")
+    ax.set_title("varp optimize: objective history (%d evaluations)" % len(ev), pad=14)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    pc.save_png(fig, os.path.join(d, "history.png"))
+
+
+def plot_pareto(d):
+    path = os.path.join(d, "pareto.csv")
+    if not os.path.isfile(path):
+        return
+    p = pc.load_csv(path, ["level", "effort_bound", "time", "effort"], min_rows=0)
+    h = pc.load_csv(os.path.join(d, "history.csv"), ["eval", "objective", "feasible", "time", "effort"],
+                    text=["phase"])
+    s = pc.load_json(os.path.join(d, "summary.json"))
+    fig, ax = plt.subplots(figsize=(7, 5))
+    main = np.array([not ph.startswith("pareto") for ph in h["phase"]])
+    feas = h["feasible"] > 0.5
+    ax.plot(h["effort"][main & feas], h["time"][main & feas], ".", color="#bbbbbb", ms=3,
+            label="feasible evaluations of the search")
+    if len(p["time"]):
+        order = np.argsort(p["effort"])
+        ax.plot(p["effort"][order], p["time"][order], "o-", color="tab:blue", label="Pareto points (pareto.csv)")
+    ax.plot([h["effort"][0]], [h["time"][0]], "s", color="tab:red", ms=8, label="start")
+    best = int(s.get("best_eval", 1)) - 1
+    if 0 <= best < len(h["time"]):
+        ax.plot([h["effort"][best]], [h["time"][best]], "*", color="black", ms=12, label="best (objective)")
+    ax.set_xlabel("aggregated integrated effort E (rad/s)")
+    ax.set_ylabel("aggregated time measure T (s)")
+    ax.set_title("Pareto front: time against effort (epsilon-constraint)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    # Keep the axes on the interesting region: clip the penalised outliers.
+    t = h["time"][main & feas]
+    e = h["effort"][main & feas]
+    if len(t) > 5:
+        ax.set_ylim(0.9 * min(t.min(), p["time"].min() if len(p["time"]) else t.min()),
+                    min(np.quantile(t, 0.9), 3.0 * t.min()) * 1.1)
+    pos = e[e > 0]
+    if len(pos):
+        ax.set_xscale("log")  # efforts span decades between gentle and aggressive gains
+        hi = max(np.quantile(pos, 0.95), p["effort"].max() if len(p["effort"]) else 0.0, h["effort"][0])
+        ax.set_xlim(0.7 * min(pos.min(), p["effort"].min() if len(p["effort"]) else pos.min()), 1.5 * hi)
+    pc.save_png(fig, os.path.join(d, "pareto.png"))
+
+
+def plot_validation(d):
+    path = os.path.join(d, "validation.csv")
+    if not os.path.isfile(path):
+        return
+    v = pc.load_csv(path, ["time", "effort", "met_target"], text=["gains", "flight"])
+    g = np.array(v["gains"])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, col, label in ((axes[0], "time", "time measure T (s)"),
+                           (axes[1], "effort", "integrated effort E (rad/s)")):
+        s = v[col][g == "start"]
+        b = v[col][g == "best"]
+        lim = [0.0, 1.05 * max(np.nanmax(s), np.nanmax(b))]
+        ax.plot(lim, lim, "--", color="gray", lw=1, label="equal")
+        ax.plot(s, b, "o", ms=5, color="tab:blue", label="held-out flight")
+        ax.set_xlim(lim)
+        ax.set_ylim(lim)
+        ax.set_xlabel("start gains: " + label)
+        ax.set_ylabel("optimised gains: " + label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    n = int((g == "start").sum())
+    fig.suptitle("Default (start) against optimised gains on %d held-out random flights" % n)
+    pc.save_png(fig, os.path.join(d, "validation.png"))
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.stderr.write("usage: %s DIR [DIR ...]\n" % PROG)
+        return 2
+    pc.apply_style()
+    for d in sys.argv[1:]:
+        plot_history(d)
+        plot_pareto(d)
+        plot_validation(d)
+    return 0
+
+
+if __name__ == "__main__":
+    pc.run_main(PROG, main)
