@@ -203,12 +203,11 @@ void drop_truncated_line(const fs::path& p) {
 
 // ---------------------------------------------------------------- parallel_map
 
-std::vector<std::string> parallel_map(std::size_t n, int jobs,
-                                      const std::function<std::string(std::size_t)>& fn) {
-  std::vector<std::string> out(n);
-  std::vector<std::size_t> mine;
-  for (std::size_t i = static_cast<std::size_t>(g_rank); i < n; i += static_cast<std::size_t>(g_size))
-    mine.push_back(i);
+namespace {
+
+/// Run body(k) for k = 0..count-1 on up to `threads` threads (each takes the next k from a shared
+/// counter). After the first exception no new k is started; that exception is returned.
+std::exception_ptr run_parallel(std::size_t count, int threads, const std::function<void(std::size_t)>& body) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr first_error;
@@ -217,9 +216,9 @@ std::vector<std::string> parallel_map(std::size_t n, int jobs,
     for (;;) {
       if (failed.load()) return;
       const std::size_t k = next.fetch_add(1);
-      if (k >= mine.size()) return;
+      if (k >= count) return;
       try {
-        out[mine[k]] = fn(mine[k]);  // distinct elements: no lock needed
+        body(k);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
         if (!failed.exchange(true)) first_error = std::current_exception();
@@ -227,24 +226,41 @@ std::vector<std::string> parallel_map(std::size_t n, int jobs,
       }
     }
   };
-  const int nthreads = std::max(1, std::min<int>(resolve_jobs(jobs), static_cast<int>(mine.size())));
-  if (nthreads == 1) {
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(std::min<std::size_t>(count, 1 << 20))));
+  if (n == 1) {
     worker();
   } else {
     std::vector<std::thread> pool;
-    for (int t = 0; t < nthreads; ++t) pool.emplace_back(worker);
+    for (int t = 0; t < n; ++t) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
   }
-  if (first_error) {
-    if (g_size > 1) {
-      try {
-        std::rethrow_exception(first_error);
-      } catch (const std::exception& e) {
-        abort_all(e.what());
-      }
+  return first_error;
+}
+
+/// Rethrow e; under MPI with several ranks, abort every rank with its message instead (the other
+/// ranks would wait for this one forever).
+[[noreturn]] void rethrow_everywhere(std::exception_ptr e) {
+  if (g_size > 1) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& x) {
+      abort_all(x.what());
     }
-    std::rethrow_exception(first_error);
   }
+  std::rethrow_exception(e);
+}
+
+}  // namespace
+
+std::vector<std::string> parallel_map(std::size_t n, int jobs,
+                                      const std::function<std::string(std::size_t)>& fn) {
+  std::vector<std::string> out(n);
+  std::vector<std::size_t> mine;
+  for (std::size_t i = static_cast<std::size_t>(g_rank); i < n; i += static_cast<std::size_t>(g_size))
+    mine.push_back(i);
+  // Distinct elements of `out` per item: no lock needed.
+  if (const auto e = run_parallel(mine.size(), resolve_jobs(jobs), [&](std::size_t k) { out[mine[k]] = fn(mine[k]); }))
+    rethrow_everywhere(e);
   if (g_size > 1) {
     std::string mine_text;
     for (const std::size_t i : mine) mine_text += std::to_string(i) + "\t" + out[i] + "\n";
@@ -318,66 +334,34 @@ std::vector<std::string> Evaluator::run(const std::string& tag, std::size_t n,
   if (!log) abort_all("cannot append to '" + log_path.string() + "'");
 
   std::mutex mu;
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr first_error;
+  std::atomic<std::size_t> done{0};
   std::string my_text;
   const auto t_start = std::chrono::steady_clock::now();
   auto last_print = t_start;
-
-  auto worker = [&] {
-    for (;;) {
-      if (failed.load()) return;
-      const std::size_t k = next.fetch_add(1);
-      if (k >= mine.size()) return;
-      const std::size_t i = mine[k];
-      std::string r;
-      try {
-        r = row(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failed.exchange(true)) first_error = std::current_exception();
-        return;
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      const std::string line = std::to_string(i) + "\t" + r + "\n";
-      std::fputs(line.c_str(), log);
-      std::fflush(log);
-      my_text += line;
-      rows[i] = std::move(r);
-      have[i] = 1;
-      const std::size_t d = ++done;
-      if (progress_) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_print > std::chrono::milliseconds(100) || d == mine.size()) {
-          last_print = now;
-          std::fprintf(stderr, "\r%s %s: %zu/%zu", study_.c_str(), tag.c_str(), d + (n - todo.size()), n);
-          std::fflush(stderr);
-        }
+  const std::exception_ptr error = run_parallel(mine.size(), jobs_, [&](std::size_t k) {
+    const std::size_t i = mine[k];
+    std::string r = row(i);
+    std::lock_guard<std::mutex> lock(mu);
+    const std::string line = std::to_string(i) + "\t" + r + "\n";
+    std::fputs(line.c_str(), log);
+    std::fflush(log);
+    my_text += line;
+    rows[i] = std::move(r);
+    have[i] = 1;
+    const std::size_t d = ++done;
+    if (progress_) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_print > std::chrono::milliseconds(100) || d == mine.size()) {
+        last_print = now;
+        std::fprintf(stderr, "\r%s %s: %zu/%zu", study_.c_str(), tag.c_str(), d + (n - todo.size()), n);
+        std::fflush(stderr);
       }
     }
-  };
-  const int nthreads = std::max(1, std::min<int>(jobs_, static_cast<int>(mine.size())));
-  if (nthreads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nthreads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
+  });
   std::fclose(log);
   if (progress_ && !mine.empty()) std::fprintf(stderr, "\n");
   evaluated_ += done.load();
-  if (first_error) {
-    if (g_size > 1) {
-      try {
-        std::rethrow_exception(first_error);
-      } catch (const std::exception& e) {
-        abort_all(e.what());
-      }
-    }
-    std::rethrow_exception(first_error);
-  }
+  if (error) rethrow_everywhere(error);
   // Gather the other ranks' new rows.
   if (g_size > 1) read_log_text(all_gather(my_text), rows, have);
   return rows;
