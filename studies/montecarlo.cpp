@@ -148,19 +148,6 @@ std::string replay_command(const Config& base, const std::string& seed) {
   return cli::shell_join(argv);
 }
 
-/// Refuse early (before any flight) an --out that OutputDir would refuse at the end.
-void check_out(fs::path out) {
-  if (!out.empty() && !out.has_filename()) out = out.parent_path();
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(out, ec))) return;
-  if (!fs::is_directory(out, ec))
-    throw ConfigError("--out: '" + out.string() + "' exists and is not a directory");
-  if (!fs::is_empty(out, ec) && !fs::exists(out / "manifest.json", ec))
-    throw ConfigError("--out: '" + out.string() +
-                      "' exists and is not a varp output directory (no manifest.json); refusing to "
-                      "replace it");
-}
-
 void write_distribution(JsonWriter& j, std::vector<double> v, const char* population) {
   j.begin_object();
   j.key("over").value(population);
@@ -212,7 +199,7 @@ int run_montecarlo(const std::vector<std::string>& args) {
     Config base = cmd.config();
     base.init.random = true;
     validate(base);
-    check_out(out);
+    OutputDir::check(out);  // refuse a bad --out before any flight
 
     const std::string fingerprint = "varp montecarlo 1\nsamples = " + std::to_string(n) +
                                     "\nseed = " + std::to_string(common.seed) + "\n" + to_ini(base);

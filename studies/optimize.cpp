@@ -62,6 +62,7 @@
 #include "simulate.hpp"
 #include "studies.hpp"
 #include "study.hpp"
+#include "text.hpp"
 #include "varp/random.hpp"
 
 namespace varp {
@@ -76,30 +77,9 @@ constexpr double kBadConstraint = 1e6;         // a non-finite constraint value,
 constexpr std::uint64_t kValidationOffset = 1000000;  // held-out seeds: derive_seed(seed, offset + i)
 constexpr std::size_t kMaxRandom = 100000;     // --random, --validate: at most this many flights
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = text.find(sep, start);
-    const std::string item(trim(std::string_view(text).substr(start, k == std::string::npos ? std::string::npos : k - start)));
-    if (!item.empty()) out.push_back(item);
-    if (k == std::string::npos) break;
-    start = k + 1;
-  }
-  return out;
-}
-
-std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
+using text::join;
+using text::split_list;
+using text::trim;
 
 std::string num(double x) { return format_number(x); }
 
@@ -163,7 +143,7 @@ std::vector<std::string> default_params(const std::string& law) {
 std::vector<Variable> parse_variables(const std::string& text, const Config& base,
                                       const std::vector<std::string>& linear) {
   std::vector<Variable> vars;
-  for (const auto& item : split(text, ',')) {
+  for (const auto& item : split_list(text, ',')) {
     Variable v;
     const std::size_t eq = item.find('=');
     v.name = std::string(trim(std::string_view(item).substr(0, eq)));
@@ -231,7 +211,7 @@ const std::vector<AlgorithmSpec>& algorithms() {
 std::string algorithm_list() {
   std::vector<std::string> n;
   for (const auto& a : algorithms()) n.push_back(a.name);
-  return joined(n);
+  return join(n);
 }
 
 // ---------------------------------------------------------------- the scenario set
@@ -662,17 +642,6 @@ std::string best_ini(const std::vector<Variable>& vars, const Evaluation& e, con
   return s;
 }
 
-/// Refuse early (before any flight) an --out that OutputDir would refuse at the end.
-void check_out(fs::path out) {
-  if (!out.empty() && !out.has_filename()) out = out.parent_path();
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(out, ec))) return;
-  if (!fs::is_directory(out, ec)) throw ConfigError("--out: '" + out.string() + "' exists and is not a directory");
-  if (!fs::is_empty(out, ec) && !fs::exists(out / "manifest.json", ec))
-    throw ConfigError("--out: '" + out.string() +
-                      "' exists and is not a varp output directory (no manifest.json); refusing to replace it");
-}
-
 struct Aggregates {
   double objective, time, effort, worst_band;
   std::size_t settled, feasible_flights, n;
@@ -794,9 +763,9 @@ int run_optimize(const std::vector<std::string>& args) {
     Config base;
     cli::apply_overrides(base, vm);
     validate(base);
-    const std::vector<std::string> linear = split(vm["linear"].as<std::string>(), ',');
+    const std::vector<std::string> linear = split_list(vm["linear"].as<std::string>(), ',');
     const std::string params_text =
-        vm.count("params") ? vm["params"].as<std::string>() : joined(default_params(base.controller.law), ",");
+        vm.count("params") ? vm["params"].as<std::string>() : join(default_params(base.controller.law), ",");
     const std::vector<Variable> vars = parse_variables(params_text, base, linear);
 
     // The scenario set.
@@ -819,7 +788,7 @@ int run_optimize(const std::vector<std::string>& args) {
     if (stext == "all") {
       for (const auto& s : scenario_catalog()) scenarios.push_back(s.name);
     } else if (stext != "none") {
-      for (const auto& s : split(stext, ','))
+      for (const auto& s : split_list(stext, ','))
         if (std::find(scenarios.begin(), scenarios.end(), s) == scenarios.end()) scenarios.push_back(s);
     }
     std::vector<Flight> flights;
@@ -843,7 +812,7 @@ int run_optimize(const std::vector<std::string>& args) {
     const std::vector<Flight> held_out = random_flights(n_validate, kValidationOffset, "val");
     for (const auto& f : flights) validate(f.cfg);
     for (const auto& f : held_out) validate(f.cfg);
-    check_out(out);
+    OutputDir::check(out);  // refuse a bad --out before any flight
 
     // The search.
     const bool progress = !cmd.quiet() && study::is_root() && ::isatty(2);
@@ -981,7 +950,7 @@ int run_optimize(const std::vector<std::string>& args) {
       {
         std::string md = "# varp optimize\n\n";
         md += "Law " + base.controller.law + " on the " + base.controller.plant + " plant; " +
-              std::to_string(flights.size()) + " flights per evaluation (" + joined(scenarios) +
+              std::to_string(flights.size()) + " flights per evaluation (" + join(scenarios) +
               (n_random ? (scenarios.empty() ? "" : ", ") + std::to_string(n_random) + " random" : std::string()) +
               "). Objective: " + aggregate_name + " of " + g4(spec.w_t) + " x " + measure + " + " + g4(spec.w_e) +
               " x integrated effort. Algorithm " + algorithm + ", " + std::to_string(search_evals) +

@@ -41,6 +41,14 @@ std::string refuse_reason(const fs::path& dir) {
 
 }  // namespace
 
+void OutputDir::check(fs::path out) {
+  if (!out.empty() && !out.has_filename()) out = out.parent_path();
+  const std::string name = out.filename().string();
+  if (name.empty() || name == "." || name == "..")
+    throw ConfigError("--out: " + q(out) + " is not a usable directory name");
+  if (const std::string why = refuse_reason(out); !why.empty()) throw ConfigError("--out: " + why);
+}
+
 OutputDir::OutputDir(fs::path out) {
   if (!out.empty() && !out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
   const std::string name = out.filename().string();

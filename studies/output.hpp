@@ -27,6 +27,11 @@ class OutputDir {
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 
+  /// Throw the ConfigError the constructor would throw for `out` (an existing file, a foreign
+  /// non-empty directory, an unusable name) without creating anything: for studies that check
+  /// --out before a long computation.
+  static void check(std::filesystem::path out);
+
   /// The temporary directory to write into (until commit()).
   const std::filesystem::path& path() const { return tmp_; }
   /// The final directory.

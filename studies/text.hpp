@@ -1,0 +1,45 @@
+// Small text helpers of the command-line studies: comma-separated option values and lists in
+// messages ("valid: a, b, c").
+#pragma once
+
+#include <algorithm>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace varp::text {
+
+/// s without leading and trailing blanks (spaces, tabs, CR, LF).
+inline std::string_view trim(std::string_view s) {
+  const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
+  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// The trimmed, non-empty items of `list` separated by `sep` ("a, b,,c" -> a, b, c); with
+/// `unique`, repeated items are kept once (first occurrence).
+inline std::vector<std::string> split_list(std::string_view list, char sep = ',', bool unique = false) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = list.find(sep, start);
+    const std::string item(trim(list.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start)));
+    if (!item.empty() && (!unique || std::find(out.begin(), out.end(), item) == out.end())) out.push_back(item);
+    if (k == std::string_view::npos) break;
+    start = k + 1;
+  }
+  return out;
+}
+
+/// The items joined by `sep`.
+inline std::string join(const std::vector<std::string>& v, std::string_view sep = ", ") {
+  std::string s;
+  for (const auto& x : v) {
+    if (!s.empty()) s += sep;
+    s += x;
+  }
+  return s;
+}
+
+}  // namespace varp::text
