@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include "flight.hpp"
+#include "systems.hpp"
 
 namespace varp {
 
@@ -53,39 +55,56 @@ State hover_equilibrium(const Config& cfg) {
   return s;
 }
 
-namespace {
-
-[[noreturn]] void no_linearisation(const std::string& law) {
-  throw ConfigError("--controller.law: no hover linearisation for the control law '" + law +
-                    "' (add a branch to hover_jacobian in studies/linearize.cpp)");
+std::string HoverLayout::coordinates() const {
+  std::string s = "delta = (dtheta, dW, dq, dv";
+  if (reference == 6) s += ", de, dW_m";  // so3-varp-full's reference system, eq. (36)
+  else if (reference > 0) s += ", dz (" + std::to_string(reference) + " reference states)";
+  if (motors > 0) s += ", dw (motor speeds)";
+  return s + ") in R^" + std::to_string(dim());
 }
 
-}  // namespace
+HoverLayout hover_layout(const Config& cfg) {
+  return visit_system(hover_config(cfg), [](auto& sys, const auto& x0) {
+    using Sys = std::decay_t<decltype(sys)>;
+    HoverLayout l;
+    l.reference = Sys::K;
+    l.motors = std::decay_t<decltype(x0)>::kDim - 9 - Sys::K;
+    return l;
+  });
+}
 
+// Every law and plant through visit_system (systems.hpp). double-varp on the ideal plant is
+// IdealLoop<VarpLaw>, whose field is DoubleVarpLoop's (eq. 68) expression for expression, at the
+// same point (hover_state = hover_equilibrium for a 9-dimensional state): the Jacobian is the one
+// of make_loop bit for bit (tests/stability_test.cpp checks it).
 Eigen::MatrixXd hover_jacobian(const Config& cfg, double h) {
   const Config c = hover_config(cfg);
-  const State eq = hover_equilibrium(cfg);
-  if (c.controller.law == "double-varp") {
-    const DoubleVarpLoop loop = make_loop(c);
-    return lie_jacobian(loop, eq, 0.0, h);
-  }
-  no_linearisation(c.controller.law);
+  return visit_system(c, [&](auto& sys, const auto&) -> Eigen::MatrixXd {
+    return lie_jacobian(sys, hover_state(sys, c.target.q), 0.0, h);
+  });
 }
 
 double hover_residual(const Config& cfg) {
   const Config c = hover_config(cfg);
-  const State eq = hover_equilibrium(cfg);
-  if (c.controller.law == "double-varp") {
-    const DoubleVarpLoop loop = make_loop(c);
-    return local_field(loop, eq, 0.0, Eigen::VectorXd::Zero(12)).lpNorm<Eigen::Infinity>();
-  }
-  no_linearisation(c.controller.law);
+  return visit_system(c, [&](auto& sys, const auto& x0) -> double {
+    const int n = 3 + std::decay_t<decltype(x0)>::kDim;
+    return local_field(sys, hover_state(sys, c.target.q), 0.0, Eigen::VectorXd::Zero(n))
+        .template lpNorm<Eigen::Infinity>();
+  });
 }
 
 const std::vector<ControllerVariant>& controller_variants() {
   static const std::vector<ControllerVariant> v{
-      {"double-varp/world", "double-varp", Tau2Frame::world},  // eq. (67) as printed: the paper's law
-      {"double-varp/body", "double-varp", Tau2Frame::body},    // frame-consistent tau_2 (NOTES.md)
+      // eq. (67) as printed: the paper's law
+      {"double-varp/world", "double-varp", Tau2Frame::world, true},
+      // frame-consistent tau_2 (NOTES.md)
+      {"double-varp/body", "double-varp", Tau2Frame::body, true},
+      // the R^3-VARP with a velocity term (laws.hpp VarpLaw, gains.kv): hover without drag
+      {"double-varp-damped", "double-varp-damped", Tau2Frame::world, false},
+      // eq. (36): the full dynamics replacement with its reference system (gains.kappa)
+      {"so3-varp-full", "so3-varp-full", Tau2Frame::world, false},
+      // Lee, Leok, McClamroch (2010) (tau2_frame does not enter)
+      {"geometric-se3", "geometric-se3", Tau2Frame::world, false},
   };
   return v;
 }

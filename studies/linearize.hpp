@@ -8,7 +8,8 @@
 // so the field in local coordinates is F(delta) = (dexp^-1(dtheta) xi(delta), xdot(delta)), and
 // the Jacobian is A = dF/ddelta at delta = 0, column j by (F(h e_j) - F(-h e_j)) / (2h).
 // Truncation error O(h^2 |F'''|), round-off O(u |F| / h): h = 1e-5 gives ~1e-10 on the closed loop.
-// For the quadcopter (State = LieState<9>) delta = (dtheta, dW, dq, dv) in R^12.
+// For the quadcopter (State = LieState<9>) delta = (dtheta, dW, dq, dv) in R^12; a law's reference
+// system and the motors of the rotors plant extend x (HoverLayout below).
 #pragma once
 
 #include <Eigen/Core>
@@ -83,13 +84,32 @@ Config hover_config(const Config& cfg);
 /// The hover equilibrium of hover_config(cfg): R = I, W = 0, q = q_t, v = 0.
 State hover_equilibrium(const Config& cfg);
 
-/// Closed-loop Jacobian (12 x 12, delta = (dtheta, dW, dq, dv)) of the control law cfg.controller.law
-/// (with its options, e.g. controller.tau2_frame) at hover_equilibrium(cfg).
-/// To support a new law: build its System from the config and call lie_jacobian (linearize.cpp).
-/// Throws ConfigError("--controller.law: ...") for a law without a linearisation.
+/// The coordinates of the hover linearisation of cfg's system (controller.law, controller.plant,
+/// vehicle.motor_tau; studies/systems.hpp): delta = (dtheta, dW, dq, dv, dz, dw), where dz are the
+/// law's reference-system states (so3-varp-full: the error rotation vector e and W_m, 6) and dw
+/// the motor speeds (rotors plant with vehicle.motor_tau > 0: 4).
+struct HoverLayout {
+  int reference = 0;  // law's reference-system states (Law::kExtra)
+  int motors = 0;     // motor states
+  int dim() const { return 12 + reference + motors; }
+  /// "delta = (dtheta, dW, dq, dv[, de, dW_m][, dw]) in R^n".
+  std::string coordinates() const;
+};
+HoverLayout hover_layout(const Config& cfg);
+
+/// Closed-loop Jacobian (hover_layout(cfg).dim() square: 12 for the VARP laws and geometric-se3 on
+/// the ideal plant and on the rotors plant without motor lag, 18 for so3-varp-full, +4 with motor
+/// lag) of cfg's system (controller.law with its options, controller.plant, vehicle.motor_tau) at
+/// its hover point hover_state(sys, q_t) (systems.hpp: R = I, W = 0, q = q_t, v = 0, the reference
+/// system at rest there, the motors at the hover speeds). For double-varp on the ideal plant the
+/// system is eq. (68) exactly (IdealLoop<VarpLaw> = DoubleVarpLoop bit for bit), so the result is
+/// the same matrix as lie_jacobian(make_loop(cfg), hover_equilibrium(cfg)).
+/// Throws ConfigError("--controller.law: ...") / ("--controller.plant: ...") for an unknown law or
+/// plant.
 Eigen::MatrixXd hover_jacobian(const Config& cfg, double h = kJacobianStep);
 
-/// |F(0)|_inf at hover_equilibrium(cfg): how far the point is from an equilibrium (0 up to round-off).
+/// |F(0)|_inf at the hover point of hover_jacobian: how far it is from an equilibrium (0 up to
+/// round-off for every law on the ideal plant and on the rotors plant without model mismatch).
 double hover_residual(const Config& cfg);
 
 /// A controller variant compared by the stability study: a name and how it changes a Config
@@ -98,14 +118,17 @@ struct ControllerVariant {
   std::string name;          // e.g. "double-varp/world"
   std::string law;           // controller.law
   Tau2Frame tau2_frame = Tau2Frame::world;
+  bool by_default = false;   // in the stability study's default list (--variants unset)
   void apply(Config& c) const {
     c.controller.law = law;
     c.controller.tau2_frame = tau2_frame;
   }
 };
 
-/// Every variant available, paper's law first. To add one (e.g. a damped law, a geometric SE(3)
-/// controller), append it here and give hover_jacobian a branch for its law.
+/// Every variant available, paper's law first: double-varp/world, double-varp/body (the default
+/// list of `varp stability`), then double-varp-damped, so3-varp-full, geometric-se3 (with
+/// `--variants all` or by name). To add one, append it here (hover_jacobian handles every law
+/// visit_system knows).
 const std::vector<ControllerVariant>& controller_variants();
 
 /// "world" | "body".

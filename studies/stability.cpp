@@ -1,5 +1,8 @@
-// `varp stability`: where the double-VARP closed loop is stable, five analyses (--analyses):
-//   hover  the closed-loop Jacobian at the hover equilibrium of every controller variant, its
+// `varp stability`: where the double-VARP closed loop (and the other laws of controller.law) is
+// stable, five analyses (--analyses):
+//   hover  the closed-loop Jacobian at the hover equilibrium of every selected controller variant
+//          (--variants: the paper's law in both tau2 frames by default; double-varp-damped,
+//          so3-varp-full, geometric-se3 by name or with `all`) on controller.plant, its
 //          eigenvalues and spectral abscissa (hover.json);
 //   drag   the spectral abscissa against an isotropic drag Gamma = g I, and the configured drag, with
 //          the zero crossing located by bisection (drag_sweep.csv, drag_crossing.json);
@@ -332,19 +335,50 @@ std::string settings_fingerprint(const Settings& s, const Config& base) {
 // hover, drag
 // ---------------------------------------------------------------------------------------------
 
-/// Channel of a hover eigenvector (delta = (dtheta, dW, dq, dv)): at hover the paper's closed loop
-/// decouples into horizontal channels (roll/pitch with horizontal position), yaw and vertical; the
-/// label is the channel carrying most of the eigenvector.
-std::string mode_label(const Eigen::VectorXcd& v) {
-  if (v.size() != 12) return "";
+/// Channel of a hover eigenvector (delta = (dtheta, dW, dq, dv, dz, dw), HoverLayout): at hover
+/// every law's closed loop decouples into horizontal channels (roll/pitch with horizontal
+/// position), yaw and vertical; the label is the channel carrying most of the eigenvector.
+/// so3-varp-full's reference states (de, dW_m) split by axis like dtheta, dW (x, y horizontal,
+/// z yaw); the motor speeds dw by the orthonormal rotor combinations of the allocation (eq. 49):
+/// (w1 - w3)/sqrt2, (w2 - w4)/sqrt2 (pitch, roll: horizontal), (-w1 + w2 - w3 + w4)/2 (yaw),
+/// (w1 + w2 + w3 + w4)/2 (collective: vertical).
+std::string mode_label(const Eigen::VectorXcd& v, const HoverLayout& l) {
+  if (v.size() != l.dim()) return "";
   const auto w = [&](std::initializer_list<int> idx) {
     double s = 0.0;
     for (const int i : idx) s += std::norm(v[i]);
     return s;
   };
-  const double horiz = w({0, 1, 3, 4, 6, 7, 9, 10}), yaw = w({2, 5}), vert = w({8, 11});
+  double horiz = w({0, 1, 3, 4, 6, 7, 9, 10}), yaw = w({2, 5}), vert = w({8, 11});
+  for (int k = 0; k + 3 <= l.reference; k += 3) {  // 3-vectors in body axes
+    horiz += std::norm(v[12 + k]) + std::norm(v[12 + k + 1]);
+    yaw += std::norm(v[12 + k + 2]);
+  }
+  if (l.motors == 4) {
+    const int m = 12 + l.reference;
+    const auto c = [&](double a, double b, double cc, double d) {
+      return std::norm(a * v[m] + b * v[m + 1] + cc * v[m + 2] + d * v[m + 3]);
+    };
+    horiz += 0.5 * (c(1, 0, -1, 0) + c(0, 1, 0, -1));
+    yaw += 0.25 * c(-1, 1, -1, 1);
+    vert += 0.25 * c(1, 1, 1, 1);
+  }
   if (horiz >= yaw && horiz >= vert) return "horizontal";
   return yaw >= vert ? "yaw" : "vertical";
+}
+
+/// A spectral abscissa within this of 0 is marginal: eigenvalues on the imaginary axis to the
+/// accuracy of the finite-difference Jacobian (entries to ~1e-10 at h = 1e-5, linearize.hpp;
+/// so3-varp-full's undamped reference error e'' = -kappa e, README "Plants and control laws", sits
+/// there on the ideal plant). Neither stable nor unstable, and no drag crossing is claimed
+/// through such a point.
+constexpr double kMarginalTol = 1e-6;
+
+/// -1 stable, 0 marginal, +1 unstable.
+int stability_sign(double abscissa) {
+  if (abscissa > kMarginalTol) return 1;
+  if (abscissa < -kMarginalTol) return -1;
+  return 0;
 }
 
 Config with_variant(const Config& base, const ControllerVariant& v) {
@@ -386,15 +420,24 @@ std::string hover_json(const Config& base, const Settings& s, std::vector<std::s
   j.key("variants").begin_array();
   for (const auto& var : s.variants) {
     const Config c = with_variant(base, var);
+    const HoverLayout layout = hover_layout(c);
     const Eigen::MatrixXd A = hover_jacobian(c, s.fd_step);
     const Spectrum sp = spectrum(A, true);
+    const int sign = stability_sign(sp.abscissa);
     j.begin_object();
     j.key("name").value(var.name);
     j.key("law").value(var.law);
     j.key("tau2_frame").value(tau2_frame_text(var.tau2_frame));
+    // The header's coordinates are the 12 of the quadcopter on the ideal plant; a system with
+    // more states (reference system, motors) or another plant says which.
+    if (layout.dim() != 12 || c.controller.plant != "ideal") {
+      j.key("plant").value(c.controller.plant);
+      j.key("coordinates").value(layout.coordinates());
+    }
     j.key("residual").value(hover_residual(c));
     j.key("spectral_abscissa").value(sp.abscissa);
-    j.key("stable").value(sp.abscissa < 0.0);
+    j.key("stable").value(sign < 0);
+    if (sign == 0) j.key("marginal").value(true);  // |abscissa| <= kMarginalTol
     j.key("eigenvalues").begin_array();
     for (const auto& e : sp.eigenvalues) {
       const double re_im[2] = {e.real(), e.imag()};
@@ -402,7 +445,7 @@ std::string hover_json(const Config& base, const Settings& s, std::vector<std::s
     }
     j.end_array();
     j.key("modes").begin_array(true);
-    for (const auto& ev : sp.eigenvectors) j.value(mode_label(ev));
+    for (const auto& ev : sp.eigenvectors) j.value(mode_label(ev, layout));
     j.end_array();
     j.key("jacobian").begin_array();
     for (Eigen::Index r = 0; r < A.rows(); ++r) {
@@ -412,7 +455,8 @@ std::string hover_json(const Config& base, const Settings& s, std::vector<std::s
     j.end_array();
     j.end_object();
     summary.push_back("hover " + var.name + ": spectral abscissa " + csv_number(sp.abscissa) + " (" +
-                      (sp.eigenvectors.empty() ? "" : mode_label(sp.eigenvectors.front())) + " mode)");
+                      (sp.eigenvectors.empty() ? "" : mode_label(sp.eigenvectors.front(), layout)) + " mode" +
+                      (sign == 0 ? ", marginal" : "") + ")");
   }
   j.end_array();
   j.end_object();
@@ -430,28 +474,37 @@ std::string drag_row(const Config& base, const Settings& s, std::size_t i) {
   const Vec3 drag = configured ? base.vehicle.drag : Vec3::Constant(g);
   const Config c = with_drag(with_variant(base, var), drag);
   const Spectrum sp = spectrum(hover_jacobian(c, s.fd_step), true);
+  const HoverLayout layout = hover_layout(c);
   return join_row({var.name, configured ? "configured" : "isotropic", configured ? "" : format_number(g),
                    format_number(drag.x()), format_number(drag.y()), format_number(drag.z()),
                    csv_number(sp.abscissa), csv_number(sp.eigenvalues.front().real()),
-                   csv_number(sp.eigenvalues.front().imag()), mode_label(sp.eigenvectors.front())});
+                   csv_number(sp.eigenvalues.front().imag()), mode_label(sp.eigenvectors.front(), layout)});
 }
 
-/// The first sign change of the abscissa along the isotropic sweep, bisected to kCrossingTol.
-/// Row: found, lo, hi, a(lo), a(hi), sweep_lo, sweep_hi, sign_changes (exact numbers).
+/// The first sign change of the abscissa between neighbouring points of the isotropic sweep, both
+/// off the marginal band (stability_sign), bisected to kCrossingTol.
+/// Row: found, lo, hi, a(lo), a(hi), sweep_lo, sweep_hi, sign_changes (exact numbers); without a
+/// change: 0, six empty cells, 0, then min and max of the abscissa over the sweep and the number of
+/// marginal points.
 std::string crossing_row(const Config& base, const Settings& s, std::size_t i) {
   const Config c = with_variant(base, s.variants[i]);
   const auto a = [&](double g) { return hover_abscissa(with_drag(c, Vec3::Constant(g)), s.fd_step); };
   const std::vector<double> gs = s.drag.values();
   std::vector<double> as;
   for (const double g : gs) as.push_back(a(g));
-  int changes = 0;
+  int changes = 0, marginal = 0;
   std::optional<std::size_t> first;
-  for (std::size_t k = 0; k + 1 < gs.size(); ++k)
-    if ((as[k] > 0.0) != (as[k + 1] > 0.0)) {
+  for (std::size_t k = 0; k < gs.size(); ++k) {
+    if (stability_sign(as[k]) == 0) ++marginal;
+    if (k + 1 < gs.size() && stability_sign(as[k]) * stability_sign(as[k + 1]) < 0) {
       ++changes;
       if (!first) first = k;
     }
-  if (!first) return join_row({"0", "", "", "", "", "", "", "0"});
+  }
+  if (!first) {
+    const auto [mn, mx] = std::minmax_element(as.begin(), as.end());
+    return join_row({"0", "", "", "", "", "", "", "0", format_number(*mn), format_number(*mx), std::to_string(marginal)});
+  }
   double lo = gs[*first], hi = gs[*first + 1], alo = as[*first], ahi = as[*first + 1];
   while (hi - lo > kCrossingTol) {
     const double mid = 0.5 * (lo + hi);
@@ -503,10 +556,28 @@ std::string crossing_json(const Settings& s, const std::vector<std::string>& row
       summary.push_back("drag crossing " + s.variants[i].name + ": gamma = " + csv_number(0.5 * (lo + hi)) +
                         " kg/s");
     } else {
+      // No crossing: say what the law is over the whole sweep instead.
+      const double mn = c.size() > 10 ? cell_number(c[8]) : std::nan(""),
+                   mx = c.size() > 10 ? cell_number(c[9]) : std::nan("");
+      const int marginal = c.size() > 10 ? std::stoi(c[10]) : 0;
+      const double range[2] = {mn, mx};
+      std::string what;
+      if (marginal > 0)
+        what = std::to_string(marginal) + " of " + std::to_string(s.drag.n) +
+               " points marginal (|abscissa| <= " + format_number(kMarginalTol) +
+               ": eigenvalues on the imaginary axis to finite-difference accuracy), no sign change between the others";
+      else if (mx < 0.0)
+        what = "stable over the whole sweep";
+      else
+        what = "unstable over the whole sweep";
       j.key("crossing").null();
-      j.key("note").value("the spectral abscissa does not change sign over the sweep");
+      j.key("note").value("no crossing in the sweep: " + what);
+      j.key("stable_throughout").value(marginal == 0 && mx < 0.0);
+      j.key("marginal_points").value(marginal);
+      j.key("abscissa_range").numbers(range, 2);
       j.key("sign_changes_in_sweep").value(0);
-      summary.push_back("drag crossing " + s.variants[i].name + ": none in the sweep");
+      summary.push_back("drag crossing " + s.variants[i].name + ": none in the sweep " + s.drag.text() + " (" + what +
+                        "; spectral abscissa in [" + csv_number(mn) + ", " + csv_number(mx) + "])");
     }
     j.end_object();
   }
@@ -709,7 +780,10 @@ const char* kAbout =
     "  basin  grid of initial tilt (deg, about the world x axis) x angular speed (rad/s, about body\n"
     "         x, the tilt axis) x yaw (deg): R0 = Exp(yaw e_z) Exp(tilt e_x), W0 = omega e_x;\n"
     "         success = status ok, settled and realizable: basin.csv\n"
-    "Variants (--variants): every controller variant, the paper's law (double-varp/world) first.\n"
+    "Variants (--variants): the paper's law (double-varp/world, the default with double-varp/body),\n"
+    "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
+    "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"
+    "system's 6 states). A spectral abscissa within 1e-6 of 0 counts as marginal (no crossing).\n"
     "Without --scenario and --config the base configuration is the scenario 'horizontal' (a flight\n"
     "4 m sideways), so that the flights of dt, gains and basin go somewhere.\n"
     "Results do not depend on --jobs or the MPI rank count; an interrupted run resumes.";
@@ -719,10 +793,20 @@ Settings read_settings(const cli::RunCommand& cmd, const Config& base) {
   Settings s;
   s.common = study::read_common_options(vm);
   s.analyses = parse_names("--analyses", vm["analyses"].as<std::string>(), analysis_names(), "analysis");
-  std::vector<std::string> vnames;
-  for (const auto& v : controller_variants()) vnames.push_back(v.name);
+  // --variants: names out of controller_variants(), or "all"; unset: the default list.
+  std::vector<std::string> vnames, defaults;
+  for (const auto& v : controller_variants()) {
+    vnames.push_back(v.name);
+    if (v.by_default) defaults.push_back(v.name);
+  }
+  std::vector<std::string> valid = vnames;
+  valid.push_back("all");
   const std::string vtext = vm["variants"].as<std::string>();
-  for (const auto& n : parse_names("--variants", vtext.empty() ? joined(vnames, ",") : vtext, vnames, "variant"))
+  std::vector<std::string> chosen;
+  for (const auto& n : parse_names("--variants", vtext.empty() ? joined(defaults, ",") : vtext, valid, "variant"))
+    for (const auto& m : n == "all" ? vnames : std::vector<std::string>{n})
+      if (std::find(chosen.begin(), chosen.end(), m) == chosen.end()) chosen.push_back(m);
+  for (const auto& n : chosen)
     for (const auto& v : controller_variants())
       if (v.name == n) s.variants.push_back(v);
   s.fd_step = vm["fd-step"].as<double>();
@@ -788,8 +872,9 @@ int run_stability(const std::vector<std::string>& args) {
         ("analyses", po::value<std::string>()->default_value("hover,drag,dt")->value_name("LIST"),
          "analyses to run: hover, drag, dt, gains, basin (comma-separated)")
         ("variants", po::value<std::string>()->default_value("")->value_name("LIST"),
-         "controller variants for hover, drag, gains and basin (default: all of double-varp/world, "
-         "double-varp/body)")
+         "controller variants for hover, drag, gains and basin, comma-separated: double-varp/world, "
+         "double-varp/body, double-varp-damped, so3-varp-full, geometric-se3, or all (default: "
+         "double-varp/world,double-varp/body)")
         ("fd-step", po::value<double>()->default_value(kJacobianStep, "1e-05")->value_name("H"),
          "hover, drag: finite-difference step of the Jacobian")
         ("drag-sweep", po::value<std::string>()->default_value("0:0.2:41")->value_name("LO:HI:N"),

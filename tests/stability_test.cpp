@@ -1,9 +1,12 @@
 // `varp stability` and the hover linearisation (studies/linearize.hpp): the finite-difference
 // Jacobian against closed forms, NOTES.md's hover data points and the drag crossing against the
-// Routh-Hurwitz boundary, the grids (jobs-independent, rows equal to direct flights), the step
-// brackets (rerun directly) and the rejection of bad options.
+// Routh-Hurwitz boundary, every law and plant at hover (equilibrium, dimension, rotors = ideal
+// without motor lag, the yaw instability of eq. (26)'s spin signs with motor lag), the damped
+// law's drag sweep against its characteristic polynomials, the grids (jobs-independent, rows equal
+// to direct flights), the step brackets (rerun directly) and the rejection of bad options.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -230,6 +233,108 @@ TEST(hover_jacobian, SpectralAbscissaAtZeroDragIsTheHorizontalQuarticsRoot) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Every law and plant at hover
+// ---------------------------------------------------------------------------------------------
+
+// hover_jacobian goes through visit_system for every law; for the paper's law on the ideal plant
+// that system is eq. (68) as DoubleVarpLoop evaluates it, so the matrix must be the one the
+// stability study computed from make_loop before the generalisation, bit for bit (the committed
+// results and NOTES.md's numbers rest on it).
+TEST(hover_jacobian, ThePapersLawOnTheIdealPlantIsTheDoubleVarpLoopJacobianBitForBit) {
+  for (const Tau2Frame frame : {Tau2Frame::world, Tau2Frame::body})
+    for (const Vec3& drag : {Vec3(0.1, 0.1, 0.15), Vec3(Vec3::Zero())}) {
+      Config c;
+      c.target.q = Vec3(4.0, -1.0, 2.0);
+      c.controller.tau2_frame = frame;
+      c.vehicle.drag = drag;
+      const Config h = hover_config(c);
+      const Eigen::MatrixXd ref = lie_jacobian(make_loop(h), hover_equilibrium(c));
+      const Eigen::MatrixXd A = hover_jacobian(c);
+      ASSERT_EQ(A.rows(), 12);
+      EXPECT_TRUE((A.array() == ref.array()).all()) << tau2_frame_text(frame) << "\n" << A - ref;
+      EXPECT_EQ(hover_residual(c), 0.0);
+    }
+}
+
+const char* const kLaws[] = {"double-varp", "double-varp-damped", "so3-varp-full", "geometric-se3"};
+
+/// cfg with `law` on `plant` (motor_tau only matters on the rotors plant) at a target off the origin.
+Config law_config(const std::string& law, const std::string& plant, double motor_tau,
+                  RotorSpin spin = RotorSpin::physical) {
+  Config c;
+  c.controller.law = law;
+  c.controller.plant = plant;
+  c.vehicle.motor_tau = motor_tau;
+  c.vehicle.rotor_spin = spin;
+  c.target.q = Vec3(4.0, -1.0, 2.0);
+  return c;
+}
+
+// The hover point R = I, W = 0, q = q_t, v = 0 (reference system at rest, motors at the hover
+// speed) is an equilibrium of every law on both plants, and the linearisation has the state of
+// its system: delta = (dtheta, dW, dq, dv) (12), so3-varp-full's reference system (e, W_m) of
+// eq. (36) (+6), the motors of the rotors plant with motor_tau > 0 (+4).
+TEST(hover_jacobian, EveryLawOnEveryPlantIsAtEquilibriumWithItsSystemsDimension) {
+  for (const std::string law : kLaws)
+    for (const double motor_tau : {-1.0, 0.0, 0.02}) {  // -1: ideal plant
+      for (const RotorSpin spin : {RotorSpin::paper, RotorSpin::physical}) {
+        const bool ideal = motor_tau < 0.0;
+        const Config c = law_config(law, ideal ? "ideal" : "rotors", ideal ? 0.05 : motor_tau, spin);
+        const int dim = 12 + (law == "so3-varp-full" ? 6 : 0) + (motor_tau > 0.0 ? 4 : 0);
+        const std::string what = law + (ideal ? " ideal" : " rotors, motor_tau " + std::to_string(motor_tau)) +
+                                 (spin == RotorSpin::paper ? ", paper spins" : ", physical spins");
+        EXPECT_LT(hover_residual(c), 1e-9) << what;
+        const HoverLayout l = hover_layout(c);
+        EXPECT_EQ(l.dim(), dim) << what;
+        EXPECT_EQ(l.motors, motor_tau > 0.0 ? 4 : 0) << what;
+        const Eigen::MatrixXd A = hover_jacobian(c);
+        EXPECT_EQ(A.rows(), dim) << what;
+        EXPECT_EQ(A.cols(), dim) << what;
+        EXPECT_TRUE(A.allFinite()) << what;
+      }
+    }
+}
+
+// The dynamics-replacement claim at linear order: at hover no rotor clips, the allocation (eq. 49)
+// inverts eq. (26)'s torque and thrust exactly and h = 0 (equal speeds), so with instantaneous
+// motors the rotors plant has the ideal plant's Jacobian for every law (to finite-difference
+// accuracy), whichever spin signs.
+TEST(hover_jacobian, WithoutMotorLagTheRotorsPlantHasTheIdealPlantsJacobian) {
+  for (const std::string law : kLaws)
+    for (const RotorSpin spin : {RotorSpin::paper, RotorSpin::physical}) {
+      const Eigen::MatrixXd Ai = hover_jacobian(law_config(law, "ideal", 0.0, spin));
+      const Eigen::MatrixXd Ar = hover_jacobian(law_config(law, "rotors", 0.0, spin));
+      ASSERT_EQ(Ai.rows(), Ar.rows()) << law;
+      EXPECT_LT((Ai - Ar).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + Ai.cwiseAbs().maxCoeff())) << law;
+    }
+}
+
+/// The fraction of an eigenvector's weight in the yaw channel's physical states (dtheta_z, dW_z)
+/// among the 12 of the quadcopter.
+double yaw_share(const Eigen::VectorXcd& v) {
+  double all = 0.0;
+  for (int i = 0; i < 12; ++i) all += std::norm(v[i]);
+  return (std::norm(v[2]) + std::norm(v[5])) / all;
+}
+
+// Motor lag on the rotors plant (README "Plants and control laws"): with eq. (26)'s pairing of h
+// and the yaw drag torque, the reaction of the rotors' spin-up puts a right-half-plane zero at
+// 1 / (J_R sum_i 1/(8 gamma w_i)) = 8 rad/s into the yaw channel, which the controller cannot
+// cancel (hdot_c = 0): any lag makes the hover unstable in yaw, for every law. With the physical
+// pairing the reaction torque is cancelled exactly (consistent_hdot), and the laws whose ideal
+// hover is stable stay stable in this lag range.
+TEST(hover_jacobian, MotorLagMakesYawUnstableWithEq26SpinsAndNotWithPhysicalSpins) {
+  for (const std::string law : {"double-varp", "double-varp-damped", "geometric-se3"})
+    for (const double motor_tau : {0.005, 0.02, 0.05}) {
+      const Spectrum paper = spectrum(hover_jacobian(law_config(law, "rotors", motor_tau, RotorSpin::paper)), true);
+      EXPECT_GT(paper.abscissa, 1e-3) << law << " " << motor_tau;
+      EXPECT_GT(yaw_share(paper.eigenvectors.front()), 0.5) << law << " " << motor_tau;
+      const Spectrum phys = spectrum(hover_jacobian(law_config(law, "rotors", motor_tau, RotorSpin::physical)));
+      EXPECT_LT(phys.abscissa, -1e-2) << law << " " << motor_tau;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // NOTES.md's data points and the drag crossing, through the command
 // ---------------------------------------------------------------------------------------------
 
@@ -291,6 +396,142 @@ TEST_F(stability_command, ReproducesTheNotesHoverAbscissaeAndTheDragCrossing) {
   const std::vector<double> ab = json_numbers(hj, "spectral_abscissa");
   ASSERT_EQ(ab.size(), 2u) << hj;
   for (const double x : ab) EXPECT_NEAR(x, -0.075, 5e-4);
+}
+
+/// Roots of the monic polynomial s^n + c[0] s^(n-1) + ... + c[n-1] (companion matrix).
+std::vector<std::complex<double>> roots(const std::vector<double>& c) {
+  const int n = static_cast<int>(c.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) M(0, j) = -c[static_cast<std::size_t>(j)];
+  for (int i = 1; i < n; ++i) M(i, i - 1) = 1.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+  std::vector<std::complex<double>> r;
+  for (int i = 0; i < n; ++i) r.push_back(es.eigenvalues()[i]);
+  return r;
+}
+
+/// Spectral abscissa of the VARP laws (velocity gain kv; 0 = the paper's law) at hover on the ideal
+/// plant with isotropic drag gamma, from the decoupled channels of eq. (68) with laws.hpp's steer
+/// eps - kv v (b = gamma / M):
+///   horizontal (twice): (s^2 + mu s + C1)(s^2 + b s) + g C2 (kv s + 1),
+///   yaw:                s^2 + mu s + C1,
+///   vertical:           s^2 + (g C_eta kv + b) s + g C_eta.
+double varp_channel_abscissa(const Gains& k, const VehicleParams& p, double kv, double gamma) {
+  const double b = gamma / p.mass, g = p.g;
+  double a = -1e300;
+  for (const auto& poly : {std::vector<double>{b + k.mu, k.C1 + k.mu * b, k.C1 * b + g * k.C2 * kv, g * k.C2},
+                           std::vector<double>{k.mu, k.C1}, std::vector<double>{g * k.Ceta * kv + b, g * k.Ceta}})
+    for (const auto& r : roots(poly)) a = std::max(a, r.real());
+  return a;
+}
+
+/// The raw value after `"key": ` for every occurrence of key in a JSON text (numbers, true, false,
+/// null), in order.
+std::vector<std::string> json_tokens(const std::string& text, const std::string& key) {
+  std::vector<std::string> v;
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+|true|false|null)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    v.push_back((*it)[1].str());
+  return v;
+}
+
+// The issue's question (NOTES.md: hover stability of the paper's law depends on the drag): does
+// the damped law remove that dependence? At Gamma = 0 the paper's law is unstable (its horizontal
+// quartic has no s term: Routh-Hurwitz) and the damped law is stable; over the whole drag sweep
+// the damped law stays stable (no crossing) while the paper's law crosses at the Routh-Hurwitz
+// boundary. Every isotropic sweep row of both laws is the rightmost root of their characteristic
+// polynomials (varp_channel_abscissa). so3-varp-full: its reference error e is autonomous and
+// undamped (e'' = -kappa e: eq. 36 feeds back the attitude error only) and drives the rest, which
+// is the paper's loop in R_m, so its spectrum is the paper's plus +-i sqrt(kappa): the paper's
+// abscissa where that is positive, marginal (neither stable nor a crossing) where the drag has
+// made it negative. geometric-se3 (positive gains: Lee et al.'s exponentially stable hover) is
+// stable throughout.
+TEST_F(stability_command, TheDampedLawIsStableWithoutDragAndOverTheWholeDragSweep) {
+  const Result r = run("--out run --analyses hover,drag --variants all --vehicle.drag=0,0,0 --drag-sweep 0:0.2:41");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Config defaults;
+
+  // hover.json at Gamma = 0: the five variants in controller_variants() order.
+  const std::string hj = read_file(dir_ / "run/hover.json");
+  const std::vector<double> ab = json_numbers(hj, "spectral_abscissa");
+  const std::vector<std::string> stable = json_tokens(hj, "stable");
+  ASSERT_EQ(ab.size(), 5u) << hj;
+  ASSERT_EQ(stable.size(), 5u) << hj;
+  EXPECT_GT(ab[0], 1e-3);  // double-varp/world
+  EXPECT_GT(ab[1], 1e-3);  // double-varp/body
+  EXPECT_EQ(stable[0], "false");
+  EXPECT_LT(ab[2], -1e-2);  // double-varp-damped
+  EXPECT_EQ(stable[2], "true");
+  EXPECT_NEAR(ab[2], varp_channel_abscissa(defaults.gains, defaults.vehicle, defaults.gains.kv, 0.0), 1e-6);
+  EXPECT_NEAR(ab[3], ab[0], 1e-8);  // so3-varp-full: the paper's positive abscissa
+  EXPECT_EQ(stable[3], "false");
+  EXPECT_LT(ab[4], -1e-2);  // geometric-se3
+  EXPECT_EQ(stable[4], "true");
+  const std::vector<double> residuals = json_numbers(hj, "residual");
+  ASSERT_EQ(residuals.size(), 5u);
+  for (const double x : residuals) EXPECT_LT(std::fabs(x), 1e-9);
+  // so3-varp-full's Jacobian is 18 x 18 (the reference system e, W_m): its coordinates are named.
+  EXPECT_NE(hj.find("\"coordinates\": \"delta = (dtheta, dW, dq, dv, de, dW_m) in R^18\""), std::string::npos);
+
+  // drag_sweep.csv: the VARP laws' rows are their channel polynomials' rightmost roots; the damped
+  // law is stable at every point.
+  const Csv d = read_csv(dir_ / "run/drag_sweep.csv");
+  int damped_rows = 0, paper_rows = 0;
+  for (const auto& row : d.rows) {
+    if (row[d.col("kind")] != "isotropic") continue;
+    const std::string& var = row[d.col("variant")];
+    const double gamma = std::stod(row[d.col("gamma")]), a = std::stod(row[d.col("spectral_abscissa")]);
+    if (var == "double-varp-damped") {
+      ++damped_rows;
+      EXPECT_LT(a, -0.05) << "gamma " << gamma;
+      EXPECT_NEAR(a, varp_channel_abscissa(defaults.gains, defaults.vehicle, defaults.gains.kv, gamma), 1e-6) << gamma;
+    } else if (var == "double-varp/world") {
+      ++paper_rows;
+      EXPECT_NEAR(a, varp_channel_abscissa(defaults.gains, defaults.vehicle, 0.0, gamma), 1e-6) << gamma;
+    }
+  }
+  EXPECT_EQ(damped_rows, 41);
+  EXPECT_EQ(paper_rows, 41);
+
+  // drag_crossing.json: the paper's law crosses on the Routh-Hurwitz boundary, the damped law and
+  // geometric-se3 are stable throughout, so3-varp-full is marginal: no crossing claimed.
+  const std::string cj = read_file(dir_ / "run/drag_crossing.json");
+  EXPECT_EQ(json_tokens(cj, "found"), (std::vector<std::string>{"true", "true", "false", "false", "false"})) << cj;
+  const std::vector<double> crossings = json_numbers(cj, "crossing");
+  ASSERT_EQ(crossings.size(), 2u) << cj;
+  for (const double x : crossings) EXPECT_NEAR(x, hurwitz_crossing(defaults.gains, defaults.vehicle), 1e-6);
+  const std::vector<std::string> ct = json_tokens(cj, "crossing");
+  ASSERT_EQ(ct.size(), 5u);
+  for (std::size_t i = 2; i < 5; ++i) EXPECT_EQ(ct[i], "null") << i;
+  EXPECT_EQ(json_tokens(cj, "stable_throughout"), (std::vector<std::string>{"true", "false", "true"})) << cj;
+  const std::vector<double> marginal = json_numbers(cj, "marginal_points");
+  ASSERT_EQ(marginal.size(), 3u);
+  EXPECT_EQ(marginal[0], 0.0);
+  EXPECT_GT(marginal[1], 0.0);  // so3-varp-full, once the drag has damped its drone part
+  EXPECT_EQ(marginal[2], 0.0);
+  EXPECT_NE(cj.find("\"note\": \"no crossing in the sweep: stable over the whole sweep\""), std::string::npos) << cj;
+  EXPECT_NE(r.out.find("drag crossing double-varp-damped: none in the sweep 0:0.2:41 (stable over the whole sweep"),
+            std::string::npos)
+      << r.out;
+}
+
+// Without --variants the study keeps its two variants (the committed results' hover.json and
+// drag files), and a variant may be named more than once (and through `all`) without repeating.
+TEST_F(stability_command, VariantsDefaultToThePapersLawInBothFramesAndAllListsEachOnce) {
+  const Result r1 = run("--out def --analyses hover");
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  const std::string def = read_file(dir_ / "def/hover.json");
+  EXPECT_EQ(json_numbers(def, "spectral_abscissa").size(), 2u);
+  EXPECT_EQ(def.find("\"coordinates\": \"delta = (dtheta, dW, dq, dv, "), std::string::npos);  // no per-variant key
+  const Result r2 = run("--out all --analyses hover --variants geometric-se3,all");
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  const std::string all = read_file(dir_ / "all/hover.json");
+  const std::regex name_re("\"name\": \"([^\"]+)\"");
+  std::vector<std::string> names;
+  for (auto it = std::sregex_iterator(all.begin(), all.end(), name_re); it != std::sregex_iterator(); ++it)
+    names.push_back((*it)[1].str());
+  EXPECT_EQ(names, (std::vector<std::string>{"geometric-se3", "double-varp/world", "double-varp/body",
+                                             "double-varp-damped", "so3-varp-full"}));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -437,6 +678,9 @@ TEST_F(stability_command, BadOptionsExitTwoNamingTheOptionAndLeaveNoOutput) {
       {"--analyses gains --x gains.nope=1:8:8", "--x: unknown parameter 'gains.nope'"},
       {"--analyses gains --y controller.tau2_frame=0:1:2", "--y: 'controller.tau2_frame' is not a numeric parameter"},
       {"--analyses drag --drag-sweep 0:0.2", "--drag-sweep: expected 'LO:HI:N'"},
+      {"--analyses hover --variants double-varp/world,double-varp-dampd",
+       "--variants: unknown variant 'double-varp-dampd' (valid: double-varp/world, double-varp/body, "
+       "double-varp-damped, so3-varp-full, geometric-se3, all)"},
   };
   for (const auto& c : cases) {
     const Result r = run("--out run " + c.args);

@@ -15,8 +15,9 @@ namespace varp {
 /// signs, which is not physical (a motor pushes rotor and body apart both when it overcomes drag
 /// and when it accelerates: both act on the body opposite to the rotor's spin). `physical`:
 /// h = -J_R (-w1 + w2 - w3 + w4) e_z, the momentum consistent with the yaw torque's signs. Only
-/// the rotors plant with motor dynamics feels the difference (the reaction torque -hdot); see
-/// README "Rotors plant".
+/// the rotors plant with motor dynamics feels the difference in its motion (the reaction torque
+/// -hdot); the ideal plant's report of eq. (69)'s torque changes too. See README "Plants and
+/// control laws".
 enum class RotorSpin { paper, physical };
 
 struct VehicleParams {
@@ -42,7 +43,14 @@ struct VehicleParams {
   // 0.05 s is the value NOTES.md calls common in simulators. The idealised plant (the default,
   // eq. 68) has no motors and ignores it.
   double motor_tau = 0.05;
-  RotorSpin rotor_spin = RotorSpin::paper;  // eq. (26) as written (see RotorSpin)
+  // Convention: eq. (26) as written (RotorSpin). Measured (README "Plants and control laws", "Why
+  // the default stays paper"): on the ideal plant, the paper's experiments, the choice moves no
+  // state (h does not enter eq. 68) but flips the h x W and hdot terms of the reported torque of
+  // eq. (69): physical would change the catalog's peak effort by up to 5.5 % and its rotor speeds
+  // by up to 8 rpm, for a sign the paper states. On the rotors plant with motor lag eq. (26)'s
+  // pairing puts a right-half-plane zero (+8 rad/s at hover) into yaw and every law's hover is
+  // linearly unstable: studies of motor lag pass rotor_spin = physical.
+  RotorSpin rotor_spin = RotorSpin::paper;
 
   Vec3 inertia() const { return Vec3(Jx, Jy, Jz); }  // diag(J) (kg m^2)
   /// Hover speed w_ss = sqrt(M g / (2 b)), eq. (38): 319.2 rad/s = 3048 rpm for Table 1.
