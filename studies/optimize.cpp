@@ -814,6 +814,12 @@ int run_optimize(const std::vector<std::string>& args) {
     for (const auto& f : held_out) validate(f.cfg);
     OutputDir::check(out);  // refuse a bad --out before any flight
 
+    if (base.controller.plant == "rotors" && base.vehicle.motor_tau > 0.0 &&
+        base.vehicle.rotor_spin == RotorSpin::paper && !cmd.quiet())
+      std::cerr << "varp optimize: warning: rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s spin "
+                   "signs make yaw unstable at hover for every law (README \"Plants and control laws\"); "
+                   "--vehicle.rotor_spin=physical is the physical convention\n";
+
     // The search.
     const bool progress = !cmd.quiet() && study::is_root() && ::isatty(2);
     nlopt::srand(static_cast<unsigned long>(common.seed));
