@@ -12,7 +12,10 @@
 //
 // Outputs (--out DIR): compare.csv (one row per law x flight, in that order), compare.md (per law:
 // successes and medians; time to target per flight and law), config.ini (the base configuration:
-// defaults, --config and flags, with the plant), manifest.json. Parallel and resumable through
+// defaults, --config and flags, with the plant), manifest.json; with --trajectories also
+// flights/<scenario>/<law>/ for every catalog scenario (not the random flights), the files of
+// `varp simulate` (trajectory.csv, summary.json, config.ini, manifest.json), flown again after
+// the table by rank 0 (the same flights: each summary equals its compare.csv row). Parallel and resumable through
 // study::Evaluator (--jobs, MPI), with the same results for any thread or rank count.
 #include <algorithm>
 #include <cmath>
@@ -228,7 +231,8 @@ int run_compare(const std::vector<std::string>& args) {
         "flights) on one plant and tabulate time to target, final distance, peak and integrated effort,\n"
         "max tilt, rotor saturation time, torque error and success. Each scenario takes its catalog\n"
         "configuration, then --config and the parameter flags. Writes DIR/compare.csv, DIR/compare.md,\n"
-        "DIR/config.ini and DIR/manifest.json. Parallel on --jobs threads and MPI ranks, resumable.");
+        "DIR/config.ini and DIR/manifest.json (with --trajectories also DIR/flights/<scenario>/<law>/).\n"
+        "Parallel on --jobs threads and MPI ranks, resumable.");
     cmd.own_options().add_options()
         ("laws", po::value<std::string>()->value_name("L,..."),
          "comma-separated control laws (default: all of controller.law's)")
@@ -239,7 +243,9 @@ int run_compare(const std::vector<std::string>& args) {
         ("montecarlo", po::value<std::size_t>()->default_value(0)->value_name("N"),
          "also N random-initial-condition flights (seeds derive_seed(--seed, i))")
         ("montecarlo-scenario", po::value<std::string>()->default_value("horizontal")->value_name("S"),
-         "catalog scenario the random-initial-condition flights start from");
+         "catalog scenario the random-initial-condition flights start from")
+        ("trajectories", po::bool_switch()->default_value(false),
+         "also write DIR/flights/<scenario>/<law>/ (as varp simulate) for the catalog scenarios");
     study::add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return cli::exit_ok;
     const po::variables_map& vm = cmd.vm();
@@ -333,7 +339,17 @@ int run_compare(const std::vector<std::string>& args) {
       for (const auto& r : rows) csv += r + "\n";
       const std::string md = markdown(laws, flights, rows, base, n_mc);
       OutputDir dir(out);
-      const std::vector<std::string> files{"compare.csv", "compare.md", "config.ini", "manifest.json"};
+      std::vector<std::string> files{"compare.csv", "compare.md", "config.ini", "manifest.json"};
+      if (vm["trajectories"].as<bool>()) {
+        files.push_back("flights/");
+        for (const auto& law : laws)
+          for (const auto& f : flights) {
+            if (f.name != f.scenario) continue;  // the random-initial-condition flights: table only
+            Config c = f.cfg;
+            c.controller.law = law;
+            write_flight(dir.path() / "flights" / f.name / law, c, "compare");
+          }
+      }
       write_file_atomic(dir.path() / "compare.csv", csv);
       write_file_atomic(dir.path() / "compare.md", md);
       write_file_atomic(dir.path() / "config.ini", to_ini(base));

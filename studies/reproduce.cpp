@@ -1,12 +1,17 @@
 // `varp reproduce`: the paper's experiments (the scenario catalog) into OUT/paper/<scenario>/, with
-// OUT/paper/summary.csv and a Markdown table OUT/paper/summary.md, and the report OUT/README.md.
-// Everything is built under temporary names and renamed into place when complete.
+// OUT/paper/summary.csv and a Markdown table OUT/paper/summary.md; the studies of
+// reproduce_studies() (convergence, stability, Monte Carlo, controller comparison) into
+// OUT/<study>/, each with its figures (studies/plots/<plot>.py); and the report OUT/README.md
+// (studies/plots/report.py). --quick shrinks the studies (the report test). Everything is built
+// under temporary names and renamed into place when complete.
 #include "reproduce.hpp"
 
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+
+#include <sys/wait.h>
 
 #include "catalog.hpp"
 #include "cli.hpp"
@@ -80,25 +85,44 @@ std::string summary_md(const std::vector<Row>& rows) {
   return out;
 }
 
+/// The directory of the plotting scripts: studies/plots of the source tree (compiled in), or the
+/// environment variable VARP_PLOTS_DIR if set (tests use it to substitute a failing script).
+fs::path plots_dir() {
+  const char* env = std::getenv("VARP_PLOTS_DIR");
+  return fs::path(env && *env ? env : VARP_PLOTS_DIR);
+}
+
 /// Run a plotting script of studies/plots with /usr/bin/python3 (the plotting path: Debian's
-/// matplotlib, README). Throws if it fails.
+/// matplotlib, README). Throws, naming the script, if it fails.
 void run_plot(const std::string& script, const std::vector<std::string>& args) {
-  const fs::path path = fs::path(VARP_PLOTS_DIR) / script;
+  const fs::path path = plots_dir() / script;
   std::string cmd = "/usr/bin/python3 " + cli::shell_join({path.string()});
-  for (const auto& a : args) cmd += " " + cli::shell_join({a});
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += cli::shell_join({a});
+  }
   const int rc = std::system(cmd.c_str());
-  if (rc != 0)
-    throw std::runtime_error("the plotting step '" + cmd + "' failed (exit status " + std::to_string(rc) +
-                             "); --no-figures skips it");
+  if (rc != 0) {
+    const std::string how = rc == -1 ? std::string("could not be started")
+                            : WIFEXITED(rc) ? "exit status " + std::to_string(WEXITSTATUS(rc))
+                            : WIFSIGNALED(rc) ? "killed by signal " + std::to_string(WTERMSIG(rc))
+                                              : "wait status " + std::to_string(rc);
+    throw std::runtime_error("the figure script " + script + " failed (" + how + "): " + cmd +
+                             " (--no-figures skips the figures)");
+  }
 }
 
 /// The studies of the report: each a `varp` command line (argv after "varp"), an output
-/// directory under --out, and its plotting script. Sizes fit in a few minutes on 2 cores.
+/// directory under --out, its plotting script (run as `plot DIR`; "" for none) and the options
+/// that --quick replaces or adds to shrink it (each "--name=value": replaces "--name=..." or
+/// "--name VALUE" in args, else is appended). Full sizes fit in a few minutes on 2 cores; --quick
+/// (the report test) in seconds. Adding a study is one entry; report.py gets one section for it.
 struct ReproStudy {
   std::vector<std::string> args;
   std::string dir;
   int (*run)(const std::vector<std::string>&);
   std::string plot;
+  std::vector<std::string> quick = {};
 };
 
 const std::vector<ReproStudy>& reproduce_studies() {
@@ -110,16 +134,41 @@ const std::vector<ReproStudy>& reproduce_studies() {
         "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
        "converge-flight", run_converge, "plot_converge.py"},
       {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
-       run_stability, ""},
+       run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
         "hover,drag"},
-       "stability-notes-gains", run_stability, ""},
+       "stability-notes-gains", run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
-       run_stability, ""},
+       run_stability, "plot_stability.py",
+       {"--x=gains.C1=1:8:4", "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
       {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
-       run_montecarlo, ""},
+       run_montecarlo, "plot_montecarlo.py", {"--samples=40"}},
+      {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
+        "--vehicle.rotor_spin=physical", "--trajectories"},
+       "compare", run_compare, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
   };
   return list;
+}
+
+/// args with each "--name=value" of overrides replacing the same option ("--name=..." or
+/// "--name VALUE"), or appended.
+std::vector<std::string> with_overrides(std::vector<std::string> args, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    const std::string name = o.substr(0, o.find('='));
+    bool replaced = false;
+    for (std::size_t i = 0; i < args.size() && !replaced; ++i) {
+      if (args[i].rfind(name + "=", 0) == 0) {
+        args[i] = o;
+        replaced = true;
+      } else if (args[i] == name) {
+        args[i] = o;
+        if (i + 1 < args.size()) args.erase(args.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+        replaced = true;
+      }
+    }
+    if (!replaced) args.push_back(o);
+  }
+  return args;
 }
 
 }  // namespace
@@ -129,13 +178,17 @@ int run_reproduce(const std::vector<std::string>& args) {
     cli::RunCommand cmd("reproduce", "[--out DIR] [options]",
                         "Reproduce the paper's experiments: every catalog scenario (varp scenarios) is "
                         "flown and written to\nDIR/paper/<scenario>/ like `varp simulate`, with "
-                        "DIR/paper/summary.csv and DIR/paper/summary.md.\nParameter flags and --config "
-                        "apply to every scenario, after its own defaults.");
+                        "DIR/paper/summary.csv and DIR/paper/summary.md; then the studies (convergence, "
+                        "stability,\nMonte Carlo, controller comparison) into DIR/<study>/, their figures, "
+                        "and the report DIR/README.md.\nParameter flags and --config apply to every "
+                        "scenario, after its own defaults.");
     cmd.own_options().add_options()
         ("scenarios", cli::po::value<std::string>(),
          "comma-separated subset of the catalog (default: all, in the paper's order)")
         ("no-studies", cli::po::bool_switch(), "only the catalog (no convergence, stability, Monte Carlo)")
-        ("no-figures", cli::po::bool_switch(), "no figures and no report (no Python needed)");
+        ("no-figures", cli::po::bool_switch(), "no figures and no report (no Python needed)")
+        ("quick", cli::po::bool_switch(),
+         "shrunk studies (fewer samples and grid points; seconds instead of minutes), for tests");
     if (!cmd.parse(args)) return cli::exit_ok;
     if (cmd.vm().count("scenario")) throw cli::UsageError("--scenario: not used by reproduce (see --scenarios)");
     const fs::path out = cmd.out().value_or(fs::path("results"));
@@ -188,8 +241,9 @@ int run_reproduce(const std::vector<std::string>& args) {
     paper.commit();
 
     if (!cmd.vm()["no-studies"].as<bool>()) {
+      const bool quick = cmd.vm()["quick"].as<bool>();
       for (const auto& st : reproduce_studies()) {
-        std::vector<std::string> a = st.args;
+        std::vector<std::string> a = quick ? with_overrides(st.args, st.quick) : st.args;
         a.push_back("--out");
         a.push_back((out / st.dir).string());
         a.push_back("--quiet");

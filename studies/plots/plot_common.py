@@ -1,4 +1,5 @@
-"""Shared helpers for the varp plotting scripts (plot_flight.py, plot_converge.py).
+"""Shared helpers for the varp plotting scripts (plot_flight.py, plot_converge.py,
+plot_stability.py, plot_montecarlo.py, plot_compare.py).
 
 Input loading (CSV, INI, JSON) with errors that name the offending file, the common
 matplotlib style (Agg backend), and a deterministic, atomic PNG writer.
@@ -134,6 +135,87 @@ def load_ini(path):
                 v = v[1:-1].strip()
             out[s][k] = v
     return out
+
+
+def _trailing_parenthesis(text):
+    """The last balanced '(...)' group at the end of text (without the parentheses), or ''."""
+    text = text.rstrip()
+    if not text.endswith(")"):
+        return ""
+    depth = 0
+    for i in range(len(text) - 1, -1, -1):
+        if text[i] == ")":
+            depth += 1
+        elif text[i] == "(":
+            depth -= 1
+            if depth == 0:
+                return text[i + 1:-1].strip()
+    return ""
+
+
+def ini_param_docs(path):
+    """{"section.key": (description, unit)} from the comment line above each key of a varp
+    config.ini ("# attitude attraction C1, eq. (65) (1/s^2)" -> ("attitude attraction C1, eq. (65)",
+    "1/s^2")). The unit is the trailing parenthesised group; "" when there is none."""
+    require_file(path)
+    docs, section, comment = {}, "", ""
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                t = line.strip()
+                if t.startswith("[") and t.endswith("]"):
+                    section, comment = t[1:-1].strip(), ""
+                elif t.startswith("#"):
+                    comment = t[1:].strip()
+                elif "=" in t and section:
+                    key = t.split("=", 1)[0].strip()
+                    unit = _trailing_parenthesis(comment)
+                    desc = comment[:len(comment) - len(unit) - 2].rstrip() if unit else comment
+                    docs[section + "." + key] = (desc, unit)
+                    comment = ""
+                else:
+                    comment = ""
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError("cannot read %s: %s" % (path, e))
+    return docs
+
+
+def param_label(docs, name):
+    """Axis label for a parameter "section.key": "section.key (unit)", then its description."""
+    desc, unit = docs.get(name, ("", ""))
+    label = "%s (%s)" % (name, unit) if unit else name
+    return label + ("\n" + desc if desc else "")
+
+
+def ini_float(ini, path, section, key, default=None):
+    """A numeric entry of a parsed config.ini (default if absent, InputError if not a number)."""
+    v = ini_get(ini, path, section, key, None if default is None else str(default))
+    try:
+        return float(v)
+    except ValueError:
+        raise InputError("%s: [%s] %s = %r is not a number" % (path, section, key, v))
+
+
+def rad_s_to_rpm(w):
+    return np.asarray(w, dtype=float) * 60.0 / (2.0 * math.pi)
+
+
+def hover_rpm(ini, path):
+    """The hover rotor speed sqrt(M g / (2 b)) of a config.ini's vehicle, in RPM (3048 for the
+    paper's OS4 values); HOVER_RPM if the vehicle section is incomplete."""
+    try:
+        m = ini_float(ini, path, "vehicle", "mass", "nan")
+        g = ini_float(ini, path, "vehicle", "g", "nan")
+        b = ini_float(ini, path, "vehicle", "b", "nan")
+        w = math.sqrt(m * g / (2 * b)) * 60 / (2 * math.pi)
+    except (ValueError, ZeroDivisionError):
+        w = float("nan")
+    return w if math.isfinite(w) else HOVER_RPM
+
+
+def truthy(values):
+    """Booleans of CSV cells written as 1/0 or true/false."""
+    return np.array([str(v).strip().lower() in ("1", "true", "yes") for v in values], dtype=bool)
 
 
 def ini_get(ini, path, section, key, default=None):

@@ -11,7 +11,9 @@ import json
 import os
 import sys
 
-import plot_common  # noqa: F401  (same directory; shared error handling)
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common  # noqa: E402  (same directory; shared error handling)
 
 
 def die(msg):
@@ -159,53 +161,115 @@ def section_converge(out, name, title, lines):
               "(slope near 1).", ""]
 
 
+def command_block(d):
+    cmd = command_of(d)
+    return ["```sh", cmd, "```", ""] if cmd else []
+
+
+def figures(out, rels, alt):
+    """Inline images for the files of rels (paths relative to out) that exist."""
+    lines = []
+    for rel in rels:
+        i = img(out, rel, alt + " " + os.path.splitext(os.path.basename(rel))[0].replace("_", " "))
+        if i:
+            lines += [i, ""]
+    return lines
+
+
+def link(out, rel, text=None):
+    return f"[{text or rel}]({rel})" if os.path.exists(os.path.join(out, rel)) else ""
+
+
+def fnum(x):
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return None
+    return v if v == v else None
+
+
+def drag_scale(d):
+    """M mu g C2 / C1^2 (kg/s) of a study directory's config.ini, the scale of the hover drag
+    crossing; None if a value is missing."""
+    cp = os.path.join(d, "config.ini")
+    if not os.path.exists(cp):
+        return None
+    ini = plot_common.load_ini(cp)
+    try:
+        v, gn = ini["vehicle"], ini["gains"]
+        return float(v["mass"]) * float(gn["mu"]) * float(v["g"]) * float(gn["C2"]) / float(gn["C1"]) ** 2
+    except (KeyError, ValueError, ZeroDivisionError):
+        return None
+
+
 def section_stability(out, lines):
     d = os.path.join(out, "stability")
     dn = os.path.join(out, "stability-notes-gains")
-    if not (os.path.isdir(d) or os.path.isdir(dn)):
+    dm = os.path.join(out, "stability-maps")
+    if not any(os.path.isdir(x) for x in (d, dn, dm)):
         return
     lines += ["## Stability", ""]
+    crossings = {}     # label -> [crossing per variant]
+    at_configured = {}  # label -> (abscissa, stable) of the first variant at the configured drag
+    at_zero = {}        # label -> abscissa at gamma = 0 (first variant)
     for dd, label in ((dn, "NOTES.md's checked gains (C1 = 2, C2 = 0.005)"), (d, "the default gains")):
         if not os.path.isdir(dd):
             continue
-        cmd = command_of(dd)
-        if cmd:
-            lines += ["```sh", cmd, "```", ""]
+        lines += [f"### Hover and drag: {label}", ""] + command_block(dd)
         hv = os.path.join(dd, "hover.json")
         if os.path.exists(hv):
             h = load_json(hv)
             for v in h["variants"]:
-                lines.append(f"- {label}, {v['name']}: spectral abscissa at hover {g(v['spectral_abscissa'], 4)} "
-                             f"with drag {h['drag']} kg/s ({'stable' if v['stable'] else 'unstable'}).")
+                state = "marginal" if v.get("marginal") else ("stable" if v["stable"] else "unstable")
+                lines.append(f"- {v['name']}: spectral abscissa at hover {g(v['spectral_abscissa'], 4)} 1/s "
+                             f"with drag {h['drag']} kg/s ({state}).")
+            paper = [v for v in h["variants"] if v["name"].startswith("double-varp/")]
+            if paper:
+                at_configured[label] = (paper[0]["spectral_abscissa"], paper[0]["stable"], h["drag"])
         dc = os.path.join(dd, "drag_crossing.json")
         if os.path.exists(dc):
             for v in load_json(dc)["variants"]:
-                if v.get("found"):
-                    lines.append(f"- {label}, {v['variant']}: the spectral abscissa crosses zero at isotropic "
-                                 f"drag {g(v['crossing'], 5)} kg/s ({v['direction']}).")
+                if v.get("found") and v.get("crossing") is not None:
+                    if v["variant"].startswith("double-varp/"):  # the paper's law, either tau2 frame
+                        crossings.setdefault(label, []).append(v["crossing"])
+                    lines.append(f"- {v['variant']}: the spectral abscissa crosses zero at isotropic "
+                                 f"drag {g(v['crossing'], 5)} kg/s ({v.get('direction', '')}).")
+                else:
+                    lines.append(f"- {v['variant']}: {v.get('note', 'no zero crossing in the sweep')}.")
         ds = os.path.join(dd, "drag_sweep.csv")
-        if os.path.exists(ds) and dd == dn:
+        if os.path.exists(ds):
             rows = load_csv(ds)
-            picks = [r for r in rows if r.get("gamma") in ("0", "0.01", "0.1")
-                     and r.get("kind") == "isotropic" and r.get("variant", "").endswith("/world")]
-            if picks:
-                lines.append("- drag sweep, paper's law (NOTES.md: +0.0032 at 0, -0.0046 at 0.01, -0.075 at 0.1): " +
-                             "; ".join(f"gamma {r['gamma']} kg/s: abscissa {g(r['spectral_abscissa'], 3)}"
-                                       for r in picks))
+            zero = [r for r in rows if r.get("kind") == "isotropic" and fnum(r.get("gamma")) == 0.0
+                    and r.get("variant", "").startswith("double-varp/")]
+            if zero:
+                at_zero[label] = fnum(zero[0]["spectral_abscissa"])
+            if dd == dn:
+                picks = [r for r in rows if fnum(r.get("gamma")) in (0.0, 0.01, 0.1)
+                         and r.get("kind") == "isotropic" and r.get("variant", "").endswith("/world")]
+                if picks:
+                    lines.append("- drag sweep, paper's law (NOTES.md: +0.0032 at 0, -0.0046 at 0.01, -0.075 at "
+                                 "0.1): " + "; ".join(f"gamma {r['gamma']} kg/s: abscissa {g(r['spectral_abscissa'], 3)}"
+                                                      for r in picks))
         lines.append("")
+        lines += figures(out, [os.path.relpath(os.path.join(dd, f), out) for f in ("drag.png", "hover_eigenvalues.png")],
+                         label)
     md = os.path.join(d, "max_dt.csv")
+    lie_dt = None
     if os.path.exists(md):
         rows = load_csv(md)
-        lines += ["Largest stable step per scheme (default gains, horizontal scenario; criterion in max_dt.csv):", "",
+        lines += ["### Largest stable step", "",
+                  "Per scheme, default gains, horizontal scenario (criterion in "
+                  f"{link(out, 'stability/max_dt.csv', 'max_dt.csv')}):", "",
                   "| scheme | stable dt (s) | unstable dt (s) |", "|---|---|---|"]
         for r in rows:
             lines.append(f"| {r['scheme']} | {g(r['dt_stable'])} | {g(r['dt_unstable'])} |")
+            if r["scheme"] == "lie-euler":
+                lie_dt = fnum(r["dt_stable"])
         lines.append("")
-    dm = os.path.join(out, "stability-maps")
+        lines += figures(out, ["stability/max_dt.png"], "stability")
+    basin_text = []
     if os.path.isdir(dm):
-        cmd = command_of(dm)
-        if cmd:
-            lines += ["```sh", cmd, "```", ""]
+        lines += ["### Gain-space maps and basins of attraction", ""] + command_block(dm)
         gm = os.path.join(dm, "gain_map.csv")
         if os.path.exists(gm):
             rows = load_csv(gm)
@@ -217,20 +281,52 @@ def section_stability(out, lines):
         bs = os.path.join(dm, "basin.csv")
         if os.path.exists(bs):
             rows = load_csv(bs)
-            key = "success" if rows and "success" in rows[0] else None
-            if key:
-                okc = sum(1 for r in rows if r[key] in ("1", "true"))
-                lines.append(f"- basin of attraction: {okc} of {len(rows)} (tilt, angular speed) points succeed.")
+            if rows and "success" in rows[0]:
+                for key in dict.fromkeys((r["law"], r["tau2_frame"], r["yaw_deg"]) for r in rows):
+                    sub = [r for r in rows if (r["law"], r["tau2_frame"], r["yaw_deg"]) == key]
+                    good = [r for r in sub if r["success"] in ("1", "true")]
+                    still = [fnum(r["tilt_deg"]) for r in good if fnum(r["omega"]) == 0.0]
+                    level = [fnum(r["omega"]) for r in good if fnum(r["tilt_deg"]) == 0.0]
+                    lines.append(f"- basin of attraction, {key[0]}/{key[1]}, yaw {key[2]} deg: {len(good)} of "
+                                 f"{len(sub)} (tilt, angular speed) points succeed.")
+                    if still or level:
+                        basin_text.append(
+                            f"{key[0]}/{key[1]} recovers from at most {g(max(still) if still else None)} deg of "
+                            f"initial tilt at rest and {g(max(level) if level else None)} rad/s of initial "
+                            "angular speed when level")
         lines.append("")
-    lines += [
-        "What this shows: the horizontal channel of the paper's law has no velocity feedback, so hover is "
-        "stable only thanks to aerodynamic drag. The crossing sits near 0.004 kg/s for both gain sets "
-        "(it is governed by about M mu g C2 / C1^2, which the two sets share). With the assumed drag "
-        "(0.1-0.15 kg/s) hover is stable; without drag it is not. At hover both tau2 frames give the "
-        "same Jacobian (tau2 is proportional to the position error); they differ away from it "
-        "(NOTES.md, yaw).",
-        "",
-    ]
+        lines += figures(out, ["stability-maps/gain_map.png", "stability-maps/basin.png"], "stability maps")
+    # What this shows, from the numbers above.
+    text = ["What this shows (the paper's law, double-varp): its horizontal channel has no velocity feedback, "
+            "so hover is stable only thanks to the aerodynamic drag."]
+    if crossings:
+        parts = [f"{g(min(c), 4)} kg/s for {lab}" for lab, c in crossings.items()]
+        text.append("The spectral abscissa crosses zero at an isotropic drag of " + " and ".join(parts) + ".")
+        allc = [x for c in crossings.values() for x in c]
+        scales = [x for x in (drag_scale(dd) for dd in (dn, d) if os.path.isdir(dd)) if x is not None]
+        if len(crossings) > 1 and max(allc) <= 1.01 * min(allc):
+            same = len(scales) > 1 and max(scales) <= 1.01 * min(scales)
+            text.append("The crossing is the same for both gain sets" + (
+                f": it scales like M mu g C2 / C1^2 (= {g(scales[0], 3)} kg/s), which the two sets share." if same
+                else "."))
+        if any(max(c) > 1.0001 * min(c) for c in crossings.values()):
+            text.append("The two tau2 frames cross at different drags.")
+        else:
+            text.append("Both tau2 frames cross at the same drag (at hover tau2 is proportional to the position "
+                        "error, so the frames give the same Jacobian; they differ away from hover, NOTES.md).")
+    zero = [(lab, a) for lab, a in at_zero.items() if a is not None]
+    if zero:
+        text.append("Without drag the abscissa is " + " and ".join(
+            f"{g(a, 3)} 1/s ({'unstable' if a > 0 else 'stable'}) for {lab}" for lab, a in zero) + ".")
+    if at_configured:
+        text.append("With the configured drag it is " + " and ".join(
+            f"{g(a, 3)} 1/s ({'stable' if st else 'unstable'}, drag {drag} kg/s) for {lab}"
+            for lab, (a, st, drag) in at_configured.items()) + ".")
+    if lie_dt is not None:
+        text.append(f"Lie-Euler stays stable up to dt = {g(lie_dt, 3)} s at the default gains.")
+    if basin_text:
+        text.append("In the basin maps " + "; ".join(basin_text) + ".")
+    lines += [" ".join(text), ""]
 
 
 def section_montecarlo(out, lines):
@@ -238,18 +334,146 @@ def section_montecarlo(out, lines):
     if not os.path.isdir(d):
         return
     s = load_json(os.path.join(d, "summary.json"))
-    lines += ["## Monte Carlo", ""]
-    cmd = command_of(d)
-    if cmd:
-        lines += ["```sh", cmd, "```", ""]
+    lines += ["## Monte Carlo", ""] + command_block(d)
     ci = s["confidence_interval"]
     lines += [f"{s['successes']} of {s['samples']} random-initial-condition flights succeed "
               f"(rate {g(s['success_rate'])}, 95% Wilson interval [{g(ci['lower'])}, {g(ci['upper'])}]).", "",
               "| metric | q05 | median | q95 | max |", "|---|---|---|---|---|"]
-    for k, v in s["distributions"].items():
+    dist = s.get("distributions", {})
+    for k, v in dist.items():
         if isinstance(v, dict) and "median" in v:
             lines.append(f"| {k} | {g(v.get('q05'))} | {g(v.get('median'))} | {g(v.get('q95'))} | {g(v.get('max'))} |")
-    lines += ["", f"Failures, with the command that replays each: [failures.csv](montecarlo/failures.csv).", ""]
+    lines.append("")
+    fl = link(out, "montecarlo/failures.csv", "failures.csv")
+    if fl:
+        lines += [f"Failures, with the command that replays each: {fl}.", ""]
+    lines += figures(out, ["montecarlo/montecarlo.png"], "Monte Carlo")
+    text = [f"What this shows: from random initial tilts, rates and velocities the law succeeds in "
+            f"{g(100 * s['success_rate'], 4)} % of the flights (status ok, settled and realizable)."]
+    t = dist.get("time_to_target")
+    if isinstance(t, dict) and "median" in t:
+        text.append(f"Settling takes {g(t['median'])} s in the median and {g(t.get('q95'))} s at the 95th "
+                    f"percentile (at most {g(t.get('max'))} s).")
+    tl = dist.get("max_tilt_deg")
+    if isinstance(tl, dict) and "q95" in tl:
+        text.append(f"The drone leans by at most {g(tl.get('max'), 3)} deg ({g(tl['q95'], 3)} deg at the 95th "
+                    "percentile).")
+    lo, hi = dist.get("min_rotor_speed"), dist.get("max_rotor_speed")
+    if isinstance(lo, dict) and isinstance(hi, dict) and "min" in lo and "max" in hi:
+        band = ""
+        cp = os.path.join(d, "config.ini")
+        if os.path.exists(cp):
+            v = plot_common.load_ini(cp).get("vehicle", {})
+            if "w_min" in v and "w_max" in v:
+                band = f", inside the band [{v['w_min']}, {v['w_max']}] rad/s" if (
+                    fnum(v["w_min"]) is not None and fnum(v["w_max"]) is not None
+                    and fnum(v["w_min"]) <= lo["min"] and hi["max"] <= fnum(v["w_max"])) else \
+                    f", outside the band [{v['w_min']}, {v['w_max']}] rad/s at times"
+        text.append(f"Allocated rotor speeds stay within {g(lo['min'], 4)} - {g(hi['max'], 4)} rad/s{band} "
+                    f"({s.get('realizable', '?')} of {s['samples']} flights realizable throughout).")
+    fails = load_csv(os.path.join(d, "failures.csv")) if os.path.exists(os.path.join(d, "failures.csv")) else []
+    if fails:
+        unsettled = sum(1 for r in fails if r.get("status") == "ok" and r.get("settled") in ("0", "false"))
+        if unsettled == len(fails):
+            text.append(f"Every failure ({len(fails)}) is a flight still approaching at t_f (status ok, not settled), "
+                        "not a loss of control.")
+        else:
+            text.append(f"Of the {len(fails)} failures, {unsettled} are flights still approaching at t_f.")
+    lines += [" ".join(text), ""]
+
+
+def compare_summary_table(path):
+    """The per-law table of compare.md (its first Markdown table)."""
+    with open(path, encoding="utf-8") as f:
+        md = f.read().splitlines()
+    table, started = [], False
+    for l in md:
+        if l.startswith("|"):
+            table.append(l)
+            started = True
+        elif started:
+            break
+    return table
+
+
+def section_compare(out, lines):
+    d = os.path.join(out, "compare")
+    if not os.path.isdir(d):
+        return
+    lines += ["## Controller comparison", ""] + command_block(d)
+    mdp = os.path.join(d, "compare.md")
+    if os.path.exists(mdp):
+        with open(mdp, encoding="utf-8") as f:
+            head = [l for l in f.read().splitlines()[1:6] if l and not l.startswith("|")]
+        lines += [" ".join(head), ""] + compare_summary_table(mdp) + [""]
+    links = [x for x in (link(out, "compare/compare.md", "compare.md"), link(out, "compare/compare.csv", "compare.csv")) if x]
+    if links:
+        lines += ["Per flight: " + ", ".join(links) + ".", ""]
+    overlays = []
+    fdir = os.path.join(d, "flights")
+    if os.path.isdir(fdir):
+        overlays = [f"compare/overlay_{s}.png" for s in sorted(os.listdir(fdir))]
+    lines += figures(out, ["compare/compare.png"] + overlays, "compare")
+    rows = load_csv(os.path.join(d, "compare.csv")) if os.path.exists(os.path.join(d, "compare.csv")) else []
+    if rows:
+        laws = list(dict.fromkeys(r["law"] for r in rows))
+        stats = {}
+        for l in laws:
+            sub = [r for r in rows if r["law"] == l]
+            ttt = sorted(v for v in (fnum(r["time_to_target"]) for r in sub) if v is not None)
+            pe = sorted(v for v in (fnum(r["peak_effort"]) for r in sub) if v is not None)
+            ok = sum(1 for r in sub if r["success"] in ("1", "true"))
+            med = (lambda v: (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2 if v else None)
+            stats[l] = (ok, len(sub), med(ttt), med(pe))
+        text = ["What this shows: " + "; ".join(
+            f"{l} succeeds in {ok} of {n} flights" + (f" (median settling {g(t)} s)" if t is not None else "")
+            for l, (ok, n, t, _) in stats.items()) + "."]
+        timed = {l: st for l, st in stats.items() if st[2] is not None and st[0] > 0}
+        if timed:
+            fast = min(timed, key=lambda l: timed[l][2])
+            text.append(f"The fastest is {fast}.")
+            if "double-varp" in timed and fast != "double-varp":
+                dv, fv = timed["double-varp"], timed[fast]
+                text.append(f"It settles {g(dv[2] / fv[2], 3)} x sooner than the paper's law, with a "
+                            f"{g(fv[3] / dv[3], 3) if dv[3] else 'n/a'} x larger median peak control effort.")
+        failing = [l for l, (ok, n, _, _) in stats.items() if ok == 0]
+        if failing:
+            text.append(", ".join(failing) + " settles in none" + (
+                " (README, \"Plants and control laws\": eq. (36) feeds back the attitude error only, and with "
+                "motor lag the drone's error to its reference system grows)" if "so3-varp-full" in failing else "") + ".")
+        lines += [" ".join(text), ""]
+
+
+def section_bench(out, lines):
+    bd = os.path.join(out, "bench")
+    if not os.path.exists(os.path.join(bd, "bench.json")):
+        return
+    import plot_bench  # same directory
+    lines += ["## Benchmarks", "",
+              "Not part of `varp reproduce`: written by the command below (Google Benchmark, `bench/`); "
+              "this section is regenerated from its JSON."]
+    files = [x for x in (link(out, "bench/bench.json", "bench.json"), link(out, "bench/summary.md", "summary.md")) if x]
+    if files:
+        lines[-1] += " Files: " + ", ".join(files) + "."
+    lines += [""]
+    try:
+        lines += plot_bench.bench_markdown(bd, heading="##")
+    except plot_common.InputError as e:
+        die(str(e))
+
+
+# The report's sections, in order: each appends its Markdown lines, or nothing if its study's
+# directory is missing. A new study: one function above and one line here.
+SECTIONS = [
+    section_paper,
+    lambda out, lines: section_converge(out, "converge-rigid-body", "torque-free body against its closed form", lines),
+    lambda out, lines: section_converge(out, "converge-flight",
+                                        "a double-VARP flight with an impulse (events at fixed times)", lines),
+    section_stability,
+    section_montecarlo,
+    section_compare,
+    section_bench,
+]
 
 
 def main():
@@ -267,11 +491,8 @@ def main():
         "`config.ini` and `manifest.json` (version, seed, integrator, command line).",
         "",
     ]
-    section_paper(out, lines)
-    section_converge(out, "converge-rigid-body", "torque-free body against its closed form", lines)
-    section_converge(out, "converge-flight", "a double-VARP flight with an impulse (events at fixed times)", lines)
-    section_stability(out, lines)
-    section_montecarlo(out, lines)
+    for section in SECTIONS:
+        section(out, lines)
     text = "\n".join(lines) + "\n"
     tmp = os.path.join(out, ".README.md.tmp")
     with open(tmp, "w", encoding="utf-8") as f:

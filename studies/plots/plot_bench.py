@@ -1,0 +1,270 @@
+#!/usr/bin/python3
+"""Summary of a varp_bench run (scripts/bench.sh) as Markdown.
+
+  plot_bench.py DIR
+      DIR holds bench.json (Google Benchmark JSON with --benchmark_repetitions and
+      --benchmark_report_aggregates_only, as scripts/bench.sh writes it; machine.json optional:
+      the load at the end). Writes DIR/summary.md: the machine (CPU model, cores, clock, load
+      average), the ratios issue #7 targets (BM_Step/lie-euler against BM_Step/handwritten,
+      BM_Step/rkmk4 against BM_Step/lie-euler, the fastest Lie-group BM_Flight against the fastest
+      SUNDIALS BM_Flight at matched accuracy, with the per-evaluation costs that explain it), and
+      the median CPU time of every benchmark with its counters. Every number is read from the
+      files. report.py includes the same text (bench_markdown) in the results report.
+
+Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
+2 on a usage error.
+"""
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
+from plot_common import InputError  # noqa: E402
+
+PROG = "plot_bench.py"
+UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+LIE_FLIGHTS = ("rkmk4", "rkmk5-fixed", "rkmk45", "lie-euler", "cg3", "rkmk2")
+TARGETS = {"lie_vs_handwritten": 1.2, "rkmk4_vs_lie": 4.5, "sundials_vs_lie": 5.0}
+COUNTERS = ("rhs_evals", "steps", "final_error", "state_dim", "flights_per_second")
+
+
+def fmt_time(sec):
+    if sec is None or not math.isfinite(sec):
+        return "n/a"
+    for unit, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6)):
+        if sec >= f:
+            return "%.3g %s" % (sec / f, unit)
+    return "%.3g ns" % (sec / 1e-9)
+
+
+def span(values):
+    """'a' or 'a - b' (times in s) for the smallest and largest of values."""
+    lo, hi = min(values), max(values)
+    return fmt_time(lo) if fmt_time(lo) == fmt_time(hi) else "%s - %s" % (fmt_time(lo), fmt_time(hi))
+
+
+def g(x, digits=3):
+    if x is None or not isinstance(x, (int, float)) or not math.isfinite(x):
+        return "n/a"
+    return "%.*g" % (digits, x)
+
+
+class Bench:
+    """The aggregates of bench.json: per run name, {aggregate: entry}."""
+
+    def __init__(self, d):
+        self.path = os.path.join(d, "bench.json")
+        j = pc.load_json(self.path)
+        if not isinstance(j, dict) or not isinstance(j.get("benchmarks"), list):
+            raise InputError("%s: not a Google Benchmark JSON (no benchmarks list)" % self.path)
+        self.context = j.get("context", {}) or {}
+        self.machine = pc.load_json(os.path.join(d, "machine.json"), required=False) or {}
+        self.runs = {}
+        self.order = []
+        for b in j["benchmarks"]:
+            if not isinstance(b, dict) or "name" not in b:
+                raise InputError("%s: a benchmark entry has no name" % self.path)
+            if b.get("error_occurred"):
+                name = b.get("run_name", b["name"])
+                self.runs.setdefault(name, {})["error"] = b
+                if name not in self.order:
+                    self.order.append(name)
+                continue
+            name = b.get("run_name", b["name"])
+            agg = b.get("aggregate_name") if b.get("run_type") == "aggregate" else "iteration"
+            if name not in self.runs:
+                self.runs[name] = {}
+                self.order.append(name)
+            self.runs[name].setdefault(agg, b)
+        if not self.runs:
+            raise InputError("%s has no benchmark results" % self.path)
+        self.repetitions = max((e.get("repetitions", 1) for r in self.runs.values() for e in r.values()
+                                if isinstance(e, dict)), default=1)
+
+    def entry(self, name):
+        r = self.runs.get(name, {})
+        return r.get("median") or r.get("iteration")
+
+    def cpu(self, name):
+        """Median CPU time (s) of a run, None if it was not measured."""
+        e = self.entry(name)
+        if not e or "cpu_time" not in e:
+            return None
+        return float(e["cpu_time"]) * UNIT.get(e.get("time_unit", "ns"), 1e-9)
+
+    def real(self, name):
+        e = self.entry(name)
+        if not e or "real_time" not in e:
+            return None
+        return float(e["real_time"]) * UNIT.get(e.get("time_unit", "ns"), 1e-9)
+
+    def cv(self, name):
+        e = self.runs.get(name, {}).get("cv")
+        return float(e["cpu_time"]) if e and "cpu_time" in e else None
+
+    def counter(self, name, key):
+        e = self.entry(name)
+        v = e.get(key) if e else None
+        return float(v) if isinstance(v, (int, float)) else None
+
+
+def ratio(a, b):
+    return a / b if a is not None and b is not None and b > 0 else None
+
+
+def flights(bench):
+    out = []
+    for n in bench.order:
+        if n.startswith("BM_Flight/") and bench.cpu(n) is not None:
+            scheme = n.split("/", 1)[1]
+            out.append({"name": n, "scheme": scheme, "lie": scheme in LIE_FLIGHTS, "cpu": bench.cpu(n),
+                        "rhs": bench.counter(n, "rhs_evals"), "err": bench.counter(n, "final_error")})
+    return out
+
+
+def machine_lines(bench):
+    c, m = bench.context, bench.machine
+    cpu = c.get("cpu_model") or "unknown CPU"
+    cores = c.get("cores") or c.get("num_cpus", "?")
+    la = c.get("load_avg")
+    la_s = ", ".join("%.2f" % x for x in la) if isinstance(la, list) and la else "n/a"
+    le = m.get("load_avg_end")
+    le_s = ", ".join("%.2f" % float(x) for x in le) if isinstance(le, list) and le else None
+    lines = [
+        "- machine: %s, %s cores (%s logical CPUs seen by the benchmark library) at %s MHz, host `%s`"
+        % (cpu, cores, c.get("num_cpus", "?"), c.get("mhz_per_cpu", "?"), c.get("host_name", "?")),
+        "- run: %s, commit %s; Google Benchmark library built as `%s` (the Debian package's own build; "
+        "varp_bench itself is the Release build)" % (c.get("date", "?"), c.get("git_commit", "?"),
+                                                      c.get("library_build_type", "?")),
+        "- load average (1, 5, 15 min) at the start: %s%s%s. The machine is shared with other users "
+        "and their builds: times are the medians of %d repetitions, and each ratio compares two "
+        "medians of the same run." % (la_s, ("; at the end: " + le_s) if le_s else "",
+                                       ("; wall time of the run %s s" % m["wall_seconds"]) if "wall_seconds" in m else "",
+                                       bench.repetitions),
+    ]
+    return lines
+
+
+def bench_markdown(d, heading="#"):
+    """The summary as Markdown lines (headings start at `heading`)."""
+    b = Bench(d)
+    h2 = heading + "#"
+    L = []
+    cmd = b.context.get("command") or "bash scripts/bench.sh"
+    L += ["```sh", cmd, "```", ""]
+    L += machine_lines(b) + [""]
+
+    L += [h2 + " Targets of issue #7", "",
+          "| ratio (median CPU times) | measured | target | met |", "|---|---|---|---|"]
+    hw, le, r4 = b.cpu("BM_Step/handwritten"), b.cpu("BM_Step/lie-euler"), b.cpu("BM_Step/rkmk4")
+
+    def row(what, r, target, le_target):
+        met = "n/a" if r is None else ("yes" if (r <= target if le_target else r >= target) else "**no**")
+        L.append("| %s | %s | %s %g | %s |" % (what, g(r), "<=" if le_target else ">=", target, met))
+
+    row("`BM_Step/lie-euler` (%s) / `BM_Step/handwritten` (%s)" % (fmt_time(le), fmt_time(hw)),
+        ratio(le, hw), TARGETS["lie_vs_handwritten"], True)
+    row("`BM_Step/rkmk4` (%s) / `BM_Step/lie-euler` (%s)" % (fmt_time(r4), fmt_time(le)),
+        ratio(r4, le), TARGETS["rkmk4_vs_lie"], True)
+    fl = flights(b)
+    lie = sorted((f for f in fl if f["lie"]), key=lambda f: f["cpu"])
+    sun = sorted((f for f in fl if not f["lie"]), key=lambda f: f["cpu"])
+    fr = None
+    if lie and sun:
+        fr = ratio(sun[0]["cpu"], lie[0]["cpu"])
+        row("fastest SUNDIALS `BM_Flight/%s` (%s) / fastest Lie `BM_Flight/%s` (%s)"
+            % (sun[0]["scheme"], fmt_time(sun[0]["cpu"]), lie[0]["scheme"], fmt_time(lie[0]["cpu"])),
+            fr, TARGETS["sundials_vs_lie"], False)
+    else:
+        L.append("| fastest SUNDIALS / fastest Lie `BM_Flight` | not measured | >= 5 | n/a |")
+    L.append("")
+
+    if fl:
+        L += [h2 + " Flights at matched accuracy (20 s, final error ~1e-8)", "",
+              "| scheme | kind | median CPU time | RHS evaluations | time per RHS evaluation | final error |",
+              "|---|---|---|---|---|---|"]
+        for f in sorted(fl, key=lambda f: f["cpu"]):
+            per = f["cpu"] / f["rhs"] if f["rhs"] else None
+            L.append("| %s | %s | %s | %s | %s | %s |" % (f["scheme"], "Lie group" if f["lie"] else "SUNDIALS",
+                                                          fmt_time(f["cpu"]), g(f["rhs"], 4), fmt_time(per),
+                                                          g(f["err"], 2)))
+        L.append("")
+        if lie and sun and fr is not None:
+            lf, sf = lie[0], sun[0]
+            per_l = [f["cpu"] / f["rhs"] for f in lie if f["rhs"]]
+            per_s = [f["cpu"] / f["rhs"] for f in sun if f["rhs"]]
+            text = ("At final error ~1e-8 the fastest Lie-group flight (`%s`, %s, %s evaluations) is %s x "
+                    "faster than the fastest SUNDIALS configuration (`%s`, %s, %s evaluations)"
+                    % (lf["scheme"], fmt_time(lf["cpu"]), g(lf["rhs"], 4), g(fr), sf["scheme"],
+                       fmt_time(sf["cpu"]), g(sf["rhs"], 4)))
+            if fr >= TARGETS["sundials_vs_lie"]:
+                text += ", which meets the target."
+            else:
+                text += (", short of the 5 x target. Measured reason: one right-hand-side evaluation with its "
+                         "share of the step costs %s in the Lie-group schemes and %s in SUNDIALS"
+                         % (span(per_l), span(per_s)))
+                byname = {f["scheme"]: f for f in fl}
+                if "rkmk45" in byname and "arkode-dp5-expc" in byname and byname["rkmk45"]["rhs"] \
+                        and byname["arkode-dp5-expc"]["rhs"]:
+                    a, c = byname["rkmk45"], byname["arkode-dp5-expc"]
+                    text += (" (the same Dormand-Prince tableau: `rkmk45` %s per evaluation against "
+                             "`arkode-dp5-expc` %s, %s x)" % (fmt_time(a["cpu"] / a["rhs"]), fmt_time(c["cpu"] / c["rhs"]),
+                                                            g(ratio(c["cpu"] / c["rhs"], a["cpu"] / a["rhs"]))))
+                if sf["rhs"] and lf["rhs"]:
+                    text += (", but `%s` needs %s x fewer evaluations than `%s` at this accuracy (%s against %s), "
+                             "which cancels most of the per-evaluation advantage."
+                             % (sf["scheme"], g(lf["rhs"] / sf["rhs"]), lf["scheme"], g(sf["rhs"], 4),
+                                g(lf["rhs"], 4)))
+                else:
+                    text += "."
+            L += [text, ""]
+
+    L += [h2 + " Every benchmark", "",
+          "Median CPU time per iteration (one call, one step or one flight; BM_MonteCarlo: one flight, "
+          "its throughput in `flights_per_second`), median wall time, coefficient of variation of the "
+          "CPU time over the repetitions, and the counters.", "",
+          "| benchmark | median CPU time | median wall time | CV | counters |", "|---|---|---|---|---|"]
+    for n in b.order:
+        if "error" in b.runs[n]:
+            L.append("| `%s` | error: %s | | | |" % (n, b.runs[n]["error"].get("error_message", "?")))
+            continue
+        cv = b.cv(n)
+        cs = ", ".join("%s %s" % (k, g(b.counter(n, k), 4)) for k in COUNTERS if b.counter(n, k) is not None)
+        L.append("| `%s` | %s | %s | %s | %s |" % (n, fmt_time(b.cpu(n)), fmt_time(b.real(n)),
+                                                 ("%.1f %%" % (100 * cv)) if cv is not None else "n/a", cs))
+    L.append("")
+    return L
+
+
+def main():
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir", help="directory holding bench.json (results/bench)")
+    a = ap.parse_args()
+    if not os.path.isdir(a.dir):
+        raise InputError("missing directory %s" % a.dir)
+    text = "\n".join(["# Benchmarks (varp_bench)", ""] + bench_markdown(a.dir)) + "\n"
+    out = os.path.join(a.dir, "summary.md")
+    fd, tmp = tempfile.mkstemp(prefix=".summary.md.", suffix=".tmp", dir=a.dir)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, out)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    print("wrote %s" % out)
+    return 0
+
+
+if __name__ == "__main__":
+    pc.run_main(PROG, main)

@@ -1,0 +1,412 @@
+#!/usr/bin/python3
+"""Figures for the output of `varp stability`.
+
+  plot_stability.py DIR [--out PNG_DIR]
+      DIR is a `varp stability --out DIR` directory (config.ini required). Draws a figure for each
+      analysis whose output is there, into DIR or PNG_DIR:
+        drag_sweep.csv (+ drag_crossing.json)  -> drag.png: spectral abscissa of the hover Jacobian
+            against the isotropic drag gamma (kg/s), per controller variant, the zero line, the
+            bisected crossing marked, the configured drag marked; full sweep and a zoom on the
+            crossing;
+        hover.json                              -> hover_eigenvalues.png: the hover eigenvalues in
+            the complex plane (1/s), per variant;
+        max_dt.csv                              -> max_dt.png: the largest stable step per scheme (s)
+            with the bracket's unstable end;
+        gain_map.csv                            -> gain_map.png: time to target (s) over the two
+            swept parameters, per variant; cells that do not settle marked by their outcome;
+        basin.csv                               -> basin.png: time to target (s) over initial tilt
+            (deg) x initial angular speed (rad/s), per variant and yaw; failures marked.
+      A directory with none of these files is an error.
+
+Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
+2 on a usage error.
+"""
+
+import argparse
+import math
+import os
+import sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
+from plot_common import InputError, np, plt  # noqa: E402
+
+PROG = "plot_stability.py"
+FAIL_COLORS = {"not settled": "#bdbdbd", "unrealizable": "#8c6bb1", "diverged": "#d62728",
+               "undefined_state": "#7f2704", "integrator_failure": "#000000"}
+STYLES = ["-", "--", "-.", ":"]
+MARKERS = ["o", "s", "^", "v", "D"]
+
+
+def _variants(names):
+    seen = []
+    for n in names:
+        if n not in seen:
+            seen.append(n)
+    return seen
+
+
+def _subtitle(d):
+    ini_path = os.path.join(d, "config.ini")
+    ini = pc.load_ini(ini_path)
+    scen = ""
+    try:
+        with open(ini_path, encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("# scenario:"):
+                    scen = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    gains = ini.get("gains", {})
+    g = ", ".join("%s = %s" % (k, gains[k]) for k in ("C1", "C2", "mu") if k in gains)
+    drag = ini.get("vehicle", {}).get("drag", "?")
+    return ini, ini_path, "scenario %s; %s; vehicle.drag %s kg/s" % (scen or "?", g, drag)
+
+
+# -- drag sweep -----------------------------------------------------------------------------------
+def plot_drag(d, out_dir, sub):
+    path = os.path.join(d, "drag_sweep.csv")
+    tab = pc.load_csv(path, ["gamma", "drag_x", "drag_y", "drag_z", "spectral_abscissa"],
+                      text=["variant", "kind"], min_rows=2)
+    cross = pc.load_json(os.path.join(d, "drag_crossing.json"), required=False) or {}
+    crossings = {v.get("variant"): v for v in cross.get("variants", []) if isinstance(v, dict)}
+    variants = _variants(tab["variant"])
+    pc.apply_style()
+    fig, axes = plt.subplots(1, 2, figsize=(15, 7.0))
+    fig.subplots_adjust(left=0.07, right=0.98, top=0.85, bottom=0.25, wspace=0.22)
+    colors = pc.scheme_colors(variants)
+    found = [c["crossing"] for c in crossings.values() if c.get("found") and c.get("crossing") is not None]
+    for j, ax in enumerate(axes):
+        for k, v in enumerate(variants):
+            idx = [i for i, (vv, kk) in enumerate(zip(tab["variant"], tab["kind"]))
+                   if vv == v and kk == "isotropic"]
+            if not idx:
+                continue
+            x = tab["gamma"][idx]
+            y = tab["spectral_abscissa"][idx]
+            o = np.argsort(x)
+            ax.plot(x[o], y[o], linestyle=STYLES[k % 4], marker=MARKERS[k % 5], ms=4 + 2 * (k == 0),
+                    mfc="none" if k else None, color=colors[v], label="%s (isotropic)" % v)
+            conf = [i for i, (vv, kk) in enumerate(zip(tab["variant"], tab["kind"]))
+                    if vv == v and kk == "configured"]
+            for i in conf:
+                dx = tab["drag_x"][i]
+                ax.plot([dx], [tab["spectral_abscissa"][i]], marker="*", ms=15, color=colors[v],
+                        mec="black", linestyle="none",
+                        label="%s at the configured drag (%g, %g, %g)" % (
+                            v, dx, tab["drag_y"][i], tab["drag_z"][i]) if j == 0 else None)
+            c = crossings.get(v)
+            if c and c.get("found") and c.get("crossing") is not None:
+                ax.axvline(c["crossing"], color=colors[v], linestyle=":", lw=1.2)
+                ax.plot([c["crossing"]], [0.0], marker="X", ms=11, color=colors[v], mec="black",
+                        linestyle="none",
+                        label=("%s crossing: gamma = %.4g kg/s" % (v, c["crossing"])) if j == 0 else None)
+        ax.axhline(0.0, color="black", lw=1.0, linestyle="--", label="zero (stability boundary)" if j == 0 else None)
+        ax.set_xlabel(r"isotropic drag $\Gamma = \gamma I$: $\gamma$ (kg/s)")
+        ax.set_ylabel(r"spectral abscissa $\max\ \mathrm{Re}\ \lambda$ (1/s)")
+    axes[0].set_title("hover Jacobian over the whole sweep")
+    if found:
+        gmax = 4.0 * max(found)
+        axes[1].set_xlim(0.0, gmax)
+        sel = (tab["gamma"] <= gmax) & np.isfinite(tab["spectral_abscissa"])
+        if np.any(sel):
+            ys = tab["spectral_abscissa"][sel]
+            pad = 0.1 * max(ys.max() - ys.min(), 1e-6)
+            axes[1].set_ylim(min(ys.min(), 0.0) - pad, max(ys.max(), 0.0) + pad)
+        axes[1].set_title("zoom on the zero crossing (bisected)")
+    else:
+        axes[1].set_title("no zero crossing found in the sweep")
+        axes[1].set_yscale("symlog", linthresh=1e-3)
+    h, l = axes[0].get_legend_handles_labels()
+    fig.legend(h, l, loc="lower center", ncol=2, frameon=False, bbox_to_anchor=(0.5, 0.0),
+               fontsize=9)
+    fig.suptitle("Hover stability against drag\n" + sub, fontsize=12)
+    return pc.save_png(fig, os.path.join(out_dir, "drag.png"))
+
+
+# -- hover eigenvalues ----------------------------------------------------------------------------
+def plot_hover(d, out_dir, sub):
+    path = os.path.join(d, "hover.json")
+    h = pc.load_json(path)
+    vs = h.get("variants") if isinstance(h, dict) else None
+    if not vs:
+        raise InputError("%s has no variants" % path)
+    pc.apply_style()
+    fig, ax = plt.subplots(figsize=(11, 6.5))
+    fig.subplots_adjust(left=0.09, right=0.97, top=0.86, bottom=0.11)
+    colors = pc.scheme_colors([v.get("name", "?") for v in vs])
+    allre = []
+    for k, v in enumerate(vs):
+        ev = v.get("eigenvalues")
+        if not isinstance(ev, list) or not ev:
+            raise InputError("%s: variant %s has no eigenvalues" % (path, v.get("name")))
+        try:
+            re = np.array([float(e[0]) for e in ev])
+            im = np.array([float(e[1]) for e in ev])
+        except (TypeError, ValueError, IndexError):
+            raise InputError("%s: eigenvalues of %s are not [re, im] pairs" % (path, v.get("name")))
+        allre += list(re)
+        ax.plot(re, im, linestyle="none", marker=MARKERS[k % 5], ms=9 - 3 * k if k < 2 else 5,
+                mfc="none", mew=1.6, color=colors[v.get("name", "?")],
+                label="%s: abscissa %.4g 1/s (%s)" % (v.get("name"), v.get("spectral_abscissa", float("nan")),
+                                                     "stable" if v.get("stable") else "unstable"))
+    ax.axvline(0.0, color="black", lw=1.0, linestyle="--", label="imaginary axis")
+    nz = [abs(x) for x in allre if x != 0]
+    if nz and max(nz) / min(nz) > 100:
+        lin = max(1e-4, min(nz))
+        ax.set_xscale("symlog", linthresh=lin)
+        ax.set_xlabel(r"Re $\lambda$ (1/s, symmetric log scale, linear within $\pm$%.2g)" % lin)
+    else:
+        ax.set_xlabel(r"Re $\lambda$ (1/s)")
+        lo = min(allre + [0.0])
+        ax.set_xlim(1.1 * lo, max(max(allre), 0.0) + 0.1 * abs(lo) + 1e-9)
+    ax.set_ylabel(r"Im $\lambda$ (rad/s)")
+    ax.legend(loc="best")
+    ax.set_title("Eigenvalues of the closed-loop Jacobian at hover (drag %s kg/s)\n%s"
+                 % (h.get("drag", "?"), sub), fontsize=11)
+    return pc.save_png(fig, os.path.join(out_dir, "hover_eigenvalues.png"))
+
+
+def _is_number(text):
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+# -- largest stable step --------------------------------------------------------------------------
+def plot_max_dt(d, out_dir, sub):
+    path = os.path.join(d, "max_dt.csv")
+    tab = pc.load_csv(path, [], text=["scheme", "dt_stable", "dt_unstable"])
+    # Schemes without a number (adaptive: "n/a (adaptive)") have no step limit: listed in the title.
+    skipped = [sc for sc, v in zip(tab["scheme"], tab["dt_stable"]) if not _is_number(v)]
+    keep = [i for i, v in enumerate(tab["dt_stable"]) if _is_number(v)]
+    if not keep:
+        raise InputError("%s: no scheme has a numeric dt_stable" % path)
+    tab = {k: [v[i] for i in keep] for k, v in tab.items()}
+    n = len(tab["scheme"])
+
+    def num(cells):
+        out = np.full(len(cells), np.nan)
+        for i, c in enumerate(cells):
+            try:
+                out[i] = float(c)
+            except ValueError:
+                pass  # e.g. "n/a (adaptive)": shown as text
+        return out
+    pc.apply_style()
+    hgt = 0.5 * n + 2.8
+    fig, ax = plt.subplots(figsize=(11, hgt))
+    fig.subplots_adjust(left=0.16, right=0.96, top=1 - 1.3 / hgt, bottom=1.3 / hgt)
+    y = np.arange(n)
+    st, un = num(tab["dt_stable"]), num(tab["dt_unstable"])
+    ok = np.isfinite(st) & (st > 0)
+    ax.barh(y[ok], st[ok], color="#4c72b0", label="largest stable step")
+    uo = np.isfinite(un) & (un > 0)
+    ax.plot(un[uo], y[uo], marker="|", ms=16, mew=2.2, color="#c44e52", linestyle="none",
+            label="smallest unstable step (bracket end)")
+    ax.set_xscale("log")
+    if np.any(ok):
+        ax.set_xlim(0.5 * np.nanmin(st[ok]), 3.0 * np.nanmax(np.concatenate([st[ok], un[uo]])))
+    for i in range(n):
+        if ok[i]:
+            ax.text(st[i] * 1.04, y[i], "%.3g s" % st[i], va="center", fontsize=9)
+        else:
+            ax.text(ax.get_xlim()[0] * 1.1, y[i], tab["dt_stable"][i] or "none found",
+                    va="center", fontsize=9, color="#c44e52")
+    ax.set_yticks(y)
+    ax.set_yticklabels(tab["scheme"])
+    ax.invert_yaxis()
+    ax.set_xlabel("step dt (s, log scale)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.75 / (hgt - 2.6)), ncol=2, frameon=False)
+    note = ("\nnot shown (no fixed step): " + ", ".join(skipped)) if skipped else ""
+    ax.set_title("Largest stable fixed step per scheme (bisected; criterion in max_dt.csv)\n" + sub + note,
+                 fontsize=10)
+    return pc.save_png(fig, os.path.join(out_dir, "max_dt.png"))
+
+
+# -- gain maps and basins -------------------------------------------------------------------------
+def _outcome(status, ttt, realizable):
+    if status != "ok":
+        return status
+    if not math.isfinite(ttt):
+        return "not settled"
+    if not realizable:
+        return "unrealizable"
+    return "ok"
+
+
+def _grid_panel(ax, xs, ys, ttt, outcome, xlabel, ylabel, vmin, vmax, cmap, marker=None):
+    """Cells over the index grid of the unique xs, ys; colour = time to target for outcome ok."""
+    ux, uy = np.unique(xs), np.unique(ys)
+    Z = np.full((len(uy), len(ux)), np.nan)
+    for x, y, t, o in zip(xs, ys, ttt, outcome):
+        i, j = np.searchsorted(uy, y), np.searchsorted(ux, x)
+        if o == "ok":
+            Z[i, j] = t
+    im = ax.imshow(Z, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
+                   extent=(-0.5, len(ux) - 0.5, -0.5, len(uy) - 0.5), interpolation="nearest")
+    seen = set()
+    for x, y, o in zip(xs, ys, outcome):
+        if o == "ok":
+            continue
+        i, j = np.searchsorted(uy, y), np.searchsorted(ux, x)
+        col = FAIL_COLORS.get(o, "#000000")
+        ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, facecolor=col, edgecolor="white",
+                                   hatch="xx" if o != "not settled" else None, lw=0.5,
+                                   label=o if o not in seen else None))
+        seen.add(o)
+    ax.set_xticks(range(len(ux)))
+    ax.set_xticklabels(["%.3g" % v for v in ux], rotation=45 if len(ux) > 6 else 0)
+    ax.set_yticks(range(len(uy)))
+    ax.set_yticklabels(["%.3g" % v for v in uy])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(False)
+    if marker is not None:
+        mx, my = marker
+        fx = np.interp(mx, ux, np.arange(len(ux))) if ux[0] <= mx <= ux[-1] else None
+        fy = np.interp(my, uy, np.arange(len(uy))) if uy[0] <= my <= uy[-1] else None
+        if fx is not None and fy is not None:
+            ax.plot([fx], [fy], marker="*", ms=16, color="white", mec="black", linestyle="none",
+                    label="configured value")
+    return im
+
+
+def _figure_legend(fig, axes):
+    """One legend at the bottom of the figure with the distinct entries of every panel."""
+    seen = {}
+    for ax in np.ravel(axes):
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(l, h)
+    if seen:
+        fig.legend(list(seen.values()), list(seen.keys()), loc="lower center", ncol=len(seen),
+                   frameon=False, bbox_to_anchor=(0.5, 0.0))
+
+
+def _panels(n):
+    cols = min(n, 2)
+    rows = int(math.ceil(n / cols))
+    return rows, cols
+
+
+def plot_gain_map(d, out_dir, sub, ini, ini_path):
+    path = os.path.join(d, "gain_map.csv")
+    pc.require_file(path)
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+    if len(header) < 4 or header[:2] != ["law", "tau2_frame"]:
+        raise InputError("%s: header must start law,tau2_frame,<x>,<y> (got %s)" % (path, ",".join(header)))
+    px, py = header[2], header[3]
+    tab = pc.load_csv(path, [px, py, "time_to_target"], text=["law", "tau2_frame", "status", "realizable"])
+    real = pc.truthy(tab["realizable"])
+    outcome = [_outcome(s, t, r) for s, t, r in zip(tab["status"], tab["time_to_target"], real)]
+    keys = _variants(["%s/%s" % lf for lf in zip(tab["law"], tab["tau2_frame"])])
+    docs = pc.ini_param_docs(ini_path)
+    marker = None
+    try:
+        sx, kx = px.split(".", 1)
+        sy, ky = py.split(".", 1)
+        marker = (float(ini[sx][kx]), float(ini[sy][ky]))
+    except (KeyError, ValueError):
+        pass
+    ok = np.array([o == "ok" for o in outcome])
+    vmin = np.nanmin(tab["time_to_target"][ok]) if np.any(ok) else 0.0
+    vmax = np.nanmax(tab["time_to_target"][ok]) if np.any(ok) else 1.0
+    rows, cols = _panels(len(keys))
+    pc.apply_style()
+    fig, axes = plt.subplots(rows, cols, figsize=(7.5 * cols + 1.5, 5.8 * rows + 1.2), squeeze=False)
+    fig.subplots_adjust(left=0.1, right=0.88, top=1 - 1.3 / (5.8 * rows + 1.2), bottom=0.2 if rows == 1 else 0.1,
+                        wspace=0.3, hspace=0.45)
+    im = None
+    for n, key in enumerate(keys):
+        ax = axes[n // cols][n % cols]
+        idx = [i for i, k in enumerate("%s/%s" % lf for lf in zip(tab["law"], tab["tau2_frame"])) if k == key]
+        cnt = sum(1 for i in idx if outcome[i] == "ok")
+        im = _grid_panel(ax, tab[px][idx], tab[py][idx], tab["time_to_target"][idx],
+                         [outcome[i] for i in idx], pc.param_label(docs, px), pc.param_label(docs, py),
+                         vmin, vmax, "viridis", marker)
+        ax.set_title("%s: %d of %d settle" % (key, cnt, len(idx)))
+    for n in range(len(keys), rows * cols):
+        axes[n // cols][n % cols].axis("off")
+    _figure_legend(fig, axes)
+    if im is not None:
+        cax = fig.add_axes([0.9, 0.2, 0.015, 0.6])
+        cax.grid(False)
+        fig.colorbar(im, cax=cax, label="time to target (s)")
+    fig.suptitle("Gain-space map: time to target, settled and realizable flights coloured\n" + sub, fontsize=11)
+    return pc.save_png(fig, os.path.join(out_dir, "gain_map.png"))
+
+
+def plot_basin(d, out_dir, sub):
+    path = os.path.join(d, "basin.csv")
+    tab = pc.load_csv(path, ["yaw_deg", "tilt_deg", "omega", "time_to_target"],
+                      text=["law", "tau2_frame", "success", "status", "realizable"])
+    real = pc.truthy(tab["realizable"])
+    outcome = [_outcome(s, t, r) for s, t, r in zip(tab["status"], tab["time_to_target"], real)]
+    succ = pc.truthy(tab["success"])
+    outcome = ["ok" if s else (o if o != "ok" else "not settled") for s, o in zip(succ, outcome)]
+    keys = _variants(["%s/%s, yaw %g deg" % t for t in zip(tab["law"], tab["tau2_frame"], tab["yaw_deg"])])
+    labels = ["%s/%s, yaw %g deg" % t for t in zip(tab["law"], tab["tau2_frame"], tab["yaw_deg"])]
+    ok = np.array([o == "ok" for o in outcome])
+    vmin = np.nanmin(tab["time_to_target"][ok]) if np.any(ok) else 0.0
+    vmax = np.nanmax(tab["time_to_target"][ok]) if np.any(ok) else 1.0
+    rows, cols = _panels(len(keys))
+    pc.apply_style()
+    fig, axes = plt.subplots(rows, cols, figsize=(7.5 * cols + 1.5, 5.6 * rows + 1.2), squeeze=False)
+    fig.subplots_adjust(left=0.08, right=0.88, top=1 - 1.3 / (5.6 * rows + 1.2), bottom=0.17 if rows == 1 else 0.1,
+                        wspace=0.25, hspace=0.45)
+    im = None
+    for n, key in enumerate(keys):
+        ax = axes[n // cols][n % cols]
+        idx = [i for i, k in enumerate(labels) if k == key]
+        cnt = sum(1 for i in idx if outcome[i] == "ok")
+        im = _grid_panel(ax, tab["tilt_deg"][idx], tab["omega"][idx], tab["time_to_target"][idx],
+                         [outcome[i] for i in idx], "initial tilt (deg)", "initial angular speed (rad/s)",
+                         vmin, vmax, "viridis")
+        ax.set_title("%s: %d of %d succeed" % (key, cnt, len(idx)))
+    for n in range(len(keys), rows * cols):
+        axes[n // cols][n % cols].axis("off")
+    _figure_legend(fig, axes)
+    if im is not None:
+        cax = fig.add_axes([0.9, 0.2, 0.015, 0.6])
+        cax.grid(False)
+        fig.colorbar(im, cax=cax, label="time to target (s)")
+    fig.suptitle("Basin of attraction: success (status ok, settled, realizable) coloured by time to target\n"
+                 + sub, fontsize=11)
+    return pc.save_png(fig, os.path.join(out_dir, "basin.png"))
+
+
+def main():
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir", help="a varp stability output directory")
+    ap.add_argument("--out", help="directory for the PNGs (default: DIR)")
+    a = ap.parse_args()
+    d = a.dir
+    if not os.path.isdir(d):
+        raise InputError("missing directory %s" % d)
+    ini, ini_path, sub = _subtitle(d)
+    od = a.out or d
+    wrote = []
+    ex = lambda f: os.path.exists(os.path.join(d, f))  # noqa: E731
+    if ex("drag_sweep.csv"):
+        wrote.append(plot_drag(d, od, sub))
+    if ex("hover.json"):
+        wrote.append(plot_hover(d, od, sub))
+    if ex("max_dt.csv"):
+        wrote.append(plot_max_dt(d, od, sub))
+    if ex("gain_map.csv"):
+        wrote.append(plot_gain_map(d, od, sub, ini, ini_path))
+    if ex("basin.csv"):
+        wrote.append(plot_basin(d, od, sub))
+    if not wrote:
+        raise InputError("%s has none of drag_sweep.csv, hover.json, max_dt.csv, gain_map.csv, basin.csv" % d)
+    print("wrote %s" % ", ".join(wrote))
+    return 0
+
+
+if __name__ == "__main__":
+    pc.run_main(PROG, main)
