@@ -171,6 +171,20 @@ def bench_markdown(d, heading="#"):
         ratio(le, hw), TARGETS["lie_vs_handwritten"], True)
     row("`BM_Step/rkmk4` (%s) / `BM_Step/lie-euler` (%s)" % (fmt_time(r4), fmt_time(le)),
         ratio(r4, le), TARGETS["rkmk4_vs_lie"], True)
+    mach = b.cpu("BM_DexpInvStep")
+    rk_text = []
+    if r4 is not None and le is not None and mach is not None:
+        r = ratio(r4, le)
+        rk_text.append("`BM_Step/rkmk4` is four field evaluations plus the Lie-group machinery of a step: "
+                 "`BM_DexpInvStep` (rkmk4 on a field that costs nothing: 4 Exp, 3 dexp^-1, the stage "
+                 "combinations) takes %s, %s x a Lie-Euler step, so the four evaluations and their stage "
+                 "states take (%s - %s) / %s = %s Lie-Euler steps. The %g x target leaves %s (%s x a "
+                 "Lie-Euler step) for the machinery%s."
+                 % (fmt_time(mach), g(ratio(mach, le)), fmt_time(r4), fmt_time(mach), fmt_time(le),
+                    g(ratio(r4 - mach, le)), TARGETS["rkmk4_vs_lie"],
+                    fmt_time((TARGETS["rkmk4_vs_lie"] - 4.0) * le), g(TARGETS["rkmk4_vs_lie"] - 4.0),
+                    "; this run is within it" if r <= TARGETS["rkmk4_vs_lie"] else
+                    "; in this run the machinery takes more, so the ratio is above the target"))
     fl = flights(b)
     lie = sorted((f for f in fl if f["lie"]), key=lambda f: f["cpu"])
     sun = sorted((f for f in fl if not f["lie"]), key=lambda f: f["cpu"])
@@ -183,6 +197,8 @@ def bench_markdown(d, heading="#"):
     else:
         L.append("| fastest SUNDIALS / fastest Lie `BM_Flight` | not measured | >= 5 | n/a |")
     L.append("")
+    if rk_text:
+        L += rk_text + [""]
 
     if fl:
         L += [h2 + " Flights at matched accuracy (20 s, final error ~1e-8)", "",

@@ -73,11 +73,30 @@ def plot_drag(d, out_dir, sub):
     cross = pc.load_json(os.path.join(d, "drag_crossing.json"), required=False) or {}
     crossings = {v.get("variant"): v for v in cross.get("variants", []) if isinstance(v, dict)}
     variants = _variants(tab["variant"])
+
+    def crossing_of(v):
+        c = crossings.get(v)
+        return c["crossing"] if c and c.get("found") and c.get("crossing") is not None else None
+
+    def legend_label(v):
+        x = crossing_of(v)
+        if x is not None:
+            return "%s: crosses zero at gamma = %.4g kg/s" % (v, x)
+        c = crossings.get(v)
+        if c and c.get("note"):
+            note = c["note"].replace("no crossing in the sweep: ", "no crossing, ").split(" (")[0]
+            return "%s: %s" % (v, note if len(note) <= 80 else note[:77] + "...")
+        return v
+
+    rows = int(math.ceil((len(variants) + 3) / 2.0))  # legend rows (2 columns)
+    height = 5.6 + 0.24 * rows
     pc.apply_style()
-    fig, axes = plt.subplots(1, 2, figsize=(15, 7.0))
-    fig.subplots_adjust(left=0.07, right=0.98, top=0.85, bottom=0.25, wspace=0.22)
+    fig, axes = plt.subplots(1, 2, figsize=(15, height))
+    fig.subplots_adjust(left=0.07, right=0.98, top=1 - 1.0 / height, bottom=(1.0 + 0.24 * rows) / height,
+                        wspace=0.22)
     colors = pc.scheme_colors(variants)
-    found = [c["crossing"] for c in crossings.values() if c.get("found") and c.get("crossing") is not None]
+    conf_drag = None
+    with_crossing = [v for v in variants if crossing_of(v) is not None]
     for j, ax in enumerate(axes):
         for k, v in enumerate(variants):
             idx = [i for i, (vv, kk) in enumerate(zip(tab["variant"], tab["kind"]))
@@ -88,40 +107,40 @@ def plot_drag(d, out_dir, sub):
             y = tab["spectral_abscissa"][idx]
             o = np.argsort(x)
             ax.plot(x[o], y[o], linestyle=STYLES[k % 4], marker=MARKERS[k % 5], ms=4 + 2 * (k == 0),
-                    mfc="none" if k else None, color=colors[v], label="%s (isotropic)" % v)
-            conf = [i for i, (vv, kk) in enumerate(zip(tab["variant"], tab["kind"]))
-                    if vv == v and kk == "configured"]
-            for i in conf:
-                dx = tab["drag_x"][i]
-                ax.plot([dx], [tab["spectral_abscissa"][i]], marker="*", ms=15, color=colors[v],
-                        mec="black", linestyle="none",
-                        label="%s at the configured drag (%g, %g, %g)" % (
-                            v, dx, tab["drag_y"][i], tab["drag_z"][i]) if j == 0 else None)
-            c = crossings.get(v)
-            if c and c.get("found") and c.get("crossing") is not None:
-                ax.axvline(c["crossing"], color=colors[v], linestyle=":", lw=1.2)
-                ax.plot([c["crossing"]], [0.0], marker="X", ms=11, color=colors[v], mec="black",
-                        linestyle="none",
-                        label=("%s crossing: gamma = %.4g kg/s" % (v, c["crossing"])) if j == 0 else None)
-        ax.axhline(0.0, color="black", lw=1.0, linestyle="--", label="zero (stability boundary)" if j == 0 else None)
+                    mfc="none" if k else None, color=colors[v], label=legend_label(v) if j == 0 else None)
+            for i, (vv, kk) in enumerate(zip(tab["variant"], tab["kind"])):
+                if vv == v and kk == "configured":
+                    conf_drag = (tab["drag_x"][i], tab["drag_y"][i], tab["drag_z"][i])
+                    ax.plot([tab["drag_x"][i]], [tab["spectral_abscissa"][i]], marker="*", ms=15,
+                            color=colors[v], mec="black", linestyle="none")
+            x0 = crossing_of(v)
+            if x0 is not None:
+                ax.axvline(x0, color=colors[v], linestyle=":", lw=1.2)
+                ax.plot([x0], [0.0], marker="X", ms=11, color=colors[v], mec="black", linestyle="none")
+        ax.axhline(0.0, color="black", lw=1.0, linestyle="--")
         ax.set_xlabel(r"isotropic drag $\Gamma = \gamma I$: $\gamma$ (kg/s)")
         ax.set_ylabel(r"spectral abscissa $\max\ \mathrm{Re}\ \lambda$ (1/s)")
-    axes[0].set_title("hover Jacobian over the whole sweep")
-    if found:
-        gmax = 4.0 * max(found)
+    axes[0].set_title("hover Jacobian over the whole sweep (isotropic drag)")
+    if with_crossing:
+        gmax = 4.0 * max(crossing_of(v) for v in with_crossing)
         axes[1].set_xlim(0.0, gmax)
-        sel = (tab["gamma"] <= gmax) & np.isfinite(tab["spectral_abscissa"])
+        sel = np.array([(vv in with_crossing) for vv in tab["variant"]]) & (tab["gamma"] <= gmax) \
+            & np.isfinite(tab["spectral_abscissa"])
         if np.any(sel):
             ys = tab["spectral_abscissa"][sel]
             pad = 0.1 * max(ys.max() - ys.min(), 1e-6)
             axes[1].set_ylim(min(ys.min(), 0.0) - pad, max(ys.max(), 0.0) + pad)
-        axes[1].set_title("zoom on the zero crossing (bisected)")
+        axes[1].set_title("zoom on the zero crossing (bisected) of " + ", ".join(with_crossing), fontsize=10)
     else:
-        axes[1].set_title("no zero crossing found in the sweep")
+        axes[1].set_title("no zero crossing in the sweep (symmetric log scale)")
         axes[1].set_yscale("symlog", linthresh=1e-3)
     h, l = axes[0].get_legend_handles_labels()
-    fig.legend(h, l, loc="lower center", ncol=2, frameon=False, bbox_to_anchor=(0.5, 0.0),
-               fontsize=9)
+    h += [plt.Line2D([], [], color="black", linestyle="--"),
+          plt.Line2D([], [], marker="X", color="gray", mec="black", linestyle="none", ms=10),
+          plt.Line2D([], [], marker="*", color="gray", mec="black", linestyle="none", ms=13)]
+    l += ["zero: the stability boundary", "the bisected crossing",
+          "at the configured drag diag(%g, %g, %g) kg/s" % conf_drag if conf_drag else "at the configured drag"]
+    fig.legend(h, l, loc="lower center", ncol=2, frameon=False, bbox_to_anchor=(0.5, 0.0), fontsize=9)
     fig.suptitle("Hover stability against drag\n" + sub, fontsize=12)
     return pc.save_png(fig, os.path.join(out_dir, "drag.png"))
 
@@ -150,13 +169,15 @@ def plot_hover(d, out_dir, sub):
         allre += list(re)
         ax.plot(re, im, linestyle="none", marker=MARKERS[k % 5], ms=9 - 3 * k if k < 2 else 5,
                 mfc="none", mew=1.6, color=colors[v.get("name", "?")],
-                label="%s: abscissa %.4g 1/s (%s)" % (v.get("name"), v.get("spectral_abscissa", float("nan")),
-                                                     "stable" if v.get("stable") else "unstable"))
+                label="%s: abscissa %.4g 1/s (%s)" % (
+                    v.get("name"), v.get("spectral_abscissa", float("nan")),
+                    "marginal" if v.get("marginal") else ("stable" if v.get("stable") else "unstable")))
     ax.axvline(0.0, color="black", lw=1.0, linestyle="--", label="imaginary axis")
     nz = [abs(x) for x in allre if x != 0]
     if nz and max(nz) / min(nz) > 100:
         lin = max(1e-4, min(nz))
         ax.set_xscale("symlog", linthresh=lin)
+        ax.set_xlim(-1.5 * max(abs(min(allre)), lin), max(max(allre), 0.0) * 1.5 + lin)
         ax.set_xlabel(r"Re $\lambda$ (1/s, symmetric log scale, linear within $\pm$%.2g)" % lin)
     else:
         ax.set_xlabel(r"Re $\lambda$ (1/s)")
