@@ -400,3 +400,40 @@ TEST(RotorSchemes, Rkmk4ConvergesAtOrderFourOnTheRotorsLoopWithMotors) {
 
 }  // namespace
 }  // namespace varp
+
+namespace varp {
+namespace {
+
+// rotor_spin = physical with motors: the controller's hdot_z solves hdot_z = h_z(wdot(tau_z)), the
+// rate of the command it produces (consistent_hdot). At states off hover (tilt, rates, lagging
+// motors), the reported hdot_c and the motor ODE's h_z(wdot) must agree to round-off of the
+// cancelling sum J_R sum(+-w_i) / motor_tau, not merely to the solver's iteration cap.
+TEST(RotorMotors, PhysicalSpinHdotIsTheMotorsRateToRoundOff) {
+  Config c = scenario("above-random");
+  c.controller.plant = "rotors";
+  c.vehicle.rotor_spin = RotorSpin::physical;
+  c.vehicle.motor_tau = 0.05;
+  const double worst = visit_system(c, [&](auto& sys, const auto& x0) {
+    double w = 0.0;
+    for (int k = 0; k < 50; ++k) {
+      auto x = x0;
+      x.R = so3::Exp(Vec3(0.02 * k, -0.01 * k, 0.03 * k)) * x0.R;
+      x.x.template segment<3>(0) += Vec3(0.01 * k, -0.02 * k, 0.015 * k);      // body rates
+      if constexpr (std::decay_t<decltype(x)>::kDim >= 13)
+        x.x.template tail<4>() += Vec4(2.0 * k, -1.5 * k, 1.0 * k, -0.5 * k);  // lagging motors
+      typename std::decay_t<decltype(sys)>::deriv_type d;
+      sys(x, 0.0, d);
+      ReportMemory mem;
+      const StepOutputs o = sys.outputs(x, 0.0, mem);
+      const Vec4 wdot = d.x.template tail<4>();
+      const double h_rate = std::fabs(rotor_momentum(sys.vehicle, wdot).z());
+      const double scale = sys.vehicle.JR * o.w.cwiseAbs().sum() / sys.vehicle.motor_tau;
+      w = std::max(w, std::fabs(o.hdot_torque - h_rate) / scale);
+    }
+    return w;
+  });
+  EXPECT_LT(worst, 1e-13);
+}
+
+}  // namespace
+}  // namespace varp

@@ -39,6 +39,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -305,7 +306,8 @@ struct RotorLoop {
   /// (h is along e_z, so only tau_z carries it). With physical spins hdot_z decreases with u
   /// (raising tau_z slows the rotors whose momentum is +e_z), so g' >= 1: one root, within
   /// |u - u0| <= |g(u0)| of any u0. Newton from u0 = tau0_z, kept inside that bracket by bisection
-  /// (g has kinks where a rotor clips), to a residual of 1e-14 |tau| or 60 rounds.
+  /// (g has kinks where a rotor clips), to a residual of 1e-14 |tau|, a step of 4 ulps of u (the
+  /// round-off floor: 2-3 Newton steps from u0) or 60 rounds.
   double consistent_hdot(const Vec3& tau0, double base, const Vec4& w) const {
     const VehicleParams& m = law.model;
     const double tau_m = vehicle.motor_tau, kz = 1.0 / (4.0 * m.gamma);
@@ -333,12 +335,19 @@ struct RotorLoop {
     const double width = std::fabs(r);
     double lo = u - width, hi = u + width;
     const double tol = 1e-14 * (std::fabs(tau0.z()) + tau0.norm() + 1e-12);
+    // Round-off floor of g: its hdot_z term sums +-J_R w_i / motor_tau (N m) that cancel at hover,
+    // so g is known to ~eps J_R sum|w| / motor_tau, far above the residual tolerance when tau0 is
+    // tiny. A Newton step below a few times that (over g' >= 1) is at working precision.
+    const double step_floor = 4.0 * std::numeric_limits<double>::epsilon() *
+                              (std::fabs(u) + tau0.norm() + m.JR * w.cwiseAbs().sum() / tau_m);
     for (int k = 0; k < 60 && std::fabs(r) > tol; ++k) {
       if (r > 0.0) hi = u; else lo = u;
       double next = u - r / d;
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
       if (next == u) break;
+      const bool converged = std::fabs(next - u) <= step_floor;
       u = next;
+      if (converged) break;
       r = g(u, &d);
     }
     return u - tau0.z();  // hdot_z = tau_z - tau0_z
