@@ -960,7 +960,7 @@ int run_optimize(const std::vector<std::string>& args) {
               (n_random ? (scenarios.empty() ? "" : ", ") + std::to_string(n_random) + " random" : std::string()) +
               "). Objective: " + aggregate_name + " of " + g4(spec.w_t) + " x " + measure + " + " + g4(spec.w_e) +
               " x integrated effort. Algorithm " + algorithm + ", " + std::to_string(search_evals) +
-              " evaluations (budget " + std::to_string(budget) + "), seed " + std::to_string(common.seed) + ".\n\n";
+              " evaluations (budget " + std::to_string(budget) + ", an upper bound: NLopt may stop earlier), seed " + std::to_string(common.seed) + ".\n\n";
         md += std::string("Best point: evaluation ") + std::to_string(history[ibest].index) + ", " +
               (best.feasible() ? "feasible" : "**infeasible** (no feasible point found)") + ".\n\n";
         md += "| parameter | bounds | scale | start | best |\n|---|---|---|---|---|\n";
@@ -989,6 +989,7 @@ int run_optimize(const std::vector<std::string>& args) {
         j.begin_object();
         j.key("algorithm").value(algorithm).key("budget").value(budget).key("seed").value(common.seed);
         j.key("evaluations").value(search_evals).key("evaluations_total").value(history.size());
+        j.key("flights").value(flights.size());
         j.key("nlopt_results").begin_object();
         for (const auto& [phase, r] : results) j.key(phase).value(r);
         j.end_object();

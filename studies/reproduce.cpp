@@ -146,6 +146,16 @@ const std::vector<ReproStudy>& reproduce_studies() {
       {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
         "--vehicle.rotor_spin=physical", "--trajectories"},
        "compare", run_compare, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
+      // Gains optimised over the whole catalog on both plants (README "Optimisation"): the optimum
+      // under rotor limits and motor lag (physical spins: eq. 26's make yaw unstable with lag)
+      // against the paper's idealised loop.
+      {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
+       "optimize-ideal", run_optimize, "plot_optimize.py",
+       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
+      {{"optimize", "--controller.plant=rotors", "--vehicle.rotor_spin=physical", "--budget", "600", "--pareto",
+        "5", "--validate", "50"},
+       "optimize-rotors", run_optimize, "plot_optimize.py",
+       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
   };
   return list;
 }

@@ -88,7 +88,10 @@ TEST_F(reproduce_report, QuickRunWritesEveryFigureAndTableTheReportLinks) {
       "stability/max_dt.csv", "stability-notes-gains/drag.png",
       "stability-maps/gain_map.png", "stability-maps/basin.png",
       "montecarlo/montecarlo.png", "compare/compare.png", "compare/overlay_horizontal.png",
-      "compare/compare.md", "compare/compare.csv"};
+      "compare/compare.md", "compare/compare.csv",
+      "optimize-ideal/history.png", "optimize-ideal/pareto.png", "optimize-ideal/validation.png",
+      "optimize-ideal/history.csv", "optimize-ideal/best.ini", "optimize-rotors/history.png",
+      "optimize-rotors/best.ini"};
   for (const auto& e : expected) EXPECT_TRUE(linked.count(e)) << e << " is not linked from the report";
 
   // Every figure the run drew is in the report.
@@ -100,7 +103,8 @@ TEST_F(reproduce_report, QuickRunWritesEveryFigureAndTableTheReportLinks) {
 
   // One section per study; the benchmarks only with results/bench (not written by reproduce).
   for (const char* h : {"## The paper's experiments", "## Convergence: torque-free body", "## Stability",
-                        "## Monte Carlo", "## Controller comparison"})
+                        "## Monte Carlo", "## Controller comparison", "## Gain optimisation",
+                        "### The optimum depends on the plant"})
     EXPECT_NE(report.find(h), std::string::npos) << h;
   EXPECT_EQ(report.find("## Benchmarks"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / "bench"));

@@ -69,7 +69,7 @@ def plot_pareto(d):
     h = pc.load_csv(os.path.join(d, "history.csv"), ["eval", "objective", "feasible", "time", "effort"],
                     text=["phase"])
     s = pc.load_json(os.path.join(d, "summary.json"))
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = plt.subplots(figsize=(9, 5.5))
     main = np.array([not ph.startswith("pareto") for ph in h["phase"]])
     feas = h["feasible"] > 0.5
     ax.plot(h["effort"][main & feas], h["time"][main & feas], ".", color="#bbbbbb", ms=3,

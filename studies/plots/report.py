@@ -7,6 +7,7 @@ Every table is read from the studies' CSV/JSON outputs; every figure is linked o
 The text paragraphs state what each study shows; numbers in them are read from the outputs too.
 """
 import csv
+import math
 import json
 import os
 import sys
@@ -444,6 +445,67 @@ def section_compare(out, lines):
         lines += [" ".join(text), ""]
 
 
+def section_optimize(out, lines):
+    dirs = [(name, os.path.join(out, name)) for name in ("optimize-ideal", "optimize-rotors")]
+    dirs = [(n, d) for n, d in dirs if os.path.exists(os.path.join(d, "summary.json"))]
+    if not dirs:
+        return
+    lines += ["## Gain optimisation", "",
+              "NLopt searches the six VARP gains (log scale, README \"Optimisation\") for the least mean of "
+              "1 x settling time + 10 s/rad x integrated effort over the catalog, subject to every allocated "
+              "rotor speed inside the band, w^2 >= 0, R33 > 0 and no stopped flight; the best gains are then "
+              "flown on held-out random flights against the start (the defaults).", ""]
+    best = {}
+    for name, d in dirs:
+        s = load_json(os.path.join(d, "summary.json"))
+        plant = "rotors" if name.endswith("rotors") else "ideal"
+        best[plant] = s
+        lines += [f"### {plant} plant", ""] + command_block(d)
+        md = os.path.join(d, "optimize.md")
+        if os.path.exists(md):
+            with open(md, encoding="utf-8") as f:
+                body = f.read().splitlines()[1:]
+            body = [("####" + l[2:] if l.startswith("## ") else l) for l in body]  # nest its headings
+            lines += [l.replace("(pareto.csv)", f"([pareto.csv]({name}/pareto.csv))") for l in body] + [""]
+        lines += figures(out, [f"{name}/history.png", f"{name}/pareto.png", f"{name}/validation.png"],
+                         f"optimisation ({plant})")
+        files = [x for x in (link(out, f"{name}/history.csv", "history.csv"), link(out, f"{name}/best.ini", "best.ini"),
+                             link(out, f"{name}/validation.csv", "validation.csv")) if x]
+        if files:
+            lines += ["Files: " + ", ".join(files) + ".", ""]
+        v = s.get("validation") or {}
+        t = s.get("timing") or {}
+        text = [f"What this shows: on the {plant} plant the search lowers the objective from "
+                f"{g(s['start_objective'])} (defaults) to {g(s['best_objective'])} in {s['evaluations']} evaluations"
+                + (" with feasible gains" if s.get("feasible") else " but found no feasible point") + "."]
+        if v:
+            text.append(f"On {v['flights']} held-out random flights the objective goes from "
+                        f"{g(v['start_objective'])} to {g(v['best_objective'])} "
+                        f"({v['start_settled']} and {v['best_settled']} flights settle).")
+        if t.get("evaluations_per_s"):
+            text.append(f"Throughput {g(t['evaluations_per_s'], 3)} evaluations per second "
+                        f"({s.get('flights', '?')}-flight evaluations, {t.get('jobs')} threads; a measurement, not a "
+                        "reproducible number).")
+        lines += [" ".join(text), ""]
+    if "ideal" in best and "rotors" in best:
+        bi, br = best["ideal"]["best"], best["rotors"]["best"]
+        rows = ["| gain | default | optimum, ideal plant | optimum, rotors plant |", "|---|---|---|---|"]
+        start = {}
+        ini = os.path.join(out, "optimize-ideal", "config.ini")
+        if os.path.exists(ini):
+            gains = plot_common.load_ini(ini).get("gains", {})
+            start = {f"gains.{k}": v for k, v in gains.items()}
+        for k in bi:
+            rows.append(f"| {k} | {g(start.get(k))} | {g(bi[k])} | {g(br.get(k))} |")
+        ratio = {k: float(br[k]) / float(bi[k]) for k in bi if k in br and float(bi[k]) > 0}
+        far = max(ratio, key=lambda k: abs(math.log(ratio[k]))) if ratio else None
+        lines += ["### The optimum depends on the plant", ""] + rows + [""]
+        if far:
+            lines += [f"Under rotor limits and motor lag the optimum moves most in {far} "
+                      f"({g(ratio[far], 3)} x the ideal plant's optimum): the idealised loop of the paper "
+                      "does not pick the gains a real vehicle needs.", ""]
+
+
 def section_bench(out, lines):
     bd = os.path.join(out, "bench")
     if not os.path.exists(os.path.join(bd, "bench.json")):
@@ -472,6 +534,7 @@ SECTIONS = [
     section_stability,
     section_montecarlo,
     section_compare,
+    section_optimize,
     section_bench,
 ]
 
