@@ -35,6 +35,7 @@
 #include "simulate.hpp"
 #include "studies.hpp"
 #include "study.hpp"
+#include "text.hpp"
 #include "varp/random.hpp"
 
 namespace varp {
@@ -44,30 +45,9 @@ namespace {
 namespace fs = std::filesystem;
 namespace po = boost::program_options;
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = text.find(',', start);
-    const std::string item(trim(std::string_view(text).substr(start, k == std::string::npos ? std::string::npos : k - start)));
-    if (!item.empty() && std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
-    if (k == std::string::npos) break;
-    start = k + 1;
-  }
-  return out;
-}
-
-std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
+using text::trim;
+std::vector<std::string> split_list(const std::string& t) { return text::split_list(t, ',', true); }
+std::string joined(const std::vector<std::string>& v, const char* sep = ", ") { return text::join(v, sep); }
 
 std::string num(double x) { return format_number(x); }
 std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
@@ -139,19 +119,6 @@ std::optional<double> median(std::vector<double> v) {
 }
 
 std::string cell(const std::optional<double>& x) { return x ? g4(*x) : std::string("-"); }
-
-/// Refuse early (before any flight) an --out that OutputDir would refuse at the end.
-void check_out(fs::path out) {
-  if (!out.empty() && !out.has_filename()) out = out.parent_path();
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(out, ec))) return;
-  if (!fs::is_directory(out, ec))
-    throw ConfigError("--out: '" + out.string() + "' exists and is not a directory");
-  if (!fs::is_empty(out, ec) && !fs::exists(out / "manifest.json", ec))
-    throw ConfigError("--out: '" + out.string() +
-                      "' exists and is not a varp output directory (no manifest.json); refusing to "
-                      "replace it");
-}
 
 std::string plant_description(const Config& c) {
   const VehicleParams& v = c.vehicle;
@@ -293,6 +260,11 @@ int run_compare(const std::vector<std::string>& args) {
       c.controller.plant = plant;
       return c;
     };
+    if (plant == "rotors" && cmd.config().vehicle.motor_tau > 0.0 &&
+        cmd.config().vehicle.rotor_spin == RotorSpin::paper && !cmd.quiet())
+      std::cerr << "varp compare: warning: rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s "
+                   "spin signs make yaw unstable at hover for every law (README \"Plants and control laws\"); "
+                   "--vehicle.rotor_spin=physical is the physical convention\n";
     std::vector<Flight> flights;
     for (const auto& s : scenarios) flights.push_back({s, s, scenario_config(s, "--scenarios")});
     if (n_mc > 0) {
@@ -311,7 +283,7 @@ int run_compare(const std::vector<std::string>& args) {
         c.controller.law = l;
         validate(c);
       }
-    check_out(out);
+    OutputDir::check(out);  // refuse a bad --out before any flight
 
     Config base;
     cli::apply_overrides(base, vm);

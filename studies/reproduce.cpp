@@ -19,23 +19,13 @@
 #include "params.hpp"
 #include "simulate.hpp"
 #include "studies.hpp"
+#include "text.hpp"
 
 namespace varp {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::string> split_names(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream ss(list);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
-  }
-  return out;
-}
 
 std::string num(double x, int prec = 4) {
   if (!std::isfinite(x)) return "n/a";
@@ -205,7 +195,7 @@ int run_reproduce(const std::vector<std::string>& args) {
 
     std::vector<Scenario> chosen;
     if (cmd.vm().count("scenarios")) {
-      for (const auto& n : split_names(cmd.vm()["scenarios"].as<std::string>())) {
+      for (const auto& n : text::split_list(cmd.vm()["scenarios"].as<std::string>())) {
         Config probe;
         apply_scenario(probe, n);  // throws for an unknown name
         for (const auto& s : scenario_catalog())
