@@ -996,6 +996,8 @@ int run_optimize(const std::vector<std::string>& args) {
         j.key("feasible").value(best.feasible()).key("best_eval").value(history[ibest].index);
         j.key("start_objective").value(start.objective).key("best_objective").value(best.objective);
         j.key("start_feasible").value(start.feasible());
+        j.key("start_time_term").value(start.time_term).key("best_time_term").value(best.time_term);
+        j.key("start_effort_term").value(start.effort_term).key("best_effort_term").value(best.effort_term);
         j.key("best").begin_object();
         for (std::size_t k = 0; k < vars.size(); ++k) j.key(vars[k].name).value(best.x[k]);
         j.end_object();

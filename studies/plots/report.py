@@ -498,12 +498,23 @@ def section_optimize(out, lines):
         for k in bi:
             rows.append(f"| {k} | {g(start.get(k))} | {g(bi[k])} | {g(br.get(k))} |")
         ratio = {k: float(br[k]) / float(bi[k]) for k in bi if k in br and float(bi[k]) > 0}
-        far = max(ratio, key=lambda k: abs(math.log(ratio[k]))) if ratio else None
+        same = [k for k, r in ratio.items() if 0.8 <= r <= 1.25]
+        moved = sorted((k for k in ratio if k not in same), key=lambda k: -abs(math.log(ratio[k])))
         lines += ["### The optimum depends on the plant", ""] + rows + [""]
-        if far:
-            lines += [f"Under rotor limits and motor lag the optimum moves most in {far} "
-                      f"({g(ratio[far], 3)} x the ideal plant's optimum): the idealised loop of the paper "
-                      "does not pick the gains a real vehicle needs.", ""]
+        text = []
+        if same:
+            text.append("The two optima agree within 25 % in " + ", ".join(same) + ".")
+        if moved:
+            text.append("Under rotor limits and motor lag they differ in " + ", ".join(
+                f"{k} ({g(ratio[k], 3)} x)" for k in moved) + ".")
+        for plant in ("ideal", "rotors"):
+            sp = best[plant]
+            if "start_time_term" in sp:
+                dt = sp["start_time_term"] - sp["best_time_term"]
+                de = sp["start_effort_term"] - sp["best_effort_term"]
+                text.append(f"On the {plant} plant the time term falls by {g(dt, 3)} and the effort term by "
+                            f"{g(de, 3)} (of {g(sp['start_objective'])}).")
+        lines += [" ".join(text), ""]
 
 
 def section_bench(out, lines):
