@@ -81,6 +81,20 @@ std::vector<po::options_description> parameter_options() {
   return groups;
 }
 
+Config scenario_with_overrides(const std::string& name, const po::variables_map& vm, const std::string& option) {
+  Config c;
+  try {
+    apply_scenario(c, name);
+  } catch (const ConfigError& e) {
+    std::string what = e.what();
+    const std::string prefix = "--scenario: ";
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    throw ConfigError(option + ": " + what);
+  }
+  apply_overrides(c, vm);
+  return c;
+}
+
 void apply_overrides(Config& cfg, const po::variables_map& vm) {
   if (vm.count("config")) load_ini(cfg, vm["config"].as<std::string>());
   for (const auto& p : param_table())

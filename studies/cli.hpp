@@ -60,6 +60,11 @@ Config build_config(const po::variables_map& vm);
 /// start from their own base configurations, e.g. each catalog scenario). Throws ConfigError.
 void apply_overrides(Config& cfg, const po::variables_map& vm);
 
+/// The catalog scenario `name`, then the config file and the parameter flags of vm on top (the
+/// configuration of one flight of a study over scenarios). An unknown scenario is reported under
+/// `option`: ConfigError("--scenarios: unknown scenario 'x' (valid: ...)").
+Config scenario_with_overrides(const std::string& name, const po::variables_map& vm, const std::string& option);
+
 /// Parser of a run-type subcommand: --help, --out, --quiet, config_options(),
 /// parameter_options() and the subcommand's own options.
 class RunCommand {

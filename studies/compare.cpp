@@ -247,16 +247,7 @@ int run_compare(const std::vector<std::string>& args) {
 
     // The flights, law-independent; each validated with every law.
     const auto scenario_config = [&](const std::string& name, const char* opt) {
-      Config c;
-      try {
-        apply_scenario(c, name);
-      } catch (const ConfigError& e) {
-        std::string what = e.what();
-        const std::string prefix = "--scenario: ";
-        if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-        throw ConfigError(std::string(opt) + ": " + what);
-      }
-      cli::apply_overrides(c, vm);
+      Config c = cli::scenario_with_overrides(name, vm, opt);
       c.controller.plant = plant;
       return c;
     };

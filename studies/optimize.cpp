@@ -770,16 +770,7 @@ int run_optimize(const std::vector<std::string>& args) {
 
     // The scenario set.
     const auto scenario_config = [&](const std::string& name, const char* opt) {
-      Config c;
-      try {
-        apply_scenario(c, name);
-      } catch (const ConfigError& e) {
-        std::string what = e.what();
-        const std::string prefix = "--scenario: ";
-        if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-        throw ConfigError(std::string(opt) + ": " + what);
-      }
-      cli::apply_overrides(c, vm);
+      Config c = cli::scenario_with_overrides(name, vm, opt);
       for (const auto& v : vars) *v.spec->number(c) = v.start;  // the start point everywhere
       return c;
     };
