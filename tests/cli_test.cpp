@@ -16,6 +16,7 @@
 
 #include "catalog.hpp"
 #include "params.hpp"
+#include "run_varp.hpp"
 #include "simulate.hpp"
 
 namespace varp {
@@ -23,64 +24,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using Result = testing_support::CommandResult;
+using testing_support::read_file;
 
 /// A fresh working directory per test; `run` executes VARP_EXE there.
-class cli_command : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "-" + info->name();
-    for (auto& ch : name)
-      if (ch == '/') ch = '_';
-    dir_ = fs::temp_directory_path() / ("varp_cli_test-" + std::to_string(::getpid()) + "-" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  /// Run `varp ARGS` (ARGS as shell words) in the working directory.
-  Result run(const std::string& args) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" VARP_EXE "' " + args +
-                            " > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(dir_ / "stdout.txt");
-    r.err = read_file(dir_ / "stderr.txt");
-    return r;
-  }
-
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return dir_ / name;
-  }
-
-  /// Entries of the working directory whose name starts with `prefix` (outputs, temporaries).
-  std::vector<std::string> entries_starting_with(const std::string& prefix) const {
-    std::vector<std::string> v;
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind(prefix, 0) == 0) v.push_back(n);
-    }
-    return v;
-  }
-
-  fs::path dir_;
-};
+class cli_command : public testing_support::VarpCommandTest {};
 
 // ---------------------------------------------------------------------------------------------
 // Rejected runs

@@ -20,26 +20,15 @@
 #include <thread>
 #include <vector>
 
+#include "run_varp.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::size_t count_lines(const fs::path& p) {
-  const std::string t = read_file(p);
-  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
-}
+using Result = varp::testing_support::CommandResult;
+using varp::testing_support::count_lines;
+using varp::testing_support::read_file;
 
 /// The number after "key": in a JSON text (first occurrence); NaN for null or absent.
 double json_number(const std::string& json, const std::string& key) {
@@ -98,57 +87,8 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
   return rows;
 }
 
-class montecarlo : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("varp_montecarlo_test-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  /// Run `PREFIX varp ARGS` (ARGS as shell words) in the working directory.
-  Result run(const std::string& args, const std::string& prefix = "") const {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + " '" VARP_EXE "' " + args +
-                            " > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(dir_ / "stdout.txt");
-    r.err = read_file(dir_ / "stderr.txt");
-    return r;
-  }
-
-  /// Start `varp ARGS` in the background, SIGKILL it once `log` holds at least `rows` lines.
-  /// Returns false if the study finished first.
-  bool kill_midway(const std::string& args, const fs::path& log, std::size_t rows) const {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VARP_EXE "' " + args + " >/dev/null 2>&1";
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    bool killed = false;
-    for (;;) {
-      int status = 0;
-      if (::waitpid(pid, &status, WNOHANG) == pid) break;  // finished on its own
-      if (fs::exists(log) && count_lines(log) >= rows) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-        killed = WIFSIGNALED(status);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    return killed;
-  }
-
-  fs::path dir_;
-};
+/// A fresh working directory per test; `run(args, prefix)` executes `PREFIX varp ARGS` there.
+class montecarlo : public varp::testing_support::VarpCommandTest {};
 
 const char* const kOutputs[] = {"samples.csv", "summary.json", "failures.csv", "config.ini"};
 

@@ -6,11 +6,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace varp::testing_support {
 
@@ -26,6 +31,11 @@ inline std::string read_file(const fs::path& p) {
   std::ostringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+inline std::size_t count_lines(const fs::path& p) {
+  const std::string t = read_file(p);
+  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
 }
 
 /// A fixture with a fresh working directory per test, removed afterwards.
@@ -57,6 +67,43 @@ class VarpCommandTest : public ::testing::Test {
   }
   fs::path path(const std::string& rel) const { return dir_ / rel; }
   std::string file(const std::string& rel) const { return read_file(dir_ / rel); }
+
+  /// Write `text` to NAME in the working directory; returns its path.
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return dir_ / name;
+  }
+
+  /// Entries of the working directory whose name starts with `prefix` (outputs, temporaries).
+  std::vector<std::string> entries_starting_with(const std::string& prefix) const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind(prefix, 0) == 0) v.push_back(n);
+    }
+    return v;
+  }
+
+  /// Start `varp ARGS` in the background and SIGKILL it once `log` holds at least `rows` lines.
+  /// Returns false if the command finished first.
+  bool kill_midway(const std::string& args, const fs::path& log, std::size_t rows) const {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VARP_EXE "' " + args + " >/dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    for (;;) {
+      int status = 0;
+      if (::waitpid(pid, &status, WNOHANG) == pid) return false;  // finished on its own
+      if (fs::exists(log) && count_lines(log) >= rows) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        return WIFSIGNALED(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
 
   fs::path dir_;
 };

@@ -27,6 +27,7 @@
 #include "linearize.hpp"
 #include "output.hpp"
 #include "params.hpp"
+#include "run_varp.hpp"
 
 namespace varp {
 namespace {
@@ -37,12 +38,7 @@ namespace fs = std::filesystem;
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using testing_support::read_file;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> v;
@@ -104,42 +100,11 @@ const char* kNotesGainFlags =
     "--gains.C1=2 --gains.l1=1 --gains.C2=0.005 --gains.l2=50 --gains.Ceta=0.1 --gains.mu=0.5";
 
 /// A fresh working directory per test; `run` executes VARP_EXE there.
-class stability_command : public ::testing::Test {
+class stability_command : public testing_support::VarpCommandTest {
  protected:
-  struct Result {
-    int code = -1;
-    std::string out, err;
-  };
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("varp_stability_test-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Result run(const std::string& args) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" VARP_EXE "' stability " + args +
-                            " > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(dir_ / "stdout.txt");
-    r.err = read_file(dir_ / "stderr.txt");
-    return r;
-  }
-  std::vector<std::string> entries_starting_with(const std::string& prefix) const {
-    std::vector<std::string> v;
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind(prefix, 0) == 0) v.push_back(n);
-    }
-    return v;
-  }
-  fs::path dir_;
+  using Result = testing_support::CommandResult;
+  /// Run `varp stability ARGS` in the working directory.
+  Result run(const std::string& args) const { return VarpCommandTest::run("stability " + args); }
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -24,28 +24,16 @@
 #include "catalog.hpp"
 #include "flight.hpp"
 #include "params.hpp"
+#include "run_varp.hpp"
 
 namespace varp {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::size_t count_lines(const fs::path& p) {
-  const std::string t = read_file(p);
-  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
-}
+using Result = testing_support::CommandResult;
+using testing_support::count_lines;
+using testing_support::read_file;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> f(1);
@@ -86,29 +74,8 @@ Csv read_csv(const fs::path& p) {
 // A 4 m flight, short: enough for every response to be non-trivial, fast to run.
 constexpr const char* kBase = "--scenario horizontal --sim.tf=6";
 
-class sweep : public ::testing::Test {
+class sweep : public testing_support::VarpCommandTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("varp_sweep_test-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  Result run(const std::string& args) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" VARP_EXE "' " + args + " > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(dir_ / "stdout.txt");
-    r.err = read_file(dir_ / "stderr.txt");
-    return r;
-  }
-
   /// `varp sweep ARGS kBase --out NAME`, expected to succeed; its sweep.csv.
   Csv sweep_csv(const std::string& args, const std::string& name = "out") const {
     const Result r = run("sweep " + args + " " + kBase + " --quiet --out " + name);
@@ -116,27 +83,6 @@ class sweep : public ::testing::Test {
     EXPECT_TRUE(r.out.empty()) << "--quiet: " << r.out;
     return read_csv(dir_ / name / "sweep.csv");
   }
-
-  bool kill_midway(const std::string& args, const fs::path& log, std::size_t rows) const {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VARP_EXE "' " + args + " >/dev/null 2>&1";
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    for (;;) {
-      int status = 0;
-      if (::waitpid(pid, &status, WNOHANG) == pid) return false;
-      if (fs::exists(log) && count_lines(log) >= rows) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-        return WIFSIGNALED(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(sweep, GridHasNPlusOnePointsPerAxisInAFullTensorWithTheFirstParameterFastest) {
