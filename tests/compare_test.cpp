@@ -20,25 +20,9 @@ namespace {
 
 using testing_support::VarpCommandTest;
 
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> v;
-  std::istringstream in(text);
-  std::string l;
-  while (std::getline(in, l)) v.push_back(l);
-  return v;
-}
+using testing_support::lines;
 
-std::vector<std::string> fields(const std::string& row) {
-  std::vector<std::string> f;
-  std::size_t pos = 0;
-  for (;;) {
-    const std::size_t c = row.find(',', pos);
-    f.push_back(row.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return f;
-}
+using testing_support::fields;
 
 class compare_command : public VarpCommandTest {};
 

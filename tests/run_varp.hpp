@@ -33,6 +33,28 @@ inline std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
+/// The lines of a text (without their line breaks).
+inline std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  std::istringstream in(text);
+  std::string l;
+  while (std::getline(in, l)) v.push_back(l);
+  return v;
+}
+
+/// The comma-separated fields of an unquoted CSV row ("a,,b" -> a, "", b).
+inline std::vector<std::string> fields(const std::string& row) {
+  std::vector<std::string> f;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t c = row.find(',', pos);
+    f.push_back(row.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+    if (c == std::string::npos) break;
+    pos = c + 1;
+  }
+  return f;
+}
+
 inline std::size_t count_lines(const fs::path& p) {
   const std::string t = read_file(p);
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
