@@ -36,6 +36,7 @@
 #include "simulate.hpp"
 #include "studies.hpp"
 #include "study.hpp"
+#include "text.hpp"
 #include "varp/integrators/integrate.hpp"
 #include "varp/integrators/registry.hpp"
 
@@ -55,29 +56,9 @@ const std::vector<std::string>& analysis_names() {
   return names;
 }
 
-std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string> split(std::string_view s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = s.find(sep, start);
-    parts.emplace_back(trim(s.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start)));
-    if (k == std::string_view::npos) break;
-    start = k + 1;
-  }
-  return parts;
-}
+std::string joined(const std::vector<std::string>& v, const char* sep = ", ") { return text::join(v, sep); }
+using text::trim;
+std::vector<std::string> split(std::string_view s, char sep) { return text::split_fields(s, sep); }
 
 std::string squote(std::string_view s) { return "'" + std::string(s) + "'"; }
 

@@ -43,6 +43,7 @@
 #include "simulate.hpp"
 #include "studies.hpp"
 #include "study.hpp"
+#include "text.hpp"
 #include "varp/random.hpp"
 
 namespace varp {
@@ -52,32 +53,12 @@ namespace {
 namespace fs = std::filesystem;
 namespace po = boost::program_options;
 
-std::string_view trim(std::string_view s) {
-  const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
-  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string> split(std::string_view s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = s.find(sep, start);
-    parts.emplace_back(trim(s.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start)));
-    if (k == std::string_view::npos) break;
-    start = k + 1;
-  }
-  return parts;
-}
+using text::trim;
+std::vector<std::string> split(std::string_view s, char sep) { return text::split_fields(s, sep); }
 
 std::string squote(std::string_view s) { return "'" + std::string(s) + "'"; }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
+std::string joined(const std::vector<std::string>& v) { return text::join(v); }
 
 /// The numeric parameter `name` (full name, or a key unique across sections); `opt` names the
 /// option in messages.

@@ -32,6 +32,20 @@ inline std::vector<std::string> split_list(std::string_view list, char sep = ','
   return out;
 }
 
+/// Every trimmed item of `list` separated by `sep`, empty ones included ("a,,b" -> a, "", b; "" ->
+/// one empty item): for parsers that report an empty entry instead of skipping it.
+inline std::vector<std::string> split_fields(std::string_view list, char sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = list.find(sep, start);
+    parts.emplace_back(trim(list.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start)));
+    if (k == std::string_view::npos) break;
+    start = k + 1;
+  }
+  return parts;
+}
+
 /// The items joined by `sep`.
 inline std::string join(const std::vector<std::string>& v, std::string_view sep = ", ") {
   std::string s;
