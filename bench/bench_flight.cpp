@@ -18,10 +18,10 @@
 // difference-quotient Jacobian columns), steps, rejected (error-test failures), chart_switches.
 #include <benchmark/benchmark.h>
 
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/registry.hpp"
 #include "varp/integrators/sundials.hpp"
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

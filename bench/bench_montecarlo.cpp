@@ -12,7 +12,7 @@
 
 #include "config.hpp"
 #include "flight.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace {
 

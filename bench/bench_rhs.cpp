@@ -26,9 +26,9 @@
 #include "catalog.hpp"
 #include "config.hpp"
 #include "systems.hpp"
-#include "varp/allocation.hpp"
+#include "varp/model/allocation.hpp"
 #include "varp/integrators/lie_euler.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace {
 

@@ -10,12 +10,12 @@
 //                   step alone: 4 Exp, 3 dexp^-1, the stage combinations and the event look-up)
 #include <benchmark/benchmark.h>
 
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/cg3.hpp"
 #include "varp/integrators/options.hpp"
 #include "varp/integrators/rkmk.hpp"
 #include "varp/integrators/rkmk45.hpp"
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <vector>
 
-#include "varp/random.hpp"
-#include "varp/so3.hpp"
+#include "varp/model/random.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

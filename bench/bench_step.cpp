@@ -11,9 +11,9 @@
 #include <benchmark/benchmark.h>
 
 #include "handwritten_step.hpp"
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/lie_euler.hpp"
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

@@ -36,7 +36,7 @@
 #include "studies.hpp"
 #include "study.hpp"
 #include "text.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "varp/disturbance.hpp"
-#include "varp/double_varp.hpp"
-#include "varp/geometric_se3.hpp"
-#include "varp/targets.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/model/disturbance.hpp"
+#include "varp/control/double_varp.hpp"
+#include "varp/control/geometric_se3.hpp"
+#include "varp/model/targets.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace varp {
 

@@ -30,8 +30,8 @@
 #include "study.hpp"
 #include "varp/integrators/order_fit.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/rigid_body.hpp"
-#include "varp/so3_varp_loop.hpp"
+#include "varp/loops/rigid_body.hpp"
+#include "varp/loops/so3_varp_loop.hpp"
 
 namespace varp {
 

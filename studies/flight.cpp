@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "flight_run.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 

@@ -11,10 +11,10 @@
 
 #include "config.hpp"
 #include "flight_limits.hpp"
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/options.hpp"
-#include "varp/plant.hpp"
-#include "varp/state.hpp"
+#include "varp/model/quadcopter.hpp"
+#include "varp/model/quadcopter_state.hpp"
 
 namespace varp {
 

@@ -19,8 +19,8 @@
 #include <cmath>
 #include <limits>
 
-#include "varp/so3.hpp"
-#include "varp/plant.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/model/quadcopter.hpp"
 
 namespace varp {
 

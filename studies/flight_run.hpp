@@ -14,9 +14,10 @@
 
 #include "flight.hpp"
 #include "systems.hpp"
-#include "varp/allocation.hpp"
+#include "varp/model/allocation.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/plant_loop.hpp"
+#include "varp/loops/ideal_loop.hpp"
+#include "varp/loops/rotor_loop.hpp"
 
 namespace varp::detail {
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "config.hpp"
-#include "varp/state.hpp"
+#include "varp/model/quadcopter_state.hpp"
 
 namespace varp {
 

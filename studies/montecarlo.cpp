@@ -32,7 +32,7 @@
 #include "simulate.hpp"
 #include "studies.hpp"
 #include "study.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 

@@ -23,8 +23,11 @@
 
 #include "config.hpp"
 #include "flight.hpp"
-#include "varp/laws.hpp"
-#include "varp/plant_loop.hpp"
+#include "varp/control/varp_law.hpp"
+#include "varp/control/so3_varp_full_law.hpp"
+#include "varp/control/geometric_se3_law.hpp"
+#include "varp/loops/ideal_loop.hpp"
+#include "varp/loops/rotor_loop.hpp"
 
 namespace varp {
 

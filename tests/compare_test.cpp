@@ -13,7 +13,7 @@
 #include "flight.hpp"
 #include "params.hpp"
 #include "run_varp.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 namespace {

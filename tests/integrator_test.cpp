@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "../bench/handwritten_step.hpp"
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/integrate.hpp"
 #include "varp/integrators/lie_euler.hpp"
 #include "varp/integrators/stepper.hpp"
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include "linearize.hpp"
 #include "params.hpp"
 #include "systems.hpp"
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/registry.hpp"
 
 namespace varp {

@@ -31,7 +31,7 @@
 #include <utility>
 #include <vector>
 
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/cg3.hpp"
 #include "varp/integrators/integrate.hpp"
 #include "varp/integrators/lie_euler.hpp"
@@ -39,8 +39,8 @@
 #include "varp/integrators/registry.hpp"
 #include "varp/integrators/rkmk.hpp"
 #include "varp/integrators/rkmk45.hpp"
-#include "varp/rigid_body.hpp"
-#include "varp/so3_varp_loop.hpp"
+#include "varp/loops/rigid_body.hpp"
+#include "varp/loops/so3_varp_loop.hpp"
 
 namespace {
 

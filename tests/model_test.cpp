@@ -12,14 +12,14 @@
 #include <cmath>
 #include <vector>
 
-#include "varp/allocation.hpp"
-#include "varp/closed_loop.hpp"
-#include "varp/double_varp.hpp"
-#include "varp/plant.hpp"
-#include "varp/random.hpp"
-#include "varp/so3.hpp"
-#include "varp/so3_varp.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/model/allocation.hpp"
+#include "varp/loops/double_varp_loop.hpp"
+#include "varp/control/double_varp.hpp"
+#include "varp/model/quadcopter.hpp"
+#include "varp/model/random.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/control/so3_varp.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace {
 

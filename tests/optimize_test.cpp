@@ -14,8 +14,8 @@
 
 #include "flight_limits.hpp"
 #include "run_varp.hpp"
-#include "varp/so3.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace varp {
 namespace {

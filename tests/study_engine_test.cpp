@@ -22,7 +22,7 @@
 
 #include "config.hpp"
 #include "study.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 namespace {

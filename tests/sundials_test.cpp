@@ -20,12 +20,12 @@
 #include <string>
 #include <vector>
 
-#include "varp/closed_loop.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/integrate.hpp"
 #include "varp/integrators/registry.hpp"
 #include "varp/integrators/sundials.hpp"
-#include "varp/rigid_body.hpp"
-#include "varp/so3.hpp"
+#include "varp/loops/rigid_body.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace {
 

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace varp::sundials::detail {
 namespace {

@@ -23,7 +23,7 @@
 
 #include "varp/integrators/rkmk.hpp"
 #include "varp/integrators/stepper.hpp"
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace varp {
 

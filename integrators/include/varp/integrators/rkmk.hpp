@@ -28,8 +28,8 @@
 #include <utility>
 
 #include "varp/integrators/stepper.hpp"
-#include "varp/so3.hpp"
-#include "varp/state.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/lie/lie_state.hpp"
 
 namespace varp {
 

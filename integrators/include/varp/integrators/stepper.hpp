@@ -22,7 +22,7 @@
 
 #include <concepts>
 
-#include "varp/state.hpp"
+#include "varp/lie/lie_state.hpp"
 
 namespace varp {
 

@@ -65,7 +65,7 @@
 
 #include "varp/integrators/options.hpp"
 #include "varp/integrators/stepper.hpp"
-#include "varp/state.hpp"
+#include "varp/lie/lie_state.hpp"
 
 namespace varp {
 namespace sundials {

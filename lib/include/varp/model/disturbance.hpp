@@ -4,7 +4,7 @@
 #include <limits>
 #include <vector>
 
-#include "varp/so3.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace varp {
 

@@ -6,8 +6,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
-#include "varp/plant.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/model/quadcopter.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace varp {
 

@@ -10,11 +10,11 @@
 #include <algorithm>
 #include <vector>
 
-#include "varp/disturbance.hpp"
-#include "varp/double_varp.hpp"
-#include "varp/state.hpp"
-#include "varp/targets.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/model/disturbance.hpp"
+#include "varp/control/double_varp.hpp"
+#include "varp/model/quadcopter_state.hpp"
+#include "varp/model/targets.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace varp {
 

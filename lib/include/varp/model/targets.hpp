@@ -7,8 +7,8 @@
 #include <limits>
 #include <vector>
 
-#include "varp/random.hpp"
-#include "varp/so3.hpp"
+#include "varp/model/random.hpp"
+#include "varp/lie/so3.hpp"
 
 namespace varp {
 

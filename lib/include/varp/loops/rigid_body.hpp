@@ -11,8 +11,8 @@
 
 #include <stdexcept>
 
-#include "varp/so3.hpp"
-#include "varp/state.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/model/quadcopter_state.hpp"
 
 namespace varp {
 

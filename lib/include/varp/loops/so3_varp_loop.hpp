@@ -8,8 +8,8 @@
 
 #include <cmath>
 
-#include "varp/so3_varp.hpp"
-#include "varp/state.hpp"
+#include "varp/control/so3_varp.hpp"
+#include "varp/model/quadcopter_state.hpp"
 
 namespace varp {
 

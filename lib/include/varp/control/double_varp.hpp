@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "varp/so3.hpp"
-#include "varp/vehicle.hpp"
+#include "varp/lie/so3.hpp"
+#include "varp/model/vehicle.hpp"
 
 namespace varp {
 

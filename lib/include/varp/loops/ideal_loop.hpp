@@ -1,0 +1,149 @@
+// Plants (controller.plant) closing the loop of a control law (laws.hpp): systems of the
+// stepper.hpp contract on SO(3) x R^N, one type per (law, plant), nothing virtual in the field.
+//
+//   IdealLoop<Law>          ideal: the law's thrust and torque act exactly (no rotors). With the
+//                           model equal to the vehicle, the VARP laws use their closed forms
+//                           (for double-varp this is eq. 68, bit for bit DoubleVarpLoop);
+//                           otherwise J Wdot = tau - W x J W, M vdot = f R e_z - M g e_z - Gamma v
+//                           + F_ext with the true parameters.
+//   RotorLoop<Law, false>   rotors, instantaneous motors (vehicle.motor_tau = 0);
+//   RotorLoop<Law, true>    rotors, first-order motors wdot = (w_cmd - w) / motor_tau.
+//
+// The rotors plant: the allocation (eq. 49, allocate_base) turns the law's torque and thrust into
+// squared speeds (with the model's b, r, gamma), the speeds are clipped to the true band
+// [w_min, w_max] (w^2 < 0 -> w_min, clip_speeds), and the full plant eq. (26) (plant_rates) runs
+// on the true parameters with beta, betadot from the actual rotor speeds. The rotor-momentum
+// terms of eq. (69) in the VARP laws' torque use the controller's estimates h_c, hdot_c:
+//   instantaneous motors: the applied speeds are a function of the torque, which depends on h:
+//     h_c is the fixed point h = h(clip(alloc(tau(h)))) (iterated from h = 0; the map is a strong
+//     contraction: h enters tau only through -h x W, which moves the rotor yaw sum
+//     -w1+w2-w3+w4 at second order), and hdot_c = 0 in the controller and 0 in the plant
+//     (speeds that follow the command instantly have no finite rate to take).
+//   first-order motors: h_c from the motor states (exact, a state function); the plant's betadot
+//     is the exact motor rate wdot = (clip(alloc(tau_cmd)) - w) / motor_tau. hdot_c depends on
+//     vehicle.rotor_spin (RotorSpin, vehicle.hpp):
+//     physical: hdot_c is the plant's betadot itself, the consistent root of
+//       tau_z = tau0_z + hdot_z(w_cmd(tau_z)) (consistent_hdot), which exists and is unique
+//       (slope >= 1), so eq. (69)'s hdot term is exact;
+//     paper (eq. 26 as written): that equation's slope 1 - (J_R / motor_tau) sum_i 1/(8 gamma w_i)
+//       is -1.5 at hover for motor_tau = 0.05 s and changes sign where rotors clip (no unique
+//       root), and its root inverts the yaw channel's zero at 1 / (J_R sum_i 1/(8 gamma w_i))
+//       = 8 rad/s, which lies in the right half-plane with these signs (the rotor speeds would
+//       diverge). The controller then leaves the reaction torque out: hdot_c = 0 (h_c is still
+//       exact). The alternative of the idealised report (the rate of a first allocation made
+//       without hdot) multiplies the yaw motor pole by 1 + J_R sum_i 1/(8 gamma w_i) / motor_tau
+//       (3.5 at 0.05 s, 126 at 1 ms): a stiff loop for small motor_tau, and no cure, since the
+//       right-half-plane zero is the plant's whatever the controller does (README "Rotors plant").
+// The motor states join the Euclidean part: x = [W, q, v, z (law's reference states), w (motors)].
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "varp/control/law.hpp"
+#include "varp/control/double_varp.hpp"
+#include "varp/loops/loop_outputs.hpp"
+#include "varp/model/allocation.hpp"
+#include "varp/model/disturbance.hpp"
+#include "varp/model/quadcopter.hpp"
+#include "varp/model/targets.hpp"
+#include "varp/model/vehicle.hpp"
+
+namespace varp {
+
+template <class Law>
+struct IdealLoop {
+  static constexpr int K = Law::kExtra;
+  static constexpr int N = 9 + K;
+  static constexpr bool kNeedsUpright = Law::kNeedsUpright;
+  using state_type = LieState<N>;
+  using deriv_type = LieTangent<N>;
+
+  VehicleParams vehicle;     // the true parameters
+  Law law;                   // with its model parameters
+  bool exact_model = true;   // law.model == vehicle: the VARP laws' closed forms (eq. 68)
+  TargetSchedule targets;
+  std::vector<Impulse> impulses;
+
+  void operator()(const state_type& s, double t, deriv_type& d) const {
+    const Vec3 Wb = s.x.template segment<3>(0), qv = s.x.template segment<3>(3),
+               vv = s.x.template segment<3>(6);
+    VecN<K> zdot;
+    const LawCommand c = law.command(s.R, Wb, qv, vv, detail::extras<K>(s), targets.current(t), &zdot);
+    const Vec3 F = impulse_force(impulses, t);
+    d.xi = Wb;  // Rdot = R [[W]]
+    d.x.template segment<3>(3) = vv;
+    if (exact_model && c.varp) {
+      d.x.template segment<3>(0) = c.Wdot;                                      // eq. (61)
+      d.x.template segment<3>(6) = closed_loop_vdot(vehicle, c.eta, s.R, vv, F);  // eq. (61), (71)
+    } else {
+      const Vec3 J = vehicle.inertia();
+      const Vec3 tau = command_torque(law.model, c, Wb, Vec3::Zero(), Vec3::Zero());
+      d.x.template segment<3>(0) = (tau - Wb.cross(J.cwiseProduct(Wb))).cwiseQuotient(J);
+      d.x.template segment<3>(6) = (c.thrust / vehicle.mass) * s.R.col(2) - vehicle.g * Vec3::UnitZ() -
+                                   vehicle.drag.cwiseProduct(vv) / vehicle.mass + F / vehicle.mass;
+    }
+    if constexpr (K > 0) d.x.template segment<K>(9) = zdot;
+  }
+
+  double next_event(double t) const {
+    return std::min(impulse_next_event(impulses, t), targets.next_event(t));
+  }
+  bool after_step(double t, const state_type& s) {
+    return targets.update(t, s.x.template segment<3>(3));
+  }
+
+  state_type initial(const State& s0) const {
+    state_type s;
+    s.R = s0.R;
+    s.x.template head<9>() = s0.x;
+    if constexpr (K > 0) s.x.template segment<K>(9) = law.initial_extras(W(s0));
+    return s;
+  }
+  std::string invalid_reason(const state_type& s) const {
+    return law.invalid_reason(detail::extras<K>(s));
+  }
+
+  /// The rotor speeds the ideal plant would need (a report: they do not act). The algebraic loop of
+  /// eq. (69) (NOTES.md: tau_VARP needs beta = [[h]] and betadot, which depend on the rotor speeds
+  /// the allocation computes from tau_VARP itself) is resolved over the accepted steps:
+  ///  1. h is taken from the rotor speeds allocated at the previous step;
+  ///  2. a first allocation without the betadot term gives speeds w0 and h0 = h(w0);
+  ///  3. betadot = (h0_k - h0_{k-1}) / (t_k - t_{k-1}) (backward difference, 0 at t0), and the final
+  ///     torque tau_VARP = tau0 + betadot is allocated.
+  /// Feeding the finite difference of the final speeds back instead is unstable: a yaw torque tau_z
+  /// changes -w1+w2-w3+w4 by tau_z / (2 gamma w_ss), so betadot would amplify tau_z by
+  /// J_R / (2 gamma w_ss dt) = 12.5 at dt = 0.01 s (README "Assumptions", rotor-inertia term).
+  StepOutputs outputs(const state_type& s, double t, ReportMemory& m) const {
+    const Vec3 Wb = s.x.template segment<3>(0);
+    const LawCommand c = law.command(s.R, Wb, s.x.template segment<3>(3), s.x.template segment<3>(6),
+                                     detail::extras<K>(s), targets.current(t));
+    const VehicleParams& p = law.model;
+    const auto clamp0 = [](const Vec4& w2) -> Vec4 { return w2.cwiseMax(0.0).cwiseSqrt(); };
+    StepOutputs o;
+    o.eta = c.eta;
+    o.thrust_cmd = o.thrust_real = c.thrust;
+    if (m.first) m.h_prev = Vec3::Zero();
+    const Vec3 tau0 = command_torque(p, c, Wb, m.h_prev, Vec3::Zero());  // eq. (69), betadot = 0
+    const Vec3 h0 = rotor_momentum(p, clamp0(allocate_base(p, tau0, c.base)));
+    const Vec3 hdot = (m.first || !c.varp) ? Vec3::Zero() : Vec3((h0 - m.h0_prev) / (t - m.t_prev));
+    o.tau_cmd = tau0 + hdot;                                              // eq. (69)
+    o.w2 = allocate_base(p, o.tau_cmd, c.base);                            // eq. (49)
+    o.w_alloc = o.w = rotor_speeds(o.w2);
+    const double lo = vehicle.w_min * vehicle.w_min, hi = vehicle.w_max * vehicle.w_max;
+    for (int i = 0; i < 4; ++i) o.saturated[static_cast<std::size_t>(i)] = !(o.w2[i] >= lo) || o.w2[i] > hi;
+    o.hdot_torque = hdot.norm();
+    // The ideal plant applies the law's command exactly: no torque or thrust error (net_cmd and
+    // net_real are left 0).
+    m.h_prev = rotor_momentum(p, clamp0(o.w2));
+    m.h0_prev = h0;
+    m.t_prev = t;
+    m.first = false;
+    return o;
+  }
+};
+
+}  // namespace varp
