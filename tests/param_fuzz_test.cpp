@@ -55,7 +55,7 @@
 #include "params.hpp"
 #include "study.hpp"
 #include "text.hpp"
-#include "varp/random.hpp"
+#include "varp/model/random.hpp"
 
 namespace varp {
 namespace {
