@@ -20,7 +20,7 @@
 
 #include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/integrators/sundials.hpp"
+#include "varp/integrators/sundials/sundials.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace {

@@ -27,7 +27,7 @@
 #include "config.hpp"
 #include "systems.hpp"
 #include "varp/model/allocation.hpp"
-#include "varp/integrators/lie_euler.hpp"
+#include "varp/integrators/steppers/lie_euler.hpp"
 #include "varp/model/random.hpp"
 
 namespace {

@@ -11,10 +11,11 @@
 #include <benchmark/benchmark.h>
 
 #include "varp/loops/double_varp_loop.hpp"
-#include "varp/integrators/cg3.hpp"
+#include "varp/integrators/steppers/cg3.hpp"
 #include "varp/integrators/options.hpp"
-#include "varp/integrators/rkmk.hpp"
-#include "varp/integrators/rkmk45.hpp"
+#include "varp/integrators/steppers/rkmk.hpp"
+#include "varp/integrators/steppers/dormand_prince.hpp"
+#include "varp/integrators/integrate_adaptive.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace {

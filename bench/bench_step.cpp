@@ -12,7 +12,7 @@
 
 #include "handwritten_step.hpp"
 #include "varp/loops/double_varp_loop.hpp"
-#include "varp/integrators/lie_euler.hpp"
+#include "varp/integrators/steppers/lie_euler.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace {

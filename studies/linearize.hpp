@@ -1,4 +1,4 @@
-// Linearisation of a system on SO(3) x R^N (the System contract of integrators/stepper.hpp) at an
+// Linearisation of a system on SO(3) x R^N (the System contract of integrators/concepts.hpp) at an
 // equilibrium, by central finite differences in local coordinates, and the spectrum of the result.
 //
 // Local coordinates at an equilibrium (R*, x*): delta = (dtheta, dx) in R^(3+N) with
@@ -44,7 +44,7 @@ Eigen::VectorXd local_field(const Sys& sys, const typename Sys::state_type& eq, 
 }
 
 /// Jacobian (3+N) x (3+N) of local_field at delta = 0, by central differences of step h.
-/// `sys` is any System of the stepper.hpp contract (only operator() is used: a discrete update or
+/// `sys` is any System of the concepts.hpp contract (only operator() is used: a discrete update or
 /// an event of the system does not enter the linearisation). Precondition: eq is an equilibrium
 /// (or the result is the Jacobian of the field there, in the same coordinates).
 template <class Sys>

@@ -37,7 +37,7 @@
 #include "studies.hpp"
 #include "study.hpp"
 #include "text.hpp"
-#include "varp/integrators/integrate.hpp"
+#include "varp/integrators/integrate_const.hpp"
 #include "varp/integrators/registry.hpp"
 
 namespace varp {

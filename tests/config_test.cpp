@@ -189,10 +189,10 @@ TEST(config_table, CoversEveryFieldNamedInTheHeaders) {
     ++n;
   }
   EXPECT_GE(n, 30);
-  const auto vehicle = struct_fields(source("lib/include/varp/vehicle.hpp"), "VehicleParams");
+  const auto vehicle = struct_fields(source("lib/include/varp/model/vehicle.hpp"), "VehicleParams");
   EXPECT_GE(vehicle.size(), 12u);
   for (const auto& f : vehicle) EXPECT_NE(find_param("vehicle." + f), nullptr) << "vehicle." << f;
-  const auto gains = struct_fields(source("lib/include/varp/double_varp.hpp"), "Gains");
+  const auto gains = struct_fields(source("lib/include/varp/control/double_varp.hpp"), "Gains");
   EXPECT_GE(gains.size(), 6u);
   for (const auto& f : gains) EXPECT_NE(find_param("gains." + f), nullptr) << "gains." << f;
 }

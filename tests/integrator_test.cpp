@@ -14,9 +14,9 @@
 
 #include "../bench/handwritten_step.hpp"
 #include "varp/loops/double_varp_loop.hpp"
-#include "varp/integrators/integrate.hpp"
-#include "varp/integrators/lie_euler.hpp"
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/integrate_const.hpp"
+#include "varp/integrators/steppers/lie_euler.hpp"
+#include "varp/integrators/concepts.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace {

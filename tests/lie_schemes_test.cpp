@@ -1,5 +1,5 @@
 // Properties of the Lie-group schemes: rkmk2, rkmk4 (rkmk.hpp), cg3 (cg3.hpp), rkmk45 and its
-// fixed-step 5th-order member rkmk5-fixed (rkmk45.hpp), with lie-euler and euler-embedded
+// fixed-step 5th-order member rkmk5-fixed (steppers/dormand_prince.hpp), with lie-euler and euler-embedded
 // (lie_euler.hpp) as the first-order baselines.
 //
 // Test problems (all "lively": initial rotations ~1 rad, rates ~1 rad/s, so that the errors are far
@@ -32,13 +32,14 @@
 #include <vector>
 
 #include "varp/loops/double_varp_loop.hpp"
-#include "varp/integrators/cg3.hpp"
-#include "varp/integrators/integrate.hpp"
-#include "varp/integrators/lie_euler.hpp"
+#include "varp/integrators/steppers/cg3.hpp"
+#include "varp/integrators/integrate_const.hpp"
+#include "varp/integrators/steppers/lie_euler.hpp"
 #include "varp/integrators/order_fit.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/integrators/rkmk.hpp"
-#include "varp/integrators/rkmk45.hpp"
+#include "varp/integrators/steppers/rkmk.hpp"
+#include "varp/integrators/steppers/dormand_prince.hpp"
+#include "varp/integrators/integrate_adaptive.hpp"
 #include "varp/loops/rigid_body.hpp"
 #include "varp/loops/so3_varp_loop.hpp"
 

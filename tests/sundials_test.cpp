@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "varp/loops/double_varp_loop.hpp"
-#include "varp/integrators/integrate.hpp"
+#include "varp/integrators/integrate_const.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/integrators/sundials.hpp"
+#include "varp/integrators/sundials/sundials.hpp"
 #include "varp/loops/rigid_body.hpp"
 #include "varp/lie/so3.hpp"
 

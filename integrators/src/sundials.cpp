@@ -4,7 +4,7 @@
 // the next discontinuity (or tf); after every return the coordinates are turned back into (R, x),
 // the system's after_step and the observer run, and the integrator is re-initialised where the
 // vector field or the chart changed (event reached, after_step true, chart switch).
-#include "varp/integrators/sundials.hpp"
+#include "varp/integrators/sundials/sundials.hpp"
 
 #include <arkode/arkode_butcher_erk.h>
 #include <arkode/arkode_erkstep.h>

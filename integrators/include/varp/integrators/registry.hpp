@@ -1,37 +1,69 @@
-// Every scheme by name (sim.integrator), behind one free function run_scheme(). Each scheme is a
-// compile-time type, so nothing virtual or std::function sits inside a step.
-// To add a scheme: include its header, add its name to scheme_names() and a branch to run_scheme().
+// Every scheme of sim.integrator in one table, the type list `Schemes`: a scheme's name, order,
+// kind and whether it is a negative control come from its type, and so do scheme_names(),
+// scheme_info() and the dispatch run_scheme(). Each scheme is a compile-time type: nothing
+// virtual or std::function sits inside a step.
+// To add a scheme: write its header (a FixedStepper or an AdaptiveStepper of concepts.hpp, or a
+// SUNDIALS tag) and add its type to `Schemes`.
 #pragma once
 
+#include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
-#include "varp/integrators/integrate.hpp"
-#include "varp/integrators/lie_euler.hpp"
-#include "varp/integrators/cg3.hpp"     // [fixed-step Lie-group schemes]
-#include "varp/integrators/rkmk.hpp"    // [fixed-step Lie-group schemes]
-#include "varp/integrators/rkmk45.hpp"  // [adaptive Lie-group schemes]
+#include "varp/integrators/concepts.hpp"
+#include "varp/integrators/integrate_adaptive.hpp"
+#include "varp/integrators/integrate_const.hpp"
+#include "varp/integrators/observer.hpp"
 #include "varp/integrators/options.hpp"
-#include "varp/integrators/stepper.hpp"
-#include "varp/integrators/sundials.hpp"  // [SUNDIALS schemes]
+#include "varp/integrators/steppers/cg3.hpp"
+#include "varp/integrators/steppers/dormand_prince.hpp"
+#include "varp/integrators/steppers/lie_euler.hpp"
+#include "varp/integrators/steppers/rkmk.hpp"
+#include "varp/integrators/sundials/sundials.hpp"
 
 namespace varp {
 
-inline const std::vector<std::string>& scheme_names() {
-  static const std::vector<std::string> names{
-      LieEuler::name, EulerEmbedded::name,
-      // [fixed-step Lie-group schemes]
-      Rkmk2::name, Rkmk4::name, Cg3::name, Rkmk5Fixed::name,
-      Rkmk4BadWeights::name,  // negative control (order 2), see rkmk.hpp
-      // [adaptive Lie-group schemes]
-      Rkmk45::name,
-      // [SUNDIALS schemes]
-      CvodeBdfQuat::name, CvodeAdamsExpc::name, ArkodeDp5Expc::name, ArkodeV8Expc::name,
-  };
-  return names;
-}
+template <class... S>
+struct SchemeList {};
+
+/// The schemes, in the order of listings and studies (the negative controls included: studies
+/// leave them out unless named).
+using Schemes = SchemeList<LieEuler, EulerEmbedded, Rkmk2, Rkmk4, Cg3, Rkmk5Fixed, Rkmk4BadWeights, Rkmk45,
+                           CvodeBdfQuat, CvodeAdamsExpc, ArkodeDp5Expc, ArkodeV8Expc>;
+
+enum class SchemeKind { fixed, adaptive, sundials };
+
+/// What a scheme is: its nominal order (for variable-order SUNDIALS methods, the largest order the
+/// method uses; for the negative control rkmk4-bad-weights, the order its structure claims), its
+/// kind, and whether it chooses its own steps (then studies sweep tolerances, not steps).
+struct SchemeInfo {
+  std::string name;
+  int order = 0;
+  SchemeKind kind = SchemeKind::fixed;
+  bool negative_control = false;  // a deliberately flawed scheme (studies leave it out by default)
+  bool adaptive = false;          // kind != fixed
+};
 
 namespace detail {
+template <class S>
+constexpr SchemeKind kind_of() {
+  if constexpr (requires { S::method; })
+    return SchemeKind::sundials;
+  else if constexpr (requires { S::error_order; })
+    return SchemeKind::adaptive;
+  else
+    return SchemeKind::fixed;
+}
+template <class S>
+SchemeInfo info_of() {
+  bool negative = false;
+  if constexpr (requires { S::negative_control; }) negative = S::negative_control;
+  constexpr SchemeKind k = kind_of<S>();
+  return {S::name, S::order, k, negative, k != SchemeKind::fixed};
+}
+
 template <class Stepper, class Sys, class Obs>
 IntegratorStats run_fixed(Sys& sys, typename Sys::state_type& x, double t0, double tf,
                           const IntegratorOptions& o, Obs&& obs) {
@@ -44,70 +76,82 @@ IntegratorStats run_fixed(Sys& sys, typename Sys::state_type& x, double t0, doub
   s.stopped = r.stopped;
   return s;
 }
+
+/// Scheme S on sys, whatever its kind.
+template <class S, class Sys, class Obs>
+IntegratorStats run_one(Sys& sys, typename Sys::state_type& x, double t0, double tf, const IntegratorOptions& o,
+                        Obs&& obs) {
+  constexpr SchemeKind k = kind_of<S>();
+  if constexpr (k == SchemeKind::fixed)
+    return run_fixed<S>(sys, x, t0, tf, o, std::forward<Obs>(obs));
+  else if constexpr (k == SchemeKind::adaptive)
+    return integrate_adaptive(S{}, sys, x, t0, tf, o, std::forward<Obs>(obs));
+  else
+    return sundials::integrate(S::method, sys, x, t0, tf, o, std::forward<Obs>(obs));
+}
 }  // namespace detail
 
-/// Integrate sys from t0 to tf with the scheme `name`; obs(t, x) sees every accepted state.
-/// Throws std::invalid_argument for an unknown name (the caller turns it into an option error),
-/// IntegratorFailure when the scheme cannot continue.
-template <class Sys, class Obs>
-IntegratorStats run_scheme(const std::string& name, Sys& sys, typename Sys::state_type& x,
-                           double t0, double tf, const IntegratorOptions& o, Obs&& obs) {
-  if (name == LieEuler::name) return detail::run_fixed<LieEuler>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  if (name == EulerEmbedded::name)
-    return detail::run_fixed<EulerEmbedded>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  // [fixed-step Lie-group schemes: branches]
-  if (name == Rkmk2::name) return detail::run_fixed<Rkmk2>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  if (name == Rkmk4::name) return detail::run_fixed<Rkmk4>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  if (name == Cg3::name) return detail::run_fixed<Cg3>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  if (name == Rkmk5Fixed::name)
-    return detail::run_fixed<Rkmk5Fixed>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  if (name == Rkmk4BadWeights::name)
-    return detail::run_fixed<Rkmk4BadWeights>(sys, x, t0, tf, o, std::forward<Obs>(obs));
-  // [adaptive Lie-group schemes: branches]
-  if (name == Rkmk45::name) return integrate_adaptive(Rkmk45{}, sys, x, t0, tf, o, std::forward<Obs>(obs));
-  // [SUNDIALS schemes: branches]
-  if (sundials::is_scheme(name))
-    return sundials::integrate(sundials::method_from_name(name), sys, x, t0, tf, o, std::forward<Obs>(obs));
-  std::string valid;
-  for (const auto& n : scheme_names()) valid += (valid.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown integrator '" + name + "' (valid: " + valid + ")");
+/// Every scheme, in the order of `Schemes`.
+inline const std::vector<SchemeInfo>& scheme_table() {
+  static const std::vector<SchemeInfo> table = []<class... S>(SchemeList<S...>) {
+    return std::vector<SchemeInfo>{detail::info_of<S>()...};
+  }(Schemes{});
+  return table;
 }
 
-/// What a scheme is: its nominal order (for variable-order SUNDIALS methods, the largest order the
-/// method uses; for the negative control rkmk4-bad-weights, the order its structure claims) and whether it chooses its own steps (then studies sweep tolerances, not steps).
-struct SchemeInfo {
-  int order = 0;
-  bool adaptive = false;
-  bool negative_control = false;  // a deliberately flawed scheme (studies leave it out by default)
-};
+inline const std::vector<std::string>& scheme_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& s : scheme_table()) v.push_back(s.name);
+    return v;
+  }();
+  return names;
+}
+
+/// "a, b, c": the valid names, for messages.
+inline std::string scheme_list_text() {
+  std::string valid;
+  for (const auto& n : scheme_names()) valid += (valid.empty() ? "" : ", ") + n;
+  return valid;
+}
 
 /// Throws std::invalid_argument for an unknown name.
-inline SchemeInfo scheme_info(const std::string& name) {
-  struct Row {
-    const char* name;
-    SchemeInfo info;
-  };
-  static const Row rows[] = {
-      {"lie-euler", {1, false}},       {"euler-embedded", {1, false}}, {"rkmk2", {2, false}},
-      {"cg3", {3, false}},             {"rkmk4", {4, false}},          {"rkmk45", {5, true}},
-      {"rkmk5-fixed", {5, false}},     {"rkmk4-bad-weights", {4, false, true}},
-      {"cvode-bdf-quat", {5, true}},   {"cvode-adams-expc", {12, true}},
-      {"arkode-dp5-expc", {5, true}},  {"arkode-v8-expc", {8, true}},
-  };
-  for (const auto& r : rows)
-    if (name == r.name) return r.info;
-  throw std::invalid_argument("unknown integrator '" + name + "'");
+inline const SchemeInfo& scheme_info(std::string_view name) {
+  for (const auto& s : scheme_table())
+    if (s.name == name) return s;
+  throw std::invalid_argument("unknown integrator '" + std::string(name) + "'");
 }
 
 /// The schemes a study uses when none are named: every scheme but the negative controls.
 inline const std::vector<std::string>& default_study_schemes() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& n : scheme_names())
-      if (!scheme_info(n).negative_control) v.push_back(n);
+    for (const auto& s : scheme_table())
+      if (!s.negative_control) v.push_back(s.name);
     return v;
   }();
   return names;
+}
+
+/// Integrate sys from t0 to tf with the scheme `name`; obs(t, x) sees every accepted state.
+/// Throws std::invalid_argument for an unknown name (the caller turns it into an option error),
+/// IntegratorFailure when the scheme cannot continue.
+template <class Sys, class Obs>
+IntegratorStats run_scheme(std::string_view name, Sys& sys, typename Sys::state_type& x, double t0, double tf,
+                           const IntegratorOptions& o, Obs&& obs) {
+  IntegratorStats stats;
+  const bool found = [&]<class... S>(SchemeList<S...>) {
+    return ((name == S::name && (stats = detail::run_one<S>(sys, x, t0, tf, o, obs), true)) || ...);
+  }(Schemes{});
+  if (!found) throw std::invalid_argument("unknown integrator '" + std::string(name) + "' (valid: " + scheme_list_text() + ")");
+  return stats;
+}
+
+/// run_scheme with a type-erased observer: one instantiation per system serves every observer.
+template <class Sys>
+IntegratorStats integrate(std::string_view name, Sys& sys, typename Sys::state_type& x, double t0, double tf,
+                          const IntegratorOptions& o, ObserverRef<typename Sys::state_type> obs) {
+  return run_scheme(name, sys, x, t0, tf, o, obs);
 }
 
 }  // namespace varp

@@ -1,7 +1,7 @@
 // The double-VARP closed loop on the idealised plant, eq. (68) (eq. 61 with eqs. 63, 65, 67),
 // with impulsive disturbances (eq. 71) and target schedules: the system that integrators step.
 //
-// System contract (integrators/stepper.hpp): operator()(state, t, deriv) evaluates the
+// System contract (integrators/concepts.hpp): operator()(state, t, deriv) evaluates the
 // right-trivialised vector field; next_event(t) returns the next time-scheduled discontinuity
 // after t; after_step(t, state) applies discrete updates (target shift on approach) and says
 // whether the vector field changed.

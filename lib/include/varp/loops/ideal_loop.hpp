@@ -1,5 +1,5 @@
 // Plants (controller.plant) closing the loop of a control law (laws.hpp): systems of the
-// stepper.hpp contract on SO(3) x R^N, one type per (law, plant), nothing virtual in the field.
+// concepts.hpp contract on SO(3) x R^N, one type per (law, plant), nothing virtual in the field.
 //
 //   IdealLoop<Law>          ideal: the law's thrust and torque act exactly (no rotors). With the
 //                           model equal to the vehicle, the VARP laws use their closed forms

@@ -1,6 +1,6 @@
 // Concepts of the integrator layer, in the manner of odeint: a System evaluates the vector field,
 // a Stepper advances a state by one step, an Observer sees each accepted state, and a free-function
-// driver (integrate.hpp) ties them together.
+// drivers (integrate_const.hpp, integrate_adaptive.hpp) ties them together.
 //
 // System (on SO(3) x R^N):
 //   using state_type = LieState<N>; using deriv_type = LieTangent<N>;
@@ -22,6 +22,7 @@
 
 #include <concepts>
 
+#include "varp/integrators/options.hpp"
 #include "varp/lie/lie_state.hpp"
 
 namespace varp {
@@ -38,6 +39,19 @@ concept FixedStepper = LieSystem<Sys> && requires(St& st, const Sys& sys,
   { st.do_step(sys, x, t, h) };
   { St::order } -> std::convertible_to<int>;
   { St::stages } -> std::convertible_to<int>;
+};
+
+/// Adaptive stepper concept: one attempted step with an error estimate.
+template <class St, class Sys>
+concept AdaptiveStepper = LieSystem<Sys> &&
+    requires(const St& st, const Sys& sys, const typename Sys::state_type& x0,
+             const typename Sys::deriv_type& f0, double t, double h, double t_event,
+             const IntegratorOptions& o, typename Sys::state_type& x1,
+             typename Sys::deriv_type& f1) {
+  { st.try_step(sys, x0, f0, t, h, t_event, o, x1, f1) } -> std::convertible_to<double>;
+  { St::order } -> std::convertible_to<int>;
+  { St::error_order } -> std::convertible_to<int>;
+  { St::new_evals_per_step } -> std::convertible_to<int>;
 };
 
 /// The default observer: sees nothing, never stops.

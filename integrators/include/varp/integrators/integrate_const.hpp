@@ -11,7 +11,7 @@
 #include <string>
 #include <utility>
 
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/concepts.hpp"
 
 namespace varp {
 

@@ -27,7 +27,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/concepts.hpp"
 #include "varp/lie/so3.hpp"
 #include "varp/lie/lie_state.hpp"
 
@@ -166,6 +166,7 @@ struct Rk4Tableau {
 /// results.
 struct Rk4BadWeightsTableau : Rk4Tableau {
   static constexpr const char* name = "rkmk4-bad-weights";
+  static constexpr bool negative_control = true;
   static constexpr std::array<double, 4> b{0.25, 0.25, 0.25, 0.25};
 };
 
@@ -182,6 +183,10 @@ struct Rkmk {
   static constexpr const char* name = Tab::name;
   static constexpr int order = Tab::order;
   static constexpr int stages = Tab::stages;
+  static constexpr bool negative_control = [] {
+    if constexpr (requires { Tab::negative_control; }) return Tab::negative_control;
+    return false;
+  }();
 
   template <class Sys>
   void do_step(const Sys& sys, typename Sys::state_type& s, double t, double h) const {

@@ -21,8 +21,8 @@
 
 #include <algorithm>
 
-#include "varp/integrators/rkmk.hpp"
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/steppers/rkmk.hpp"
+#include "varp/integrators/concepts.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace varp {

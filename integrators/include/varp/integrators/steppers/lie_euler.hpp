@@ -2,7 +2,7 @@
 // Order 1; keeps R on SO(3) to round-off.
 #pragma once
 
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/concepts.hpp"
 
 namespace varp {
 

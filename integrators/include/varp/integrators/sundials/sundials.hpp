@@ -21,7 +21,7 @@
 //    The Fehlberg 7(8) error estimate vanishes identically on pure quadrature components
 //    (xdot = f(t) alone); the systems here are not of that kind.
 //
-// Contract (shared with every scheme, see stepper.hpp / registry.hpp):
+// Contract (shared with every scheme, see concepts.hpp / registry.hpp):
 //  - obs(t, x) sees t0 and the state after every accepted internal step (SUNDIALS' one-step mode),
 //    every chart switch and every stop at a discontinuity; false stops the integration.
 //  - The system's discontinuities (next_event) are stop times: each is hit exactly (the observer
@@ -64,7 +64,7 @@
 #include <Eigen/Core>
 
 #include "varp/integrators/options.hpp"
-#include "varp/integrators/stepper.hpp"
+#include "varp/integrators/concepts.hpp"
 #include "varp/lie/lie_state.hpp"
 
 namespace varp {
@@ -193,20 +193,25 @@ IntegratorStats integrate(Method m, Sys& sys, typename Sys::state_type& x, doubl
 
 }  // namespace sundials
 
-// Tags in the manner of the fixed-step schemes (LieEuler::name), for the registry.
+// Tags in the manner of the fixed-step schemes (LieEuler::name), for the registry: the name, the
+// largest order the method uses and the method.
 struct CvodeBdfQuat {
+  static constexpr int order = 5;  // BDF orders 1-5
   static constexpr const char* name = sundials::kCvodeBdfQuat;
   static constexpr sundials::Method method = sundials::Method::cvode_bdf_quat;
 };
 struct CvodeAdamsExpc {
+  static constexpr int order = 12;  // Adams orders 1-12
   static constexpr const char* name = sundials::kCvodeAdamsExpc;
   static constexpr sundials::Method method = sundials::Method::cvode_adams_expc;
 };
 struct ArkodeDp5Expc {
+  static constexpr int order = 5;  // Dormand-Prince 5(4)
   static constexpr const char* name = sundials::kArkodeDp5Expc;
   static constexpr sundials::Method method = sundials::Method::arkode_dp5_expc;
 };
 struct ArkodeV8Expc {
+  static constexpr int order = 8;  // Fehlberg 8(7)
   static constexpr const char* name = sundials::kArkodeV8Expc;
   static constexpr sundials::Method method = sundials::Method::arkode_v8_expc;
 };
