@@ -13,7 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(VARP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VARP_BUILD_BENCH "Build the Google Benchmark suite" ON)
 
-# Every dependency is wired here, once, even where a later part first uses it (issue 2).
+# Every dependency is wired here, once, even where a later part first uses it.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial)
 find_package(NLopt REQUIRED)
@@ -31,14 +31,28 @@ if(VARP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
+include(GNUInstallDirs)
+
+# Headers that sit beside their sources (lib/sim, studies) are reached as varp/<name>/...: the
+# build tree's include directory holds a link varp/<name> -> the source folder, the install tree
+# a copy of the headers. So `#include "varp/sim/config.hpp"` is the same in the tree and outside.
+set(VARP_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+configure_file(${PROJECT_SOURCE_DIR}/lib/version.hpp.in ${VARP_BUILD_INCLUDE_DIR}/varp/version.hpp @ONLY)
+function(varp_header_folder name dir)
+  file(MAKE_DIRECTORY ${VARP_BUILD_INCLUDE_DIR}/varp)
+  if(NOT EXISTS ${VARP_BUILD_INCLUDE_DIR}/varp/${name})
+    file(CREATE_LINK ${dir} ${VARP_BUILD_INCLUDE_DIR}/varp/${name} SYMBOLIC)
+  endif()
+endfunction()
+
 # Warnings on for every target of ours (not for dependencies).
 add_library(varp_warnings INTERFACE)
 target_compile_options(varp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
 
-add_subdirectory(lib)          # SO(3), vehicle, plant, controllers, disturbances, targets, metrics
-add_subdirectory(integrators)  # state, steppers, drivers
-add_subdirectory(studies)      # the `varp` command and its subcommands
+add_subdirectory(integrators)  # varp::integrators: drivers, steppers, SUNDIALS, the scheme registry
+add_subdirectory(lib)          # varp::model (header-only) and varp::sim
+add_subdirectory(studies)      # varp::studies and the `varp` command
 if(VARP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -10,8 +10,8 @@
 
 #include <chrono>
 
-#include "config.hpp"
-#include "flight.hpp"
+#include "varp/sim/config.hpp"
+#include "varp/sim/flight.hpp"
 #include "varp/model/random.hpp"
 
 namespace {

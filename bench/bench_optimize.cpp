@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "config.hpp"
-#include "flight.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/config.hpp"
+#include "varp/sim/flight.hpp"
 
 namespace {
 

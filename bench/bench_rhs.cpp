@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "config.hpp"
-#include "systems.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/config.hpp"
+#include "varp/sim/systems.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/integrators/steppers/lie_euler.hpp"
 #include "varp/model/random.hpp"

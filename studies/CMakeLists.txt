@@ -1,18 +1,24 @@
-# varp::studies: configuration, scenario catalog, flight runner and the studies; `varp` command.
-file(GLOB VARP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM VARP_STUDIES_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+# varp::studies: the study engine (engine/: threads, MPI, resume, run records, output
+# directories) and each study as a library function (one folder per study). The `varp` command
+# (cli/) is the only place that parses command lines.
+file(GLOB VARP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/converge/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/stability/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/optimize/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/simulate/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp)
 add_library(varp_studies STATIC ${VARP_STUDIES_SOURCES})
 add_library(varp::studies ALIAS varp_studies)
-target_include_directories(varp_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(varp_studies PUBLIC varp::integrators NLopt::nlopt Boost::program_options Threads::Threads
+set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)
+varp_header_folder(studies ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads Boost::program_options
                       PRIVATE varp_warnings)
-target_compile_definitions(varp_studies PUBLIC VARP_VERSION="${PROJECT_VERSION}"
-                           PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
 endif()
 
-add_executable(varp main.cpp)
+add_executable(varp cli/main.cpp)
 target_link_libraries(varp PRIVATE varp::studies varp_warnings)
 set_target_properties(varp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

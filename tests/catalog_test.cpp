@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
 
 namespace varp {
 namespace {

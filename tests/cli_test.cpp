@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
-#include "simulate.hpp"
+#include "varp/studies/simulate/simulate.hpp"
 
 namespace varp {
 namespace {

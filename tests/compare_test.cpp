@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
 #include "varp/model/random.hpp"
 

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/parameters.hpp"
 
 namespace varp {
 namespace {
@@ -179,7 +179,7 @@ std::vector<std::string> struct_fields(const std::string& text, const std::strin
 // A field added to Config (or to VehicleParams, Gains) must get a registry entry: the parameter
 // names in config.hpp's field comments, and the members of the lib structs, all have one.
 TEST(config_table, CoversEveryFieldNamedInTheHeaders) {
-  const std::string config = source("studies/config.hpp");
+  const std::string config = source("lib/sim/config.hpp");
   ASSERT_FALSE(config.empty());
   static const std::regex named(
       R"(;\s*//\s*((?:vehicle|gains|controller|init|target|disturbance|sim)\.\w+))");

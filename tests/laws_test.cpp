@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
-#include "linearize.hpp"
-#include "params.hpp"
-#include "systems.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/linearize.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/systems.hpp"
 #include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/registry.hpp"
 

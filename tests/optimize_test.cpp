@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "flight_limits.hpp"
+#include "varp/sim/flight_limits.hpp"
 #include "run_varp.hpp"
 #include "varp/lie/so3.hpp"
 #include "varp/model/vehicle.hpp"

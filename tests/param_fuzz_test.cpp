@@ -49,12 +49,12 @@
 #include <typeinfo>
 #include <vector>
 
-#include "catalog.hpp"
-#include "cli.hpp"
-#include "flight.hpp"
-#include "params.hpp"
-#include "study.hpp"
-#include "text.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/studies/cli/command.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/studies/engine/parallel.hpp"
+#include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
 
 namespace varp {

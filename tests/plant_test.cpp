@@ -19,11 +19,11 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
-#include "systems.hpp"
+#include "varp/sim/systems.hpp"
 #include "varp/integrators/registry.hpp"
 
 namespace varp {

@@ -21,12 +21,12 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "config.hpp"
-#include "flight.hpp"
-#include "linearize.hpp"
-#include "output.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/config.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/linearize.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
 
 namespace varp {

@@ -20,8 +20,8 @@
 #include <thread>
 #include <vector>
 
-#include "config.hpp"
-#include "study.hpp"
+#include "varp/sim/config.hpp"
+#include "varp/studies/engine/parallel.hpp"
 #include "varp/model/random.hpp"
 
 namespace varp {

@@ -21,9 +21,9 @@
 #include <thread>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
-#include "params.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
 
 namespace varp {

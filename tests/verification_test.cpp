@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "catalog.hpp"
-#include "flight.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
 #include "run_varp.hpp"
-#include "systems.hpp"
+#include "varp/sim/systems.hpp"
 
 namespace varp {
 namespace {

@@ -1,0 +1,11 @@
+# varp::sim: the configuration of a flight (parameter registry, INI, scenario catalog), the law
+# and plant registries, the system of a configuration, run_flight with its metrics, and the files
+# of one flight. No command-line parsing: studies and user code call it directly.
+file(GLOB VARP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(varp_sim STATIC ${VARP_SIM_SOURCES})
+add_library(varp::sim ALIAS varp_sim)
+set_target_properties(varp_sim PROPERTIES EXPORT_NAME sim)
+varp_header_folder(sim ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(varp_sim PUBLIC $<BUILD_INTERFACE:${VARP_BUILD_INCLUDE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(varp_sim PUBLIC varp::integrators PRIVATE varp_warnings)

@@ -1,0 +1,114 @@
+#include "varp/sim/linearize.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <type_traits>
+
+#include "varp/sim/flight.hpp"
+#include "varp/sim/systems.hpp"
+
+namespace varp {
+
+Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors) {
+  Spectrum s;
+  if (A.rows() == 0) return s;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, eigenvectors);
+  if (es.info() != Eigen::Success) throw std::runtime_error("eigenvalue computation did not converge");
+  const Eigen::VectorXcd ev = es.eigenvalues();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(ev.size()));
+  for (Eigen::Index i = 0; i < ev.size(); ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index i, Eigen::Index j) {
+    if (ev[i].real() != ev[j].real()) return ev[i].real() > ev[j].real();
+    return ev[i].imag() > ev[j].imag();
+  });
+  Eigen::MatrixXcd V;
+  if (eigenvectors) V = es.eigenvectors();
+  for (const Eigen::Index i : order) {
+    s.eigenvalues.push_back(ev[i]);
+    if (eigenvectors) s.eigenvectors.push_back(V.col(i));
+  }
+  s.abscissa = s.eigenvalues.front().real();
+  return s;
+}
+
+Config hover_config(const Config& cfg) {
+  Config c = cfg;
+  const Vec3 final_target = cfg.target.list.empty() ? cfg.target.q : cfg.target.list.back();
+  c.target.q = final_target;
+  c.target.list.clear();
+  c.target.times.clear();
+  c.target.mode = TargetMode::fixed;
+  c.disturbance.impulses.clear();
+  c.disturbance.random_count = 0;
+  return c;
+}
+
+State hover_equilibrium(const Config& cfg) {
+  const Config c = hover_config(cfg);
+  State s;
+  s.R = Mat3::Identity();
+  W(s) = Vec3::Zero();
+  q(s) = c.target.q;
+  v(s) = Vec3::Zero();
+  return s;
+}
+
+std::string HoverLayout::coordinates() const {
+  std::string s = "delta = (dtheta, dW, dq, dv";
+  if (reference == 6) s += ", de, dW_m";  // so3-varp-full's reference system, eq. (36)
+  else if (reference > 0) s += ", dz (" + std::to_string(reference) + " reference states)";
+  if (motors > 0) s += ", dw (motor speeds)";
+  return s + ") in R^" + std::to_string(dim());
+}
+
+HoverLayout hover_layout(const Config& cfg) {
+  return visit_system(hover_config(cfg), [](auto& sys, const auto& x0) {
+    using Sys = std::decay_t<decltype(sys)>;
+    HoverLayout l;
+    l.reference = Sys::K;
+    l.motors = std::decay_t<decltype(x0)>::kDim - 9 - Sys::K;
+    return l;
+  });
+}
+
+// Every law and plant through visit_system (systems.hpp). double-varp on the ideal plant is
+// IdealLoop<VarpLaw>, whose field is DoubleVarpLoop's (eq. 68) expression for expression, at the
+// same point (hover_state = hover_equilibrium for a 9-dimensional state): the Jacobian is the one
+// of make_loop bit for bit (tests/stability_test.cpp checks it).
+Eigen::MatrixXd hover_jacobian(const Config& cfg, double h) {
+  const Config c = hover_config(cfg);
+  return visit_system(c, [&](auto& sys, const auto&) -> Eigen::MatrixXd {
+    return lie_jacobian(sys, hover_state(sys, c.target.q), 0.0, h);
+  });
+}
+
+double hover_residual(const Config& cfg) {
+  const Config c = hover_config(cfg);
+  return visit_system(c, [&](auto& sys, const auto& x0) -> double {
+    const int n = 3 + std::decay_t<decltype(x0)>::kDim;
+    return local_field(sys, hover_state(sys, c.target.q), 0.0, Eigen::VectorXd::Zero(n))
+        .template lpNorm<Eigen::Infinity>();
+  });
+}
+
+const std::vector<ControllerVariant>& controller_variants() {
+  static const std::vector<ControllerVariant> v{
+      // eq. (67) as printed: the paper's law
+      {"double-varp/world", "double-varp", Tau2Frame::world, true},
+      // frame-consistent tau_2 (NOTES.md)
+      {"double-varp/body", "double-varp", Tau2Frame::body, true},
+      // the R^3-VARP with a velocity term (laws.hpp VarpLaw, gains.kv): hover without drag
+      {"double-varp-damped", "double-varp-damped", Tau2Frame::world, false},
+      // eq. (36): the full dynamics replacement with its reference system (gains.kappa)
+      {"so3-varp-full", "so3-varp-full", Tau2Frame::world, false},
+      // Lee, Leok, McClamroch (2010) (tau2_frame does not enter)
+      {"geometric-se3", "geometric-se3", Tau2Frame::world, false},
+  };
+  return v;
+}
+
+const char* tau2_frame_text(Tau2Frame f) { return f == Tau2Frame::world ? "world" : "body"; }
+
+}  // namespace varp

@@ -1,0 +1,137 @@
+// Linearisation of a system on SO(3) x R^N (the System contract of integrators/concepts.hpp) at an
+// equilibrium, by central finite differences in local coordinates, and the spectrum of the result.
+//
+// Local coordinates at an equilibrium (R*, x*): delta = (dtheta, dx) in R^(3+N) with
+//   R = R* Exp(dtheta),  x = x* + dx.
+// With R^T Rdot = [[xi]] (the system's right-trivialised field), dtheta obeys
+//   dtheta' = dexp^-1(dtheta) xi = J_r^-1(dtheta) xi     (so3::dexp_inv),
+// so the field in local coordinates is F(delta) = (dexp^-1(dtheta) xi(delta), xdot(delta)), and
+// the Jacobian is A = dF/ddelta at delta = 0, column j by (F(h e_j) - F(-h e_j)) / (2h).
+// Truncation error O(h^2 |F'''|), round-off O(u |F| / h): h = 1e-5 gives ~1e-10 on the closed loop.
+// For the quadcopter (State = LieState<9>) delta = (dtheta, dW, dq, dv) in R^12; a law's reference
+// system and the motors of the rotors plant extend x (HoverLayout below).
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "varp/sim/config.hpp"
+#include "varp/model/quadcopter_state.hpp"
+
+namespace varp {
+
+/// Default finite-difference step of lie_jacobian.
+inline constexpr double kJacobianStep = 1e-5;
+
+/// The field of `sys` at time t in local coordinates delta = (dtheta, dx) around `eq`:
+/// F(delta) = (dexp^-1(dtheta) xi, xdot) evaluated at R = R_eq Exp(dtheta), x = x_eq + dx.
+template <class Sys>
+Eigen::VectorXd local_field(const Sys& sys, const typename Sys::state_type& eq, double t,
+                            const Eigen::VectorXd& delta) {
+  constexpr int N = Sys::state_type::kDim;
+  typename Sys::state_type s = eq;
+  const Vec3 dtheta = delta.head<3>();
+  s.R = eq.R * so3::Exp(dtheta);
+  s.x = eq.x + delta.tail<N>();
+  typename Sys::deriv_type d;
+  sys(s, t, d);
+  Eigen::VectorXd F(3 + N);
+  F.head<3>() = so3::dexp_inv(dtheta, d.xi);
+  F.tail<N>() = d.x;
+  return F;
+}
+
+/// Jacobian (3+N) x (3+N) of local_field at delta = 0, by central differences of step h.
+/// `sys` is any System of the concepts.hpp contract (only operator() is used: a discrete update or
+/// an event of the system does not enter the linearisation). Precondition: eq is an equilibrium
+/// (or the result is the Jacobian of the field there, in the same coordinates).
+template <class Sys>
+Eigen::MatrixXd lie_jacobian(const Sys& sys, const typename Sys::state_type& eq, double t = 0.0,
+                             double h = kJacobianStep) {
+  constexpr int n = 3 + Sys::state_type::kDim;
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    d[j] = h;
+    const Eigen::VectorXd fp = local_field(sys, eq, t, d);
+    d[j] = -h;
+    const Eigen::VectorXd fm = local_field(sys, eq, t, d);
+    d[j] = 0.0;
+    A.col(j) = (fp - fm) / (2.0 * h);
+  }
+  return A;
+}
+
+/// Eigenvalues of a real square matrix (Eigen::EigenSolver), sorted by decreasing real part, then
+/// decreasing imaginary part, the spectral abscissa max Re(lambda) and, if asked for, the
+/// eigenvectors in the same order.
+struct Spectrum {
+  std::vector<std::complex<double>> eigenvalues;
+  std::vector<Eigen::VectorXcd> eigenvectors;  // empty unless requested
+  double abscissa = 0.0;
+};
+Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors = false);
+
+// ---------------------------------------------------------------- the quadcopter at hover
+
+/// The configuration linearised at hover: cfg with a single fixed target (its final target, the
+/// point a flight settles to) and no impulses (configured or random), so that the field is
+/// autonomous.
+Config hover_config(const Config& cfg);
+
+/// The hover equilibrium of hover_config(cfg): R = I, W = 0, q = q_t, v = 0.
+State hover_equilibrium(const Config& cfg);
+
+/// The coordinates of the hover linearisation of cfg's system (controller.law, controller.plant,
+/// vehicle.motor_tau; studies/systems.hpp): delta = (dtheta, dW, dq, dv, dz, dw), where dz are the
+/// law's reference-system states (so3-varp-full: the error rotation vector e and W_m, 6) and dw
+/// the motor speeds (rotors plant with vehicle.motor_tau > 0: 4).
+struct HoverLayout {
+  int reference = 0;  // law's reference-system states (Law::kExtra)
+  int motors = 0;     // motor states
+  int dim() const { return 12 + reference + motors; }
+  /// "delta = (dtheta, dW, dq, dv[, de, dW_m][, dw]) in R^n".
+  std::string coordinates() const;
+};
+HoverLayout hover_layout(const Config& cfg);
+
+/// Closed-loop Jacobian (hover_layout(cfg).dim() square: 12 for the VARP laws and geometric-se3 on
+/// the ideal plant and on the rotors plant without motor lag, 18 for so3-varp-full, +4 with motor
+/// lag) of cfg's system (controller.law with its options, controller.plant, vehicle.motor_tau) at
+/// its hover point hover_state(sys, q_t) (systems.hpp: R = I, W = 0, q = q_t, v = 0, the reference
+/// system at rest there, the motors at the hover speeds). For double-varp on the ideal plant the
+/// system is eq. (68) exactly (IdealLoop<VarpLaw> = DoubleVarpLoop bit for bit), so the result is
+/// the same matrix as lie_jacobian(make_loop(cfg), hover_equilibrium(cfg)).
+/// Throws ConfigError("--controller.law: ...") / ("--controller.plant: ...") for an unknown law or
+/// plant.
+Eigen::MatrixXd hover_jacobian(const Config& cfg, double h = kJacobianStep);
+
+/// |F(0)|_inf at the hover point of hover_jacobian: how far it is from an equilibrium (0 up to
+/// round-off for every law on the ideal plant and on the rotors plant without model mismatch).
+double hover_residual(const Config& cfg);
+
+/// A controller variant compared by the stability study: a name and how it changes a Config
+/// (law and options). The first entry is the paper's law (eq. 67 as printed).
+struct ControllerVariant {
+  std::string name;          // e.g. "double-varp/world"
+  std::string law;           // controller.law
+  Tau2Frame tau2_frame = Tau2Frame::world;
+  bool by_default = false;   // in the stability study's default list (--variants unset)
+  void apply(Config& c) const {
+    c.controller.law = law;
+    c.controller.tau2_frame = tau2_frame;
+  }
+};
+
+/// Every variant available, paper's law first: double-varp/world, double-varp/body (the default
+/// list of `varp stability`), then double-varp-damped, so3-varp-full, geometric-se3 (with
+/// `--variants all` or by name). To add one, append it here (hover_jacobian handles every law
+/// visit_system knows).
+const std::vector<ControllerVariant>& controller_variants();
+
+/// "world" | "body".
+const char* tau2_frame_text(Tau2Frame f);
+
+}  // namespace varp

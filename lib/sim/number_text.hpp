@@ -1,0 +1,29 @@
+// Numbers and fields as text in varp's files: CSV numbers that round-trip, numbers for messages,
+// CSV quoting, timestamps.
+#pragma once
+
+#include <string>
+
+namespace varp {
+
+/// Shortest text that parses back to exactly x ("0.01", "3.13e-05", "-0"); "nan", "inf", "-inf"
+/// for non-finite values.
+std::string format_number(double x);
+
+/// A CSV field: quoted (with doubled quotes) when it holds a comma, quote or line break; line
+/// breaks become spaces.
+std::string csv_quote(const std::string& s);
+
+/// CSV number format (trajectory.csv, summary.csv, every study table): the shortest text that
+/// parses back to exactly x (std::to_chars), with "nan", "inf", "-inf" for non-finite values, so
+/// that a file carries every digit of the computation.
+std::string csv_number(double x);
+/// A number for a message or a summary line: `significant` digits (%g style), "nan", "inf".
+std::string text_number(double x, int significant = 10);
+/// Append csv_number(x) to out (no allocation beyond out's growth).
+void append_csv_number(std::string& out, double x);
+
+/// Current UTC time, ISO 8601 ("2024-05-01T12:34:56Z").
+std::string utc_timestamp();
+
+}  // namespace varp

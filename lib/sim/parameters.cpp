@@ -1,0 +1,799 @@
+#include "varp/sim/parameters.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "varp/sim/flight.hpp"
+#include "varp/sim/number_text.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/integrators/registry.hpp"
+#include "varp/version.hpp"
+
+namespace varp {
+
+// ---------------------------------------------------------------------------------------------
+// Text helpers
+// ---------------------------------------------------------------------------------------------
+
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
+  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = s.find(sep, start);
+    parts.push_back(s.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start));
+    if (k == std::string_view::npos) break;
+    start = k + 1;
+  }
+  return parts;
+}
+
+enum class NumParse { ok, malformed, non_finite };
+
+/// Strict: the whole (trimmed) text is one decimal floating-point number, optionally signed.
+NumParse parse_double(std::string_view s, double& out) {
+  s = trim(s);
+  if (!s.empty() && s.front() == '+') {
+    s.remove_prefix(1);
+    if (!s.empty() && (s.front() == '+' || s.front() == '-')) return NumParse::malformed;
+  }
+  if (s.empty()) return NumParse::malformed;
+  const char* first = s.data();
+  const char* last = first + s.size();
+  const auto [p, ec] = std::from_chars(first, last, out);
+  if (ec == std::errc::invalid_argument || p != last) return NumParse::malformed;
+  if (ec == std::errc::result_out_of_range) {
+    // Overflow (not finite) or underflow to a subnormal or zero (a valid, tiny number).
+    const std::string tmp(s);
+    const double v = std::strtod(tmp.c_str(), nullptr);
+    if (!std::isfinite(v) || std::fabs(v) >= 1.0) return NumParse::non_finite;
+    out = v;
+    return NumParse::ok;
+  }
+  return std::isfinite(out) ? NumParse::ok : NumParse::non_finite;
+}
+
+std::string opt(const char* name) { return std::string("--") + name; }
+
+[[noreturn]] void bad_value(const char* name, const std::string& msg) {
+  throw ConfigError(opt(name) + ": " + msg);
+}
+
+std::string squote(std::string_view s) { return text::quoted(s); }
+
+double parse_number(const char* name, const std::string& s) { return parse_number_text(name, s); }
+
+enum class IntParse { ok, malformed, out_of_range };
+
+/// Strict: the whole (trimmed) text is one decimal integer, optionally signed (a '-' only where Int
+/// is signed).
+template <class Int>
+IntParse parse_integer(std::string_view s, Int& out) {
+  s = trim(s);
+  if (!s.empty() && s.front() == '+') {
+    s.remove_prefix(1);
+    if (!s.empty() && (s.front() == '+' || s.front() == '-')) return IntParse::malformed;
+  }
+  if (s.empty()) return IntParse::malformed;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  if (ec == std::errc::invalid_argument || p != s.data() + s.size()) return IntParse::malformed;
+  return ec == std::errc::result_out_of_range ? IntParse::out_of_range : IntParse::ok;
+}
+
+int parse_int(const char* name, const std::string& s) {
+  return static_cast<int>(
+      parse_integer_text(name, s, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+}
+
+std::uint64_t parse_u64(const char* name, const std::string& s) { return parse_unsigned_text(name, s); }
+
+bool parse_bool(const char* name, const std::string& s) {
+  const std::string_view t = trim(s);
+  if (t == "true" || t == "1") return true;
+  if (t == "false" || t == "0") return false;
+  bad_value(name, "expected true, false, 1 or 0, got " + squote(s));
+}
+
+/// "" on success, else the reason (without the option name).
+std::string vec3_from(std::string_view s, Vec3& out) {
+  const auto parts = split(s, ',');
+  if (parts.size() == 3) {
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) {
+      double x = 0.0;
+      const NumParse r = parse_double(parts[static_cast<std::size_t>(i)], x);
+      if (r == NumParse::non_finite)
+        return squote(trim(parts[static_cast<std::size_t>(i)])) + " is not a finite number (in " +
+               squote(trim(s)) + ")";
+      if (r == NumParse::malformed) ok = false;
+      out[i] = x;
+    }
+    if (ok) return {};
+  }
+  return "expected 3 comma-separated numbers, got " + squote(s);
+}
+
+Vec3 parse_vec3(const char* name, const std::string& s) {
+  Vec3 v;
+  if (const std::string err = vec3_from(s, v); !err.empty()) bad_value(name, err);
+  return v;
+}
+
+/// Items of a ';'- or ','-separated list; an all-blank text is the empty list.
+std::vector<std::string_view> list_items(const char* name, const std::string& s, char sep) {
+  if (trim(s).empty()) return {};
+  auto items = split(s, sep);
+  for (std::size_t k = 0; k < items.size(); ++k)
+    if (trim(items[k]).empty())
+      bad_value(name, "item " + std::to_string(k + 1) + " is empty in " + squote(s));
+  return items;
+}
+
+std::vector<Vec3> parse_vec3_list(const char* name, const std::string& s) {
+  std::vector<Vec3> out;
+  const auto items = list_items(name, s, ';');
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    Vec3 v;
+    if (const std::string err = vec3_from(items[k], v); !err.empty())
+      bad_value(name, "item " + std::to_string(k + 1) + ": " + err);
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<double> parse_number_list(const char* name, const std::string& s) {
+  std::vector<double> out;
+  const auto items = list_items(name, s, ',');
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    double x = 0.0;
+    switch (parse_double(items[k], x)) {
+      case NumParse::ok: out.push_back(x); continue;
+      case NumParse::non_finite:
+        bad_value(name, "item " + std::to_string(k + 1) + ": " + squote(trim(items[k])) +
+                            " is not a finite number");
+      case NumParse::malformed:
+        bad_value(name, "expected comma-separated numbers, got " + squote(s));
+    }
+  }
+  return out;
+}
+
+std::vector<Impulse> parse_impulses(const char* name, const std::string& s) {
+  std::vector<Impulse> out;
+  const auto items = list_items(name, s, ';');
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const std::string where = "item " + std::to_string(k + 1) + ": ";
+    const auto parts = split(items[k], ':');
+    if (parts.size() != 2 && parts.size() != 3)
+      bad_value(name, where + "expected 't:fx,fy,fz' or 't:fx,fy,fz:duration', got " +
+                          squote(trim(items[k])));
+    Impulse imp;
+    const auto number = [&](std::string_view text, const char* what) {
+      double x = 0.0;
+      const NumParse r = parse_double(text, x);
+      if (r == NumParse::non_finite)
+        bad_value(name, where + squote(trim(text)) + " is not a finite number");
+      if (r == NumParse::malformed)
+        bad_value(name, where + "expected " + what + ", got " + squote(trim(text)) + " in " +
+                            squote(trim(items[k])));
+      return x;
+    };
+    imp.t_hit = number(parts[0], "a time (s)");
+    if (const std::string err = vec3_from(parts[1], imp.F); !err.empty())
+      bad_value(name, where + "force: " + err);
+    if (parts.size() == 3) imp.duration = number(parts[2], "a duration (s)");
+    out.push_back(imp);
+  }
+  return out;
+}
+
+}  // namespace
+
+double parse_number_text(const std::string& name, const std::string& s) {
+  double x = 0.0;
+  switch (parse_double(s, x)) {
+    case NumParse::ok: return x;
+    case NumParse::non_finite: bad_value(name.c_str(), squote(trim(s)) + " is not a finite number");
+    case NumParse::malformed: break;
+  }
+  bad_value(name.c_str(), "expected a number, got " + squote(s));
+}
+
+long long parse_integer_text(const std::string& name, const std::string& s, long long lo, long long hi) {
+  long long n = 0;
+  const IntParse r = parse_integer(s, n);
+  if (r == IntParse::malformed) bad_value(name.c_str(), "expected an integer, got " + squote(s));
+  if (r == IntParse::out_of_range || n < lo || n > hi)
+    bad_value(name.c_str(), "expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                                ", got " + squote(trim(s)));
+  return n;
+}
+
+std::uint64_t parse_unsigned_text(const std::string& name, const std::string& s) {
+  std::uint64_t n = 0;
+  const IntParse r = parse_integer(s, n);
+  if (r == IntParse::malformed) bad_value(name.c_str(), "expected a non-negative integer, got " + squote(s));
+  if (r == IntParse::out_of_range)
+    bad_value(name.c_str(), "expected a non-negative integer up to " +
+                                std::to_string(std::numeric_limits<std::uint64_t>::max()) + ", got " +
+                                squote(trim(s)));
+  return n;
+}
+
+namespace {
+
+std::string vec3_text(const Vec3& v) {
+  return format_number(v.x()) + "," + format_number(v.y()) + "," + format_number(v.z());
+}
+
+std::string vec3_list_text(const std::vector<Vec3>& l) {
+  std::string s;
+  for (const auto& v : l) s += (s.empty() ? "" : "; ") + vec3_text(v);
+  return s;
+}
+
+std::string number_list_text(const std::vector<double>& l) {
+  std::string s;
+  for (const double x : l) s += (s.empty() ? "" : ", ") + format_number(x);
+  return s;
+}
+
+std::string impulses_text(const std::vector<Impulse>& l) {
+  std::string s;
+  for (const auto& i : l) {
+    s += (s.empty() ? "" : "; ") + format_number(i.t_hit) + ":" + vec3_text(i.F);
+    if (i.duration != 0.0) s += ":" + format_number(i.duration);
+  }
+  return s;
+}
+
+const char* tau2_frame_name(Tau2Frame f) { return f == Tau2Frame::world ? "world" : "body"; }
+
+Tau2Frame parse_tau2_frame(const char* name, const std::string& s) {
+  const std::string_view t = trim(s);
+  if (t == "world") return Tau2Frame::world;
+  if (t == "body") return Tau2Frame::body;
+  bad_value(name, "expected world or body, got " + squote(s));
+}
+
+const char* rotor_spin_name(RotorSpin r) { return r == RotorSpin::paper ? "paper" : "physical"; }
+
+RotorSpin parse_rotor_spin(const char* name, const std::string& s) {
+  const std::string_view t = trim(s);
+  if (t == "paper") return RotorSpin::paper;
+  if (t == "physical") return RotorSpin::physical;
+  bad_value(name, "expected paper or physical, got " + squote(s));
+}
+
+const char* target_mode_name(TargetMode m) {
+  switch (m) {
+    case TargetMode::fixed: return "fixed";
+    case TargetMode::on_approach: return "on_approach";
+    case TargetMode::timed: return "timed";
+  }
+  return "?";
+}
+
+TargetMode parse_target_mode(const char* name, const std::string& s) {
+  const std::string_view t = trim(s);
+  if (t == "fixed") return TargetMode::fixed;
+  if (t == "on_approach") return TargetMode::on_approach;
+  if (t == "timed") return TargetMode::timed;
+  bad_value(name, "expected fixed, on_approach or timed, got " + squote(s));
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::string opt_text(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
+
+// One table entry per parameter. NAME is a string literal "section.key", FIELD the Config member.
+#define VARP_NUM(NAME, FIELD, DOC)                                                              \
+  ParamSpec{NAME, DOC, ParamType::number,                                                      \
+            [](const Config& c) { return format_number(c.FIELD); },                            \
+            [](Config& c, const std::string& s) { c.FIELD = parse_number(NAME, s); },          \
+            [](Config& c) -> double* { return &c.FIELD; }}
+#define VARP_PARAM(NAME, TYPE, DOC, GET, PARSE)                                                \
+  ParamSpec{NAME, DOC, ParamType::TYPE, [](const Config& c) -> std::string { return GET; },    \
+            [](Config& c, const std::string& s) { PARSE; }, nullptr}
+#define VARP_VEC3(NAME, FIELD, DOC) \
+  VARP_PARAM(NAME, vec3, DOC, vec3_text(c.FIELD), c.FIELD = parse_vec3(NAME, s))
+// model.FIELD: unset (empty text) = the vehicle's value. The number accessor (sweeps) sets it to
+// the vehicle's value first, so that varying it starts from the vehicle.
+#define VARP_MODEL(FIELD, DOC)                                                                 \
+  ParamSpec{"model." #FIELD, DOC, ParamType::number,                                          \
+            [](const Config& c) { return opt_text(c.model.FIELD); },                          \
+            [](Config& c, const std::string& s) {                                             \
+              if (trim(s).empty())                                                            \
+                c.model.FIELD.reset();                                                        \
+              else                                                                            \
+                c.model.FIELD = parse_number("model." #FIELD, s);                             \
+            },                                                                                \
+            [](Config& c) -> double* {                                                        \
+              if (!c.model.FIELD) c.model.FIELD = c.vehicle.FIELD;                            \
+              return &*c.model.FIELD;                                                         \
+            }}
+
+std::vector<ParamSpec> build_table() {
+  const std::string integrators = joined(integrator_names());
+  std::vector<ParamSpec> t{
+      // [vehicle]: Table 1 of the paper and the assumptions of lib/include/varp/vehicle.hpp.
+      VARP_NUM("vehicle.mass", vehicle.mass, "vehicle mass M_q (kg)"),
+      VARP_NUM("vehicle.Jx", vehicle.Jx, "moment of inertia about body x (kg m^2)"),
+      VARP_NUM("vehicle.Jy", vehicle.Jy, "moment of inertia about body y (kg m^2)"),
+      VARP_NUM("vehicle.Jz", vehicle.Jz, "moment of inertia about body z (kg m^2)"),
+      VARP_NUM("vehicle.b", vehicle.b, "rotor thrust coefficient b (N s^2)"),
+      VARP_NUM("vehicle.gamma", vehicle.gamma, "rotor drag (yaw torque) coefficient gamma (N m s^2)"),
+      VARP_NUM("vehicle.JR", vehicle.JR, "rotor inertia J_R (kg m^2)"),
+      VARP_NUM("vehicle.r", vehicle.r, "arm length r (m)"),
+      VARP_NUM("vehicle.g", vehicle.g, "gravitational acceleration g (m/s^2)"),
+      VARP_VEC3("vehicle.drag", vehicle.drag, "translational drag diag(Gamma) x,y,z (kg/s)"),
+      VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s)"),
+      VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s)"),
+      VARP_NUM("vehicle.motor_tau", vehicle.motor_tau,
+               "first-order motor time constant of the rotors plant (s); 0 = instantaneous"),
+      VARP_PARAM("vehicle.rotor_spin", choice,
+                 "rotor momentum signs: paper (eq. 26 as written) | physical (consistent with the "
+                 "yaw torque; matters with motor dynamics)",
+                 rotor_spin_name(c.vehicle.rotor_spin),
+                 c.vehicle.rotor_spin = parse_rotor_spin("vehicle.rotor_spin", s)),
+      // [model]: the controller's copy of the vehicle parameters (config.hpp ModelOverrides).
+      VARP_MODEL(mass, "controller's vehicle mass (kg); empty = vehicle.mass"),
+      VARP_MODEL(Jx, "controller's inertia about body x (kg m^2); empty = vehicle.Jx"),
+      VARP_MODEL(Jy, "controller's inertia about body y (kg m^2); empty = vehicle.Jy"),
+      VARP_MODEL(Jz, "controller's inertia about body z (kg m^2); empty = vehicle.Jz"),
+      VARP_MODEL(b, "controller's thrust coefficient (N s^2); empty = vehicle.b"),
+      VARP_MODEL(gamma, "controller's rotor drag coefficient (N m s^2); empty = vehicle.gamma"),
+      VARP_MODEL(JR, "controller's rotor inertia (kg m^2); empty = vehicle.JR"),
+      VARP_MODEL(r, "controller's arm length (m); empty = vehicle.r"),
+      VARP_MODEL(g, "controller's gravitational acceleration (m/s^2); empty = vehicle.g"),
+      VARP_PARAM("model.drag", vec3, "controller's drag diag(Gamma) x,y,z (kg/s); empty = vehicle.drag",
+                 c.model.drag ? vec3_text(*c.model.drag) : std::string(),
+                 if (trim(s).empty()) c.model.drag.reset(); else c.model.drag = parse_vec3("model.drag", s)),
+      // [gains]: eqs. (61), (63), (65), (67).
+      VARP_NUM("gains.C1", gains.C1, "attitude attraction C1, eq. (65) (1/s^2)"),
+      VARP_NUM("gains.l1", gains.l1, "attitude Gaussian width l1, eq. (65) (rad^2)"),
+      VARP_NUM("gains.C2", gains.C2, "positional steering C2, eq. (67) (1/(m s^2))"),
+      VARP_NUM("gains.l2", gains.l2, "positional Gaussian width l2, eq. (67) (m^2)"),
+      VARP_NUM("gains.Ceta", gains.Ceta, "throttle sensitivity C_eta, eq. (63) (1/m)"),
+      VARP_NUM("gains.mu", gains.mu, "angular friction mu, eq. (61) (1/s)"),
+      VARP_NUM("gains.kv", gains.kv,
+               "double-varp-damped: velocity term, steering vector eps - kv v (s)"),
+      VARP_NUM("gains.kappa", gains.kappa,
+               "so3-varp-full: attitude error feedback kappa, eq. (35) (1/s^2)"),
+      VARP_NUM("gains.se3_kx", se3.kx, "geometric-se3: position gain kx (N/m)"),
+      VARP_NUM("gains.se3_kv", se3.kv, "geometric-se3: velocity gain kv (N s/m)"),
+      VARP_NUM("gains.se3_kR", se3.kR, "geometric-se3: attitude gain kR (N m/rad)"),
+      VARP_NUM("gains.se3_kW", se3.kW, "geometric-se3: angular-velocity gain kW (N m s/rad)"),
+      // [controller]
+      VARP_PARAM("controller.law", text, "control law: " + joined(law_names()), c.controller.law,
+                 c.controller.law = std::string(trim(s))),
+      VARP_PARAM("controller.plant", choice,
+                 "plant: ideal (command acts exactly, eq. 68) | rotors (allocation, band, motors, eq. 26)",
+                 c.controller.plant, c.controller.plant = std::string(trim(s))),
+      VARP_PARAM("controller.tau2_frame", choice,
+                 "frame of tau_2: world (eq. 67 as printed) | body (frame-consistent)",
+                 tau2_frame_name(c.controller.tau2_frame),
+                 c.controller.tau2_frame = parse_tau2_frame("controller.tau2_frame", s)),
+      // [init]
+      VARP_VEC3("init.q", init.q, "initial position x,y,z (m), world frame"),
+      VARP_VEC3("init.v", init.v, "initial velocity x,y,z (m/s), world frame (replaced if init.random)"),
+      VARP_VEC3("init.rotvec", init.rotvec,
+                "initial attitude R0 = Exp(rotvec), rotation vector (rad) (replaced if init.random)"),
+      VARP_VEC3("init.omega", init.omega,
+                "initial body angular velocity (rad/s) (replaced if init.random)"),
+      VARP_PARAM("init.random", boolean,
+                 "draw R0, omega and v from sim.seed (true|false)",
+                 c.init.random ? "true" : "false", c.init.random = parse_bool("init.random", s)),
+      VARP_NUM("init.tilt_max_deg", init.tilt_max_deg, "random initial tilt bound, in [0, 90) (deg)"),
+      VARP_NUM("init.yaw_max_deg", init.yaw_max_deg, "random initial yaw bound, in [0, 180] (deg)"),
+      VARP_NUM("init.omega_max", init.omega_max, "random initial angular speed bound (rad/s)"),
+      VARP_NUM("init.v_max", init.v_max, "random initial speed bound (m/s)"),
+      // [target]
+      VARP_VEC3("target.q", target.q, "first (or only) target x,y,z (m), world frame"),
+      VARP_PARAM("target.list", vec3_list, "further targets in order, 'x,y,z; x,y,z; ...' (m); empty = none",
+                 vec3_list_text(c.target.list), c.target.list = parse_vec3_list("target.list", s)),
+      VARP_PARAM("target.mode", choice,
+                 "fixed | on_approach (shift within target.radius) | timed (shift at target.times)",
+                 target_mode_name(c.target.mode),
+                 c.target.mode = parse_target_mode("target.mode", s)),
+      VARP_NUM("target.radius", target.radius, "on_approach shift radius (m)"),
+      VARP_PARAM("target.times", number_list,
+                 "timed shift times 't1, t2, ...' (s); empty = random gaps from sim.seed",
+                 number_list_text(c.target.times),
+                 c.target.times = parse_number_list("target.times", s)),
+      VARP_NUM("target.gap_min", target.gap_min, "shortest random gap between timed shifts (s)"),
+      VARP_NUM("target.gap_max", target.gap_max, "longest random gap between timed shifts (s)"),
+      // [disturbance]
+      VARP_PARAM("disturbance.impulses", impulse_list,
+                 "impulsive forces 't:fx,fy,fz; ...' (s:N, world frame; optional ':duration' (s)); "
+                 "empty = none",
+                 impulses_text(c.disturbance.impulses),
+                 c.disturbance.impulses = parse_impulses("disturbance.impulses", s)),
+      VARP_NUM("disturbance.duration", disturbance.duration,
+               "impulse duration dT_hit (s); 0 = one step sim.dt, eq. (72)"),
+      VARP_PARAM("disturbance.random_count", integer,
+                 "random impulses drawn from sim.seed, added to disturbance.impulses",
+                 std::to_string(c.disturbance.random_count),
+                 c.disturbance.random_count = parse_int("disturbance.random_count", s)),
+      VARP_NUM("disturbance.random_t_min", disturbance.random_t_min,
+               "random impulses: earliest onset time (s)"),
+      VARP_NUM("disturbance.random_t_max", disturbance.random_t_max,
+               "random impulses: latest onset time (s)"),
+      VARP_NUM("disturbance.random_force", disturbance.random_force,
+               "random impulses: each force component uniform in [-f, f], eq. (72) (N)"),
+      // [sim]
+      VARP_PARAM("sim.integrator", choice, "integration scheme: " + integrators, c.sim.integrator,
+                 c.sim.integrator = std::string(trim(s))),
+      VARP_NUM("sim.dt", sim.dt, "time step (s) (initial step for adaptive schemes)"),
+      VARP_NUM("sim.tf", sim.tf, "final time (s)"),
+      VARP_PARAM("sim.seed", integer, "seed of random target times and initial conditions",
+                 std::to_string(c.sim.seed), c.sim.seed = parse_u64("sim.seed", s)),
+      VARP_PARAM("sim.record_every", integer, "a trajectory row every N steps (and the last)",
+                 std::to_string(c.sim.record_every),
+                 c.sim.record_every = parse_int("sim.record_every", s)),
+      VARP_NUM("sim.arrive_tol", sim.arrive_tol, "settled when the distance stays below this (m)"),
+      VARP_NUM("sim.max_dist", sim.max_dist, "diverged beyond this distance from the target (m)"),
+      VARP_NUM("sim.rtol", sim.rtol, "adaptive schemes: relative tolerance"),
+      VARP_NUM("sim.atol", sim.atol, "adaptive schemes: absolute tolerance"),
+      VARP_NUM("sim.dt_max", sim.dt_max, "adaptive schemes: largest step (s)"),
+      VARP_NUM("sim.dt_min", sim.dt_min, "adaptive schemes: smallest step before failing (s)"),
+      VARP_NUM("sim.psi_max", sim.psi_max,
+               "exponential-coordinate charts: re-centre at |psi| = psi_max, in (0, pi) (rad)"),
+  };
+  return t;
+}
+
+#undef VARP_NUM
+#undef VARP_PARAM
+#undef VARP_VEC3
+#undef VARP_MODEL
+
+[[noreturn]] void unknown_parameter(std::string_view name) {
+  throw ConfigError("unknown parameter " + squote(name));
+}
+
+}  // namespace
+
+const std::vector<std::string>& law_names() {
+  static const std::vector<std::string> names{"double-varp", "double-varp-damped", "so3-varp-full",
+                                              "geometric-se3"};
+  return names;
+}
+
+const std::vector<std::string>& plant_names() {
+  static const std::vector<std::string> names{"ideal", "rotors"};
+  return names;
+}
+
+const char* value_hint(ParamType t) {
+  switch (t) {
+    case ParamType::number: return "NUM";
+    case ParamType::integer: return "INT";
+    case ParamType::boolean: return "BOOL";
+    case ParamType::vec3: return "X,Y,Z";
+    case ParamType::vec3_list: return "X,Y,Z;...";
+    case ParamType::number_list: return "T1,T2,...";
+    case ParamType::impulse_list: return "T:FX,FY,FZ;...";
+    case ParamType::choice: return "NAME";
+    case ParamType::text: return "NAME";
+  }
+  return "VALUE";
+}
+
+const std::vector<ParamSpec>& param_table() {
+  static const std::vector<ParamSpec> table = build_table();
+  return table;
+}
+
+const ParamSpec* find_param(std::string_view name) {
+  for (const auto& p : param_table())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+void set_param(Config& cfg, const std::string& name, const std::string& value) {
+  const ParamSpec* p = find_param(name);
+  if (!p) unknown_parameter(name);
+  p->set(cfg, value);
+}
+
+std::string get_param(const Config& cfg, const std::string& name) {
+  const ParamSpec* p = find_param(name);
+  if (!p) unknown_parameter(name);
+  return p->get(cfg);
+}
+
+// ---------------------------------------------------------------------------------------------
+// INI files
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> section_names() {
+  std::vector<std::string> s;
+  for (const auto& p : param_table()) {
+    const std::string sec = p.section();
+    if (std::find(s.begin(), s.end(), sec) == s.end()) s.push_back(sec);
+  }
+  return s;
+}
+
+}  // namespace
+
+void load_ini_text(Config& cfg, std::string_view text, const std::string& source) {
+  Config c = cfg;
+  const std::vector<std::string> sections = section_names();
+  std::string section;
+  std::map<std::string, int> first_line;
+  int lineno = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
+  for (const std::string_view raw : split(text, '\n')) {
+    ++lineno;
+    std::string_view line = trim(raw);
+    if (line.empty() || line.front() == '#' || line.front() == ';') continue;
+    const std::string where = source + ":" + std::to_string(lineno) + ": ";
+    if (line.front() == '[') {
+      if (line.back() != ']') throw ConfigError(where + "expected '[section]', got " + squote(line));
+      const std::string name(trim(line.substr(1, line.size() - 2)));
+      if (std::find(sections.begin(), sections.end(), name) == sections.end())
+        throw ConfigError(where + "unknown section " + squote(name) + " (valid: " + joined(sections) + ")");
+      section = name;
+      continue;
+    }
+    // A '#' never occurs in a value: everything after it is a comment.
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = trim(line.substr(0, hash));
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos)
+      throw ConfigError(where + "expected 'key = value', got " + squote(line));
+    const std::string key(trim(line.substr(0, eq)));
+    const std::string value(trim(line.substr(eq + 1)));
+    if (key.empty()) throw ConfigError(where + "missing key before '=' in " + squote(line));
+    if (section.empty())
+      throw ConfigError(where + "key " + squote(key) +
+                        " outside a section (put it under a [section] header, e.g. [sim])");
+    const std::string full = section + "." + key;
+    const ParamSpec* p = find_param(full);
+    if (!p) throw ConfigError(where + "unknown key " + squote(full));
+    if (const auto it = first_line.find(full); it != first_line.end())
+      throw ConfigError(where + "duplicate key " + squote(full) + " (first set on line " +
+                        std::to_string(it->second) + ")");
+    first_line.emplace(full, lineno);
+    try {
+      p->set(c, value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(where + e.what());
+    }
+  }
+  cfg = std::move(c);
+}
+
+void load_ini(Config& cfg, const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw ConfigError(file.string() + ": cannot open config file (it is a directory)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string() + ": cannot open config file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(file.string() + ": cannot read config file");
+  load_ini_text(cfg, ss.str(), file.string());
+}
+
+std::string to_ini(const Config& cfg) {
+  std::string out;
+  out += "# varp configuration (varp " VARP_VERSION "): every parameter; use with --config FILE.\n";
+  out += "# scenario: " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
+  std::string section;
+  for (const auto& p : param_table()) {
+    if (p.section() != section) {
+      section = p.section();
+      out += "\n[" + section + "]\n";
+    }
+    out += "# " + p.doc + "\n";
+    const std::string value = p.get(cfg);
+    out += p.key() + (value.empty() ? " =\n" : " = " + value + "\n");
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Semantic checks
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+[[noreturn]] void invalid(const char* name, const std::string& msg) { bad_value(name, msg); }
+
+void positive(const char* name, double x) {
+  if (!(x > 0.0) || !std::isfinite(x)) invalid(name, "must be positive and finite, got " + format_number(x));
+}
+
+void non_negative(const char* name, double x) {
+  if (!(x >= 0.0) || !std::isfinite(x))
+    invalid(name, "must be non-negative and finite, got " + format_number(x));
+}
+
+void finite3(const char* name, const Vec3& v) {
+  if (!v.allFinite()) invalid(name, "must be finite, got " + vec3_text(v));
+}
+
+/// The largest number of steps a flight may ask for. A step count that does not fit (tf/dt of 1e20
+/// or 1e300) would overflow the drivers' step counters and end a flight after zero steps.
+constexpr double kMaxSteps = 1e12;
+
+/// A flight must have a step count that fits: sim.tf / sim.dt steps of a fixed-step scheme, at
+/// least sim.tf / sim.dt_max steps of an adaptive one (its step never exceeds dt_max).
+void check_step_count(const SimOptions& sim) {
+  const bool adaptive = scheme_info(sim.integrator).adaptive;
+  const double h = adaptive ? sim.dt_max : sim.dt;
+  const double n = sim.tf / h;
+  if (n <= kMaxSteps) return;
+  const std::string step = adaptive ? "sim.dt_max" : "sim.dt";
+  throw ConfigError("--sim.tf, --" + step + ": the flight would take sim.tf / " + step + " = " +
+                    format_number(sim.tf) + " / " + format_number(h) + " = " + text_number(n, 3) +
+                    " steps, more than " + text_number(kMaxSteps, 3) + "; shorten --sim.tf or lengthen --" +
+                    step);
+}
+
+}  // namespace
+
+void validate(const Config& c) {
+  // [vehicle]
+  const VehicleParams& p = c.vehicle;
+  positive("vehicle.mass", p.mass);
+  positive("vehicle.Jx", p.Jx);
+  positive("vehicle.Jy", p.Jy);
+  positive("vehicle.Jz", p.Jz);
+  positive("vehicle.b", p.b);
+  positive("vehicle.gamma", p.gamma);
+  non_negative("vehicle.JR", p.JR);
+  positive("vehicle.r", p.r);
+  positive("vehicle.g", p.g);
+  if (!p.drag.allFinite() || !(p.drag.minCoeff() >= 0.0))
+    invalid("vehicle.drag", "components must be non-negative and finite, got " + vec3_text(p.drag));
+  non_negative("vehicle.w_min", p.w_min);
+  if (!(p.w_max > p.w_min) || !std::isfinite(p.w_max))
+    invalid("vehicle.w_max", "must be finite and exceed vehicle.w_min = " + format_number(p.w_min) +
+                                 ", got " + format_number(p.w_max));
+  non_negative("vehicle.motor_tau", p.motor_tau);
+  // [model]: only the entries set (the others are the vehicle's, checked above).
+  const ModelOverrides& m = c.model;
+  const auto model_positive = [](const char* name, const std::optional<double>& x) {
+    if (x) positive(name, *x);
+  };
+  model_positive("model.mass", m.mass);
+  model_positive("model.Jx", m.Jx);
+  model_positive("model.Jy", m.Jy);
+  model_positive("model.Jz", m.Jz);
+  model_positive("model.b", m.b);
+  model_positive("model.gamma", m.gamma);
+  if (m.JR) non_negative("model.JR", *m.JR);
+  model_positive("model.r", m.r);
+  model_positive("model.g", m.g);
+  if (m.drag && (!m.drag->allFinite() || !(m.drag->minCoeff() >= 0.0)))
+    invalid("model.drag", "components must be non-negative and finite, got " + vec3_text(*m.drag));
+  const double hover = p.hover_speed();
+  if (!(hover >= p.w_min && hover <= p.w_max)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g", hover);
+    invalid(hover > p.w_max ? "vehicle.w_max" : "vehicle.w_min",
+            "the band [w_min, w_max] = [" + format_number(p.w_min) + ", " + format_number(p.w_max) +
+                "] rad/s excludes the hover speed " + buf + " rad/s");
+  }
+  // [gains]
+  const Gains& g = c.gains;
+  non_negative("gains.C1", g.C1);
+  positive("gains.l1", g.l1);
+  non_negative("gains.C2", g.C2);
+  positive("gains.l2", g.l2);
+  non_negative("gains.Ceta", g.Ceta);
+  non_negative("gains.mu", g.mu);
+  non_negative("gains.kv", g.kv);
+  non_negative("gains.kappa", g.kappa);
+  non_negative("gains.se3_kx", c.se3.kx);
+  non_negative("gains.se3_kv", c.se3.kv);
+  non_negative("gains.se3_kR", c.se3.kR);
+  non_negative("gains.se3_kW", c.se3.kW);
+  // [controller]
+  const auto& laws = law_names();
+  if (std::find(laws.begin(), laws.end(), c.controller.law) == laws.end())
+    invalid("controller.law",
+            "unknown control law " + squote(c.controller.law) + " (valid: " + joined(laws) + ")");
+  const auto& plants = plant_names();
+  if (std::find(plants.begin(), plants.end(), c.controller.plant) == plants.end())
+    invalid("controller.plant",
+            "unknown plant " + squote(c.controller.plant) + " (valid: " + joined(plants) + ")");
+  // [init]
+  finite3("init.q", c.init.q);
+  finite3("init.v", c.init.v);
+  finite3("init.rotvec", c.init.rotvec);
+  finite3("init.omega", c.init.omega);
+  if (!(c.init.tilt_max_deg >= 0.0 && c.init.tilt_max_deg < 90.0))
+    invalid("init.tilt_max_deg", "must be in [0, 90), got " + format_number(c.init.tilt_max_deg));
+  if (!(c.init.yaw_max_deg >= 0.0 && c.init.yaw_max_deg <= 180.0))
+    invalid("init.yaw_max_deg", "must be in [0, 180], got " + format_number(c.init.yaw_max_deg));
+  non_negative("init.omega_max", c.init.omega_max);
+  non_negative("init.v_max", c.init.v_max);
+  // [target]
+  finite3("target.q", c.target.q);
+  for (std::size_t k = 0; k < c.target.list.size(); ++k)
+    if (!c.target.list[k].allFinite())
+      invalid("target.list", "item " + std::to_string(k + 1) + " must be finite, got " +
+                                 vec3_text(c.target.list[k]));
+  positive("target.radius", c.target.radius);
+  for (std::size_t k = 0; k < c.target.times.size(); ++k) {
+    const double t = c.target.times[k];
+    if (!(t > 0.0) || !std::isfinite(t) || (k > 0 && !(t >= c.target.times[k - 1])))
+      invalid("target.times", "must be positive, finite and non-decreasing, got " +
+                                  squote(number_list_text(c.target.times)));
+  }
+  positive("target.gap_min", c.target.gap_min);
+  if (!(c.target.gap_max >= c.target.gap_min) || !std::isfinite(c.target.gap_max))
+    invalid("target.gap_max", "must be finite and at least target.gap_min = " +
+                                  format_number(c.target.gap_min) + ", got " + format_number(c.target.gap_max));
+  // [disturbance]
+  for (std::size_t k = 0; k < c.disturbance.impulses.size(); ++k) {
+    const Impulse& i = c.disturbance.impulses[k];
+    const std::string item = "impulse " + std::to_string(k + 1) + ": ";
+    if (!(i.t_hit >= 0.0) || !std::isfinite(i.t_hit))
+      invalid("disturbance.impulses", item + "time must be non-negative and finite, got " + format_number(i.t_hit));
+    if (!i.F.allFinite()) invalid("disturbance.impulses", item + "force must be finite, got " + vec3_text(i.F));
+    if (!(i.duration >= 0.0) || !std::isfinite(i.duration))
+      invalid("disturbance.impulses",
+              item + "duration must be non-negative and finite, got " + format_number(i.duration));
+  }
+  non_negative("disturbance.duration", c.disturbance.duration);
+  if (c.disturbance.random_count < 0)
+    invalid("disturbance.random_count", "must be non-negative, got " + std::to_string(c.disturbance.random_count));
+  non_negative("disturbance.random_t_min", c.disturbance.random_t_min);
+  if (!(c.disturbance.random_t_max >= c.disturbance.random_t_min) || !std::isfinite(c.disturbance.random_t_max))
+    invalid("disturbance.random_t_max", "must be finite and at least disturbance.random_t_min = " +
+                                            format_number(c.disturbance.random_t_min) + ", got " +
+                                            format_number(c.disturbance.random_t_max));
+  non_negative("disturbance.random_force", c.disturbance.random_force);
+  // [sim]
+  const auto& schemes = integrator_names();
+  if (std::find(schemes.begin(), schemes.end(), c.sim.integrator) == schemes.end())
+    invalid("sim.integrator",
+            "unknown integrator " + squote(c.sim.integrator) + " (valid: " + joined(schemes) + ")");
+  positive("sim.dt", c.sim.dt);
+  positive("sim.tf", c.sim.tf);
+  if (!(c.sim.dt <= c.sim.tf))
+    invalid("sim.dt", "must not exceed sim.tf = " + format_number(c.sim.tf) + ", got " + format_number(c.sim.dt));
+  if (c.sim.record_every < 1)
+    invalid("sim.record_every", "must be at least 1, got " + std::to_string(c.sim.record_every));
+  positive("sim.arrive_tol", c.sim.arrive_tol);
+  positive("sim.max_dist", c.sim.max_dist);
+  positive("sim.rtol", c.sim.rtol);
+  positive("sim.atol", c.sim.atol);
+  positive("sim.dt_max", c.sim.dt_max);
+  positive("sim.dt_min", c.sim.dt_min);
+  if (!(c.sim.dt_min <= c.sim.dt_max))
+    invalid("sim.dt_min", "must not exceed sim.dt_max = " + format_number(c.sim.dt_max) + ", got " +
+                              format_number(c.sim.dt_min));
+  if (!(c.sim.psi_max > 0.0 && c.sim.psi_max < so3::kPi))
+    invalid("sim.psi_max", "must be in (0, pi), got " + format_number(c.sim.psi_max));
+  check_step_count(c.sim);
+}
+
+}  // namespace varp

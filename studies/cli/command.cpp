@@ -1,0 +1,243 @@
+#include "varp/studies/cli/command.hpp"
+
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/text.hpp"
+
+namespace varp::cli {
+
+namespace {
+
+constexpr unsigned kLineLength = 100;
+constexpr unsigned kMinDescription = 50;
+
+std::vector<std::string>& invocation_storage() {
+  static std::vector<std::string> argv;
+  return argv;
+}
+
+/// Long options only by their exact names (no guessing of abbreviations: `--sim.d` is an error,
+/// not --sim.dt), `--name=value` or `--name value`.
+constexpr int kStyle = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+
+template <class T>
+bool holds(const po::value_semantic* s) {
+  return dynamic_cast<const po::typed_value<T>*>(s) != nullptr;
+}
+
+/// Reads the numeric values of typed options (--jobs, --seed, --samples, a subcommand's counts and
+/// tolerances) as the registry reads numbers, and leaves their canonical text for boost to convert.
+/// Boost alone would turn "-1" into 2^64 - 1 for an unsigned option, take "nan" and "inf" for a
+/// double, and word its refusals as "the argument ('abc') for option '--seed' is invalid".
+void read_typed_values(po::parsed_options& parsed, const po::options_description& all) {
+  for (auto& o : parsed.options) {
+    const po::option_description* d = o.string_key.empty() ? nullptr : all.find_nothrow(o.string_key, false);
+    if (!d || o.value.size() != 1) continue;
+    const po::value_semantic* s = d->semantic().get();
+    std::string& v = o.value.front();
+    if (holds<int>(s))
+      v = std::to_string(parse_integer_text(o.string_key, v, std::numeric_limits<int>::min(),
+                                            std::numeric_limits<int>::max()));
+    else if (holds<long>(s) || holds<long long>(s))
+      v = std::to_string(parse_integer_text(o.string_key, v, std::numeric_limits<long long>::min(),
+                                            std::numeric_limits<long long>::max()));
+    else if (holds<unsigned long>(s) || holds<unsigned long long>(s))
+      v = std::to_string(parse_unsigned_text(o.string_key, v));
+    else if (holds<double>(s))
+      v = format_number(parse_number_text(o.string_key, v));
+  }
+}
+
+}  // namespace
+
+void set_invocation(int argc, const char* const* argv) {
+  auto& v = invocation_storage();
+  v.assign(argv, argv + argc);
+}
+
+const std::vector<std::string>& invocation() { return invocation_storage(); }
+
+std::string shell_join(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) {
+    if (!out.empty()) out += ' ';
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789_./=:,+-@%") == std::string::npos;
+    if (plain) {
+      out += a;
+      continue;
+    }
+    out += '\'';
+    for (const char c : a) {
+      if (c == '\'')
+        out += "'\\''";
+      else
+        out += c;
+    }
+    out += '\'';
+  }
+  return out;
+}
+
+po::options_description config_options() {
+  po::options_description d("Configuration (defaults, then --scenario, then --config, then parameter flags)",
+                            kLineLength, kMinDescription);
+  d.add_options()
+      ("scenario", po::value<std::string>()->value_name("NAME"),
+       "start from a catalog scenario (see 'varp scenarios')")
+      ("config", po::value<std::string>()->value_name("FILE"),
+       "INI file of parameters ([section] key = value), e.g. a run's config.ini");
+  return d;
+}
+
+std::vector<po::options_description> parameter_options() {
+  std::vector<po::options_description> groups;
+  const Config defaults;
+  std::string section;
+  for (const auto& p : param_table()) {
+    if (p.section() != section) {
+      section = p.section();
+      groups.emplace_back("[" + section + "] parameters", kLineLength, kMinDescription);
+    }
+    std::string def = p.get(defaults);
+    std::string doc = p.doc + " (default: " + (def.empty() ? std::string("none") : def) + ")";
+    groups.back().add_options()(p.name.c_str(), po::value<std::string>()->value_name(value_hint(p.type)),
+                                doc.c_str());
+  }
+  return groups;
+}
+
+Config scenario_with_overrides(const std::string& name, const po::variables_map& vm, const std::string& option) {
+  Config c;
+  try {
+    apply_scenario(c, name);
+  } catch (const ConfigError& e) {
+    std::string what = e.what();
+    const std::string prefix = "--scenario: ";
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    throw ConfigError(option + ": " + what);
+  }
+  apply_overrides(c, vm);
+  return c;
+}
+
+void apply_overrides(Config& cfg, const po::variables_map& vm) {
+  if (vm.count("config")) {
+    const std::string& file = vm["config"].as<std::string>();
+    if (file.empty()) throw ConfigError("--config: expected a file name, got ''");
+    load_ini(cfg, file);
+  }
+  for (const auto& p : param_table())
+    if (vm.count(p.name)) p.set(cfg, vm[p.name].as<std::string>());
+}
+
+Config build_config(const po::variables_map& vm) {
+  Config cfg;
+  if (vm.count("scenario")) apply_scenario(cfg, vm["scenario"].as<std::string>());
+  apply_overrides(cfg, vm);
+  return cfg;
+}
+
+RunCommand::RunCommand(std::string name, std::string synopsis, std::string about)
+    : name_(std::move(name)),
+      synopsis_(std::move(synopsis)),
+      about_(std::move(about)),
+      common_("Options", kLineLength, kMinDescription),
+      own_("Options of 'varp " + name_ + "'", kLineLength, kMinDescription),
+      params_(parameter_options()) {
+  common_.add_options()
+      ("help,h", "print this help and exit")
+      ("out", po::value<std::string>()->value_name("DIR"),
+       "results directory (written under a temporary name, renamed when complete; an older varp "
+       "output of that name is replaced)")
+      ("quiet,q", "print nothing on stdout");
+}
+
+bool RunCommand::parse(const std::vector<std::string>& args) {
+  po::options_description all;
+  all.add(common_).add(own_).add(config_options());
+  for (const auto& g : params_) all.add(g);
+  // Boost reads "---name=" as "--name" with an empty value and reports it under --name, "--=" as
+  // an empty value of no option and "--=x" as the argument "x": refuse them as the unrecognised
+  // options they are (anywhere: a "--" may be the value of an option rather than the end of them).
+  for (const auto& a : args)
+    if (a.rfind("---", 0) == 0 || a.rfind("--=", 0) == 0) throw po::unknown_option(a);
+  po::parsed_options parsed = po::command_line_parser(args).options(all).style(kStyle).run();
+  for (const auto& o : parsed.options)
+    if (o.position_key != -1 && !o.value.empty())
+      throw UsageError("unexpected argument " + text::quoted(o.value.front()) +
+                       " (options take the form --name=value or --name value)");
+  read_typed_values(parsed, all);
+  po::store(parsed, vm_);
+  po::notify(vm_);
+  if (vm_.count("help")) {
+    std::cout << usage();
+    return false;
+  }
+  config_ = build_config(vm_);
+  return true;
+}
+
+std::optional<std::filesystem::path> RunCommand::out() const {
+  if (!vm_.count("out")) return std::nullopt;
+  return std::filesystem::path(vm_["out"].as<std::string>());
+}
+
+std::filesystem::path RunCommand::require_out() const {
+  auto o = out();
+  if (!o || o->empty()) throw UsageError("--out DIR is required");
+  return *o;
+}
+
+std::optional<std::filesystem::path> RunCommand::config_file() const {
+  if (!vm_.count("config")) return std::nullopt;
+  return std::filesystem::path(vm_["config"].as<std::string>());
+}
+
+bool RunCommand::quiet() const { return vm_.count("quiet") > 0; }
+
+std::string RunCommand::usage() const {
+  // One description holding every group, so that the columns line up across groups.
+  po::options_description all("", kLineLength, kMinDescription);
+  all.add(common_);
+  if (!own_.options().empty()) all.add(own_);
+  all.add(config_options());
+  po::options_description params(
+      "Parameters (--section.key=VALUE or --section.key VALUE; vectors x,y,z; lists separated by ';'\n"
+      "(targets, impulses) or ',' (times); the same keys in a --config file under [section])",
+      kLineLength, kMinDescription);
+  for (const auto& g : params_) params.add(g);
+  all.add(params);
+  std::ostringstream os;
+  os << "usage: varp " << name_ << ' ' << synopsis_ << "\n\n" << about_ << "\n" << all;
+  return os.str();
+}
+
+void print_error(const std::string& name, const std::string& message) {
+  std::cerr << "varp " << name << ": " << message << std::endl;
+}
+
+int guarded(const std::string& name, const std::function<int()>& body) {
+  const std::string hint = " (see 'varp " + name + " --help')";
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    print_error(name, e.what());
+    return exit_usage;
+  } catch (const UsageError& e) {
+    print_error(name, e.what() + hint);
+    return exit_usage;
+  } catch (const po::error& e) {
+    print_error(name, e.what() + hint);
+    return exit_usage;
+  } catch (const std::exception& e) {
+    print_error(name, e.what());
+    return exit_failure;
+  }
+}
+
+}  // namespace varp::cli

@@ -1,0 +1,101 @@
+// Output directories of the studies: a results directory (OutputDir) or tree (OutputTree) that
+// appears only when complete (built under a temporary sibling, then renamed), and the recovery of
+// what a killed run left.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "varp/sim/files.hpp"
+#include "varp/sim/json_writer.hpp"
+#include "varp/sim/number_text.hpp"
+
+namespace varp {
+
+/// A results directory built under a temporary name and renamed into place by commit().
+///
+/// The constructor creates `<out>.tmp-<pid>` next to `out` (and missing parent directories); it
+/// throws ConfigError("--out: cannot create output directory 'X': <reason>") if that is impossible,
+/// and refuses (ConfigError) an `out` that exists and is not a directory, or is a non-empty
+/// directory without a manifest.json (not a varp output: never deleted by replacing it).
+/// commit() replaces `out` (an older varp output of that name is removed) by renaming; if the
+/// object is destroyed uncommitted (a failed run), the temporary directory is removed, so a failed
+/// run leaves nothing behind. What a killed run left (`<out>.tmp-<pid>`, `<out>.old-<pid>`) is
+/// removed or finished by the next OutputDir for out (recover_stale_siblings).
+class OutputDir {
+ public:
+  explicit OutputDir(std::filesystem::path out);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+  /// Throw the ConfigError the constructor would throw for `out` (an existing file, a foreign
+  /// non-empty directory, an unusable name) without creating anything: for studies that check
+  /// --out before a long computation.
+  static void check(std::filesystem::path out);
+
+  /// The temporary directory to write into (until commit()).
+  const std::filesystem::path& path() const { return tmp_; }
+  /// The final directory.
+  const std::filesystem::path& final_path() const { return out_; }
+  /// Move the finished directory into place. Throws std::runtime_error if the rename fails.
+  void commit();
+  bool committed() const { return committed_; }
+
+ private:
+  std::filesystem::path out_, tmp_;
+  bool committed_ = false;
+};
+
+/// The entries of an existing results directory `out` replaced together (`varp reproduce`): the
+/// new entries are built in `<out>.tmp-<pid>` beside out and commit() moves them into out, each by a
+/// rename, displacing the entries of those names into `<out>.old-<pid>` (removed at the end).
+/// Entries of out that the tree does not hold stay as they are. If out does not exist, commit()
+/// renames the whole tree into place.
+///
+/// A run killed before commit() leaves out untouched. The displaced-entries directory exists only
+/// during commit(), once the tree is complete: a run killed during commit()'s renames leaves it
+/// behind, and the next OutputTree for out (its constructor) finishes the update (moves the rest of
+/// the tree in), so that out holds either every old entry or every new one.
+class OutputTree {
+ public:
+  /// Deals with what killed runs left beside out (recover_stale_siblings), then creates the
+  /// temporary tree (and missing parent directories). Throws ConfigError("--out: cannot create
+  /// output directory 'X': <reason>") if it cannot, and ConfigError if out exists and is not a
+  /// directory.
+  explicit OutputTree(std::filesystem::path out);
+  ~OutputTree();
+  OutputTree(const OutputTree&) = delete;
+  OutputTree& operator=(const OutputTree&) = delete;
+
+  /// The temporary tree to build the new entries in (until commit()).
+  const std::filesystem::path& path() const { return tmp_; }
+  const std::filesystem::path& final_path() const { return out_; }
+  /// Make every entry of out that the tree does not hold visible in it (a relative symlink), for
+  /// programs that read the results as a whole (the report); commit() does not move the links.
+  void link_other_entries();
+  /// Move the tree's entries into out. Throws std::runtime_error (naming the entry) if a move
+  /// fails, after moving back what it had moved.
+  void commit();
+
+ private:
+  std::error_code install(const std::string& entry, bool& restored);
+  bool put_back(const std::vector<std::string>& installed);
+  std::filesystem::path out_, tmp_, old_;
+  bool committed_ = false, keep_ = false;
+};
+
+/// Remove or finish what killed runs left beside `out`: the siblings `<out>.tmp-<pid>` and
+/// `<out>.old-<pid>` (OutputDir's and OutputTree's temporaries) whose pid is this process's or no
+/// longer a running process. An update killed between its renames (a `.old-<pid>` is there) is
+/// completed from its `.tmp-<pid>`, which was complete when the renames began; any other temporary
+/// is removed. Anything else is left alone, as is any temporary of a running process. Only rank 0
+/// of an MPI run looks (the others' pids are not this host's). Throws std::runtime_error if an
+/// update cannot be completed.
+void recover_stale_siblings(const std::filesystem::path& out);
+
+}  // namespace varp

@@ -1,8 +1,0 @@
-// The flights of double-varp and double-varp-damped on every plant (see flight_run.hpp).
-#include "flight_run.hpp"
-
-namespace varp::detail {
-
-Summary fly_varp(const Config& cfg, TrajectorySink* sink) { return fly_law(cfg, make_varp_law(cfg), sink); }
-
-}  // namespace varp::detail

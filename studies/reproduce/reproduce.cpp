@@ -1,0 +1,341 @@
+// `varp reproduce`: the paper's experiments (the scenario catalog) into OUT/paper/<scenario>/, with
+// OUT/paper/summary.csv and a Markdown table OUT/paper/summary.md; the studies of
+// reproduce_studies() (convergence, stability, Monte Carlo, controller comparison) into
+// OUT/<study>/, each with its figures (studies/plots/<plot>.py); and the report OUT/README.md
+// (studies/plots/report.py). --quick shrinks the studies (the report test). Everything is built
+// in a temporary tree beside OUT and moved into OUT when complete (see run_reproduce).
+#include "varp/studies/reproduce/reproduce.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include <sys/wait.h>
+
+#include "varp/sim/catalog.hpp"
+#include "varp/studies/cli/command.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/studies/simulate/simulate.hpp"
+#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/version.hpp"
+
+namespace varp {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double x, int prec = 4) {
+  if (!std::isfinite(x)) return "n/a";
+  std::ostringstream os;
+  os.precision(prec);
+  os << x;
+  return os.str();
+}
+std::string num(const std::optional<double>& x, int prec = 4) { return x ? num(*x, prec) : "never"; }
+
+struct Row {
+  Scenario sc;
+  Config cfg;
+  Summary s;
+  // The same flight with eq. (26)'s spin signs as written (vehicle.rotor_spin = paper): on the ideal
+  // plant the same trajectory, with the h x W and hdot terms of eq. (69)'s reported torque flipped.
+  Summary eq26;
+};
+
+/// cfg with vehicle.rotor_spin = paper (eq. 26 as written).
+Config with_eq26_spins(Config cfg) {
+  cfg.vehicle.rotor_spin = RotorSpin::paper;
+  return cfg;
+}
+
+std::string summary_csv(const std::vector<Row>& rows) {
+  std::string out =
+      "scenario,figure,status,time_to_target_s,first_arrival_s,final_distance_m,max_tilt_deg,"
+      "peak_effort,integrated_effort,min_rpm,max_rpm,realizable,targets_reached,targets,tf_s,"
+      "peak_effort_eq26,integrated_effort_eq26,min_rpm_eq26,max_rpm_eq26\n";
+  for (const auto& r : rows) {
+    const auto opt = [](const std::optional<double>& x) { return x ? csv_number(*x) : std::string(); };
+    out += r.sc.name + "," + r.sc.figure + "," + to_string(r.s.status) + "," + opt(r.s.time_to_target) +
+           "," + opt(r.s.first_arrival) + "," + csv_number(r.s.final_distance) + "," +
+           csv_number(r.s.max_tilt_deg) + "," + csv_number(r.s.peak_effort) + "," +
+           csv_number(r.s.integrated_effort) + "," + csv_number(rad_to_rpm(r.s.min_rotor_speed)) + "," +
+           csv_number(rad_to_rpm(r.s.max_rotor_speed)) + "," + (r.s.realizable ? "true" : "false") +
+           "," + std::to_string(r.s.targets_reached) + "," +
+           std::to_string(r.cfg.target.list.size() + 1) + "," + csv_number(r.cfg.sim.tf) + "," +
+           csv_number(r.eq26.peak_effort) + "," + csv_number(r.eq26.integrated_effort) + "," +
+           csv_number(rad_to_rpm(r.eq26.min_rotor_speed)) + "," +
+           csv_number(rad_to_rpm(r.eq26.max_rotor_speed)) + "\n";
+  }
+  return out;
+}
+
+std::string summary_md(const std::vector<Row>& rows) {
+  std::string out =
+      "| scenario | paper | status | time to target (s) | first arrival (s) | final distance (m) | "
+      "max tilt (deg) | peak effort (rad/s^2) | rotor speed (rpm) | realizable |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out += "| [" + r.sc.name + "](" + r.sc.name + "/summary.json) | " + r.sc.figure + " | " +
+           to_string(r.s.status) + " | " + num(r.s.time_to_target) + " | " + num(r.s.first_arrival) +
+           " | " + num(r.s.final_distance, 3) + " | " + num(r.s.max_tilt_deg, 3) + " | " +
+           num(r.s.peak_effort, 3) + " | " + num(rad_to_rpm(r.s.min_rotor_speed), 4) + " - " +
+           num(rad_to_rpm(r.s.max_rotor_speed), 4) + " | " + (r.s.realizable ? "yes" : "**no**") +
+           " |\n";
+  }
+  out +=
+      "\nUnder eq. (26)'s spin signs as written (`vehicle.rotor_spin = paper`; the rows above use the "
+      "physical pairing, the default): the same flights, with the reported torque of eq. (69) "
+      "changed in its `h x W` and `hdot` terms.\n\n"
+      "| scenario | peak effort (rad/s^2), physical / paper | integrated effort (rad/s), physical / "
+      "paper | rotor speed (rpm), physical | rotor speed (rpm), paper |\n|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out += "| " + r.sc.name + " | " + num(r.s.peak_effort, 4) + " / " + num(r.eq26.peak_effort, 4) +
+           " | " + num(r.s.integrated_effort, 4) + " / " + num(r.eq26.integrated_effort, 4) + " | " +
+           num(rad_to_rpm(r.s.min_rotor_speed), 5) + " - " + num(rad_to_rpm(r.s.max_rotor_speed), 5) +
+           " | " + num(rad_to_rpm(r.eq26.min_rotor_speed), 5) + " - " +
+           num(rad_to_rpm(r.eq26.max_rotor_speed), 5) + " |\n";
+  }
+  return out;
+}
+
+/// The directory of the plotting scripts: studies/plots of the source tree (compiled in), or the
+/// environment variable VARP_PLOTS_DIR if set (tests use it to substitute a failing script).
+fs::path plots_dir() {
+  const char* env = std::getenv("VARP_PLOTS_DIR");
+  return fs::path(env && *env ? env : VARP_PLOTS_DIR);
+}
+
+/// Run a plotting script of studies/plots with /usr/bin/python3 (the plotting path: Debian's
+/// matplotlib, README). Throws, naming the script, if it fails.
+void run_plot(const std::string& script, const std::vector<std::string>& args) {
+  const fs::path path = plots_dir() / script;
+  std::string cmd = "/usr/bin/python3 " + cli::shell_join({path.string()});
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += cli::shell_join({a});
+  }
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    const std::string how = rc == -1 ? std::string("could not be started")
+                            : WIFEXITED(rc) ? "exit status " + std::to_string(WEXITSTATUS(rc))
+                            : WIFSIGNALED(rc) ? "killed by signal " + std::to_string(WTERMSIG(rc))
+                                              : "wait status " + std::to_string(rc);
+    throw std::runtime_error("the figure script " + script + " failed (" + how + "): " + cmd +
+                             " (--no-figures skips the figures)");
+  }
+}
+
+/// The studies of the report: each a `varp` command line (argv after "varp"), an output
+/// directory under --out, its plotting script (run as `plot DIR`; "" for none) and the options
+/// that --quick replaces or adds to shrink it (each "--name=value": replaces "--name=..." or
+/// "--name VALUE" in args, else is appended). Full sizes fit in a few minutes on 2 cores; --quick
+/// (the report test) in seconds. Adding a study is one entry; report.py gets one section for it.
+struct ReproStudy {
+  std::vector<std::string> args;
+  std::string dir;
+  int (*run)(const std::vector<std::string>&);
+  std::string plot;
+  std::vector<std::string> quick = {};
+};
+
+const std::vector<ReproStudy>& reproduce_studies() {
+  static const std::vector<ReproStudy> list{
+      {{"converge", "--problem", "rigid-body", "--init.omega=1,0.5,2", "--init.rotvec=0.3,-0.2,0.1",
+        "--sim.tf=2"},
+       "converge-rigid-body", run_converge, "plot_converge.py"},
+      {{"converge", "--scenario", "impulse-double", "--sim.tf=12", "--disturbance.duration=0.05",
+        "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
+       "converge-flight", run_converge, "plot_converge.py"},
+      {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
+       run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+      {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
+        "hover,drag"},
+       "stability-notes-gains", run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+      {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
+       run_stability, "plot_stability.py",
+       {"--x=gains.C1=1:8:4", "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
+      {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
+       run_montecarlo, "plot_montecarlo.py", {"--samples=40"}},
+      {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
+        "--trajectories"},
+       "compare", run_compare, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
+      // Gains optimised over the whole catalog on both plants (README "Optimisation"): the optimum
+      // under rotor limits and motor lag against the paper's idealised loop.
+      {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
+       "optimize-ideal", run_optimize, "plot_optimize.py",
+       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
+      {{"optimize", "--controller.plant=rotors", "--budget", "600", "--pareto", "5", "--validate", "50"},
+       "optimize-rotors", run_optimize, "plot_optimize.py",
+       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
+  };
+  return list;
+}
+
+/// args with each "--name=value" of overrides replacing the same option ("--name=..." or
+/// "--name VALUE"), or appended.
+std::vector<std::string> with_overrides(std::vector<std::string> args, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    const std::string name = o.substr(0, o.find('='));
+    bool replaced = false;
+    for (std::size_t i = 0; i < args.size() && !replaced; ++i) {
+      if (args[i].rfind(name + "=", 0) == 0) {
+        args[i] = o;
+        replaced = true;
+      } else if (args[i] == name) {
+        args[i] = o;
+        if (i + 1 < args.size()) args.erase(args.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+        replaced = true;
+      }
+    }
+    if (!replaced) args.push_back(o);
+  }
+  return args;
+}
+
+/// Fly the chosen scenarios into dir (a varp output, committed when complete): one flight
+/// directory each, summary.csv, summary.md, manifest.json and, with figures, their plots.
+void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunCommand& cmd, bool figures) {
+  OutputDir paper(dir);
+  const auto cf = cmd.config_file();
+  for (auto& r : rows) {
+    r.s = write_flight(paper.path() / r.sc.name, r.cfg, "reproduce", cf ? cf->string() : std::string());
+    r.eq26 = run_flight(with_eq26_spins(r.cfg));
+    if (!cmd.quiet())
+      std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
+                << num(r.s.time_to_target) << "\n";
+  }
+  write_file_atomic(paper.path() / "summary.csv", summary_csv(rows));
+  write_file_atomic(paper.path() / "summary.md", summary_md(rows));
+  JsonWriter j;
+  j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
+  j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
+  j.key("scenarios").begin_array(true);
+  for (const auto& r : rows) j.value(r.sc.name);
+  j.end_array().end_object();
+  write_file_atomic(paper.path() / "manifest.json", j.str());
+  if (figures) run_plot("plot_flight.py", {"--all", paper.path().string()});
+  paper.commit();
+}
+
+/// Run study st with `--out dir`. Its manifest records the command a user would type, with
+/// `--out shown` (the directory it ends up in), not the temporary tree it is written in.
+void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::path& shown, bool quiet) {
+  const std::vector<std::string> a = quick ? with_overrides(st.args, st.quick) : st.args;
+  const auto command = [&](const fs::path& out) {
+    std::vector<std::string> c = a;
+    c.insert(c.end(), {"--out", out.string(), "--quiet"});
+    return c;
+  };
+  const std::vector<std::string> sub = command(dir), user = command(shown);
+  if (!quiet) std::cerr << "  varp " << cli::shell_join(user) << "\n";
+  const std::vector<std::string> saved = cli::invocation();
+  const auto set = [](const std::vector<std::string>& argv) {
+    std::vector<const char*> c;
+    for (const auto& x : argv) c.push_back(x.c_str());
+    cli::set_invocation(static_cast<int>(c.size()), c.data());
+  };
+  std::vector<std::string> argv{"varp"};
+  argv.insert(argv.end(), user.begin(), user.end());
+  set(argv);
+  const int rc = st.run({sub.begin() + 1, sub.end()});
+  set(saved);
+  if (rc != cli::exit_ok)
+    throw std::runtime_error("the study 'varp " + cli::shell_join(user) + "' failed (exit " +
+                             std::to_string(rc) + ")");
+}
+
+/// Refuse, before any flight, an entry of out that the run would have to replace but must not (a
+/// file or a directory that is not a varp output where an output directory goes).
+void check_entries(const fs::path& out, bool studies) {
+  OutputDir::check(out / "paper");
+  if (studies)
+    for (const auto& st : reproduce_studies()) OutputDir::check(out / st.dir);
+}
+
+}  // namespace
+
+// What a run guarantees: OUT is updated as a whole. Everything (OUT/paper, every study directory,
+// the figures, OUT/README.md) is built in one temporary tree beside OUT (OutputTree,
+// `OUT.tmp-<pid>`) and only moved into OUT once complete, entry by entry, each by a rename. So a
+// run that fails, or is killed (even by SIGKILL) before that last step, leaves OUT exactly as it
+// was; one killed during the renames (microseconds) is finished by the next run, which also
+// removes the temporary tree a killed run left. Entries of OUT that the run does not write (OUT/bench
+// from scripts/bench.sh, study directories under --no-studies) stay as they are, and the report
+// sees them. A killed run's studies are not resumed: their logs lived in its temporary tree.
+int run_reproduce(const std::vector<std::string>& args) {
+  return cli::guarded("reproduce", [&]() -> int {
+    cli::RunCommand cmd("reproduce", "[--out DIR] [options]",
+                        "Reproduce the paper's experiments: every catalog scenario (varp scenarios) is "
+                        "flown and written to\nDIR/paper/<scenario>/ like `varp simulate`, with "
+                        "DIR/paper/summary.csv and DIR/paper/summary.md; then the studies (convergence, "
+                        "stability,\nMonte Carlo, controller comparison) into DIR/<study>/, their figures, "
+                        "and the report DIR/README.md.\nParameter flags and --config apply to every "
+                        "scenario, after its own defaults. DIR is updated as a whole: everything\nis "
+                        "built beside it (DIR.tmp-<pid>) and moved in at the end; other entries of DIR "
+                        "are kept.");
+    cmd.own_options().add_options()
+        ("scenarios", cli::po::value<std::string>(),
+         "comma-separated subset of the catalog (default: all, in the paper's order)")
+        ("no-studies", cli::po::bool_switch(), "only the catalog (no convergence, stability, Monte Carlo)")
+        ("no-figures", cli::po::bool_switch(), "no figures and no report (no Python needed)")
+        ("quick", cli::po::bool_switch(),
+         "shrunk studies (fewer samples and grid points; seconds instead of minutes), for tests");
+    if (!cmd.parse(args)) return cli::exit_ok;
+    if (cmd.vm().count("scenario")) throw cli::UsageError("--scenario: not used by reproduce (see --scenarios)");
+    const fs::path out = cmd.out().value_or(fs::path("results"));
+
+    std::vector<Scenario> chosen;
+    if (cmd.vm().count("scenarios")) {
+      for (const auto& n : text::split_list(cmd.vm()["scenarios"].as<std::string>())) {
+        Config probe;
+        apply_scenario(probe, n);  // throws for an unknown name
+        for (const auto& s : scenario_catalog())
+          if (s.name == n) chosen.push_back(s);
+      }
+      if (chosen.empty()) throw ConfigError("--scenarios: no scenario given");
+    } else {
+      chosen = scenario_catalog();
+    }
+
+    // Configure and validate everything before writing anything.
+    std::vector<Row> rows;
+    for (const auto& sc : chosen) {
+      Row r{sc, Config{}, Summary{}, Summary{}};
+      apply_scenario(r.cfg, sc.name);
+      cli::apply_overrides(r.cfg, cmd.vm());
+      validate(r.cfg);
+      rows.push_back(std::move(r));
+    }
+    const bool figures = !cmd.vm()["no-figures"].as<bool>();
+    const bool studies = !cmd.vm()["no-studies"].as<bool>();
+    const bool quick = cmd.vm()["quick"].as<bool>();
+
+    OutputTree tree(out);
+    check_entries(tree.final_path(), studies);
+    write_paper(tree.path() / "paper", rows, cmd, figures);
+    if (studies) {
+      for (const auto& st : reproduce_studies()) {
+        run_study(st, quick, tree.path() / st.dir, out / st.dir, cmd.quiet());
+        if (figures && !st.plot.empty()) run_plot(st.plot, {(tree.path() / st.dir).string()});
+      }
+    }
+    if (figures) {
+      tree.link_other_entries();  // the report covers OUT as it will be, bench/ included
+      run_plot("report.py", {tree.path().string()});
+    }
+    tree.commit();
+
+    int failed = 0;
+    for (const auto& r : rows) failed += r.s.status != FlightStatus::ok;
+    if (!cmd.quiet())
+      std::cout << "reproduced " << rows.size() << " scenarios into " << (out / "paper").string()
+                << (failed ? " (" + std::to_string(failed) + " stopped early)" : "") << "\n";
+    return failed ? cli::exit_flight_stopped : cli::exit_ok;
+  });
+}
+
+}  // namespace varp
