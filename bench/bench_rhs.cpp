@@ -1,5 +1,5 @@
 // One evaluation of a flight's right-hand side, sys(state, t, deriv), for each control law on each
-// plant, with the system built from a configuration by studies/systems.hpp (visit_system) exactly
+// plant, with the system built from a configuration by lib/sim/system_model.hpp (visit_law_system) exactly
 // as a flight builds it: the catalog scenario horizontal-random (random initial tilt 16.8 deg,
 // body rate and velocity; target (4, 0, 0) m), default gains and vehicle, with controller.law and
 //   BM_Rhs/<law>/ideal           controller.plant = ideal (IdealLoop: for double-varp eq. 68)
@@ -25,7 +25,8 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
-#include "varp/sim/systems.hpp"
+#include "varp/sim/law_factories.hpp"
+#include "varp/sim/system_model.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/integrators/steppers/lie_euler.hpp"
 #include "varp/model/random.hpp"
@@ -46,9 +47,19 @@ Config rhs_config(const std::string& law, const std::string& plant, bool motors)
   return c;
 }
 
+/// f(sys, x0) with the concrete loop of cfg's built-in law (each law's field, inlined).
+template <class F>
+void with_builtin_law(const Config& cfg, F&& f) {
+  const std::string& law = cfg.controller.law;
+  if (law == "double-varp") visit_law_system(cfg, make_double_varp_law(cfg), f);
+  else if (law == "double-varp-damped") visit_law_system(cfg, make_double_varp_damped_law(cfg), f);
+  else if (law == "so3-varp-full") visit_law_system(cfg, make_so3_varp_full_law(cfg), f);
+  else visit_law_system(cfg, make_geometric_se3_law(cfg), f);
+}
+
 void run_rhs(benchmark::State& state, const std::string& law, const std::string& plant, bool motors) {
   const Config cfg = rhs_config(law, plant, motors);
-  visit_system(cfg, [&](auto& sys, const auto& x0) {
+  with_builtin_law(cfg, [&](auto& sys, const auto& x0) {
     using Sys = std::decay_t<decltype(sys)>;
     std::vector<typename Sys::state_type> xs;
     std::vector<double> ts;

@@ -113,7 +113,7 @@ TEST(CatalogRandom, RandomScenariosStartFromDistinctStates) {
 // Timed shifts: drawn from the seed, with gaps in [gap_min, gap_max].
 TEST(CatalogShift, RandomShiftTimesAreSeededAndWithinTheGapBounds) {
   const Config c = scenario("shift-random-1");
-  const DoubleVarpLoop l1 = make_loop(c), l2 = make_loop(c);
+  const FlightEnvironment l1 = flight_environment(c), l2 = flight_environment(c);
   ASSERT_EQ(l1.targets.switch_times.size(), c.target.list.size());
   EXPECT_EQ(l1.targets.switch_times, l2.targets.switch_times);
   double prev = 0.0;
@@ -124,7 +124,7 @@ TEST(CatalogShift, RandomShiftTimesAreSeededAndWithinTheGapBounds) {
   }
   Config d = c;
   d.sim.seed += 1;
-  EXPECT_NE(make_loop(d).targets.switch_times, l1.targets.switch_times);
+  EXPECT_NE(flight_environment(d).targets.switch_times, l1.targets.switch_times);
 }
 
 // With the default vehicle (physical spin signs, 0.05 s motor lag, band [100, 500] rad/s), the

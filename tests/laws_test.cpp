@@ -17,7 +17,9 @@
 #include "varp/sim/flight.hpp"
 #include "varp/sim/linearize.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/sim/systems.hpp"
+#include "varp/sim/law_factories.hpp"
+#include "varp/sim/system.hpp"
+#include "varp/sim/system_model.hpp"
 #include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/registry.hpp"
 
@@ -61,9 +63,9 @@ TEST(LawDoubleVarp, TheIdealPlantIsDoubleVarpLoopBitForBit) {
       Config c = scenario(name);
       c.controller.tau2_frame = frame;
       c.sim.tf = 30.0;
-      DoubleVarpLoop ref = make_loop(c);
+      DoubleVarpLoop ref = make_double_varp_loop(c);
       State xr = initial_state(c);
-      auto sys = make_ideal_loop(c, make_varp_law(c));
+      auto sys = make_ideal_loop(c, make_double_varp_law(c));
       auto xs = sys.initial(initial_state(c));
       ASSERT_TRUE(sys.exact_model);
       IntegratorOptions o = integrator_options(c.sim);
@@ -102,10 +104,9 @@ TEST(LawSo3VarpFull, TheReferenceErrorIsAnUndampedOscillatorAtSqrtKappa) {
     Config c;
     c.controller.law = "so3-varp-full";
     c.gains.kappa = kappa;
-    const Spectrum sp = visit_system(c, [&](auto& sys, const auto& x0) {
-      EXPECT_EQ(std::decay_t<decltype(x0)>::kDim, 15);
-      return spectrum(lie_jacobian(sys, hover_state(sys, c.target.q)));
-    });
+    const auto sys = make_system(c);
+    EXPECT_EQ(sys->dim(), 15);
+    const Spectrum sp = spectrum(sys->jacobian(sys->hover_state(c.target.q), 0.0, kJacobianStep));
     int found = 0;
     for (const auto& l : sp.eigenvalues)
       if (std::abs(l.real()) < 1e-6 && std::abs(std::abs(l.imag()) - std::sqrt(kappa)) < 1e-6) ++found;
@@ -127,10 +128,8 @@ TEST(LawDamped, IsLinearlyStableAtHoverWithoutDragWhereThePapersLawIsNot) {
     c.controller.law = law;
     c.vehicle.drag = Vec3::Zero();
     c.target.q = Vec3(1.0, 2.0, 3.0);
-    return visit_system(c, [&](auto& sys, const auto&) {
-      const auto eq = hover_state(sys, c.target.q);
-      return spectrum(lie_jacobian(sys, eq)).abscissa;
-    });
+    const auto sys = make_system(c);
+    return spectrum(sys->jacobian(sys->hover_state(c.target.q), 0.0, kJacobianStep)).abscissa;
   };
   const double paper = abscissa("double-varp"), damped = abscissa("double-varp-damped");
   std::printf("spectral abscissa at hover, Gamma = 0: double-varp %+.5f, double-varp-damped %+.5f\n", paper, damped);

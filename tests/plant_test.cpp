@@ -23,7 +23,9 @@
 #include "varp/sim/flight.hpp"
 #include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
-#include "varp/sim/systems.hpp"
+#include "varp/sim/law_factories.hpp"
+#include "varp/sim/system.hpp"
+#include "varp/sim/system_model.hpp"
 #include "varp/integrators/registry.hpp"
 
 namespace varp {
@@ -358,7 +360,7 @@ Config motor_flight() {
 // within 2e-4 for the others (measured: rkmk2 4.8e-5, rkmk4-bad-weights 1e-5, the rest <= 1e-7).
 TEST(RotorSchemes, EverySchemeRunsOnThe13DimensionalStateWithMotors) {
   Config c = motor_flight();
-  const int dim = visit_system(c, [](auto&, const auto& x0) { return std::decay_t<decltype(x0)>::kDim; });
+  const int dim = make_system(c)->dim();
   EXPECT_EQ(dim, 13);  // R and [W, q, v, 4 motor speeds]
   c.sim.integrator = "rkmk4";
   c.sim.dt = 1e-4;
@@ -414,7 +416,7 @@ TEST(RotorMotors, PhysicalSpinHdotIsTheMotorsRateToRoundOff) {
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::physical;
   c.vehicle.motor_tau = 0.05;
-  const double worst = visit_system(c, [&](auto& sys, const auto& x0) {
+  const double worst = visit_law_system(c, make_double_varp_law(c), [&](auto& sys, const auto& x0) {
     double w = 0.0;
     for (int k = 0; k < 50; ++k) {
       auto x = x0;

@@ -201,9 +201,9 @@ TEST(hover_jacobian, SpectralAbscissaAtZeroDragIsTheHorizontalQuarticsRoot) {
 // Every law and plant at hover
 // ---------------------------------------------------------------------------------------------
 
-// hover_jacobian goes through visit_system for every law; for the paper's law on the ideal plant
+// hover_jacobian goes through the law registry for every law; for the paper's law on the ideal plant
 // that system is eq. (68) as DoubleVarpLoop evaluates it, so the matrix must be the one the
-// stability study computed from make_loop before the generalisation, bit for bit (the committed
+// stability study computed from the eq. (68) loop before the generalisation, bit for bit (the committed
 // results and NOTES.md's numbers rest on it).
 TEST(hover_jacobian, ThePapersLawOnTheIdealPlantIsTheDoubleVarpLoopJacobianBitForBit) {
   for (const Tau2Frame frame : {Tau2Frame::world, Tau2Frame::body})
@@ -213,7 +213,7 @@ TEST(hover_jacobian, ThePapersLawOnTheIdealPlantIsTheDoubleVarpLoopJacobianBitFo
       c.controller.tau2_frame = frame;
       c.vehicle.drag = drag;
       const Config h = hover_config(c);
-      const Eigen::MatrixXd ref = lie_jacobian(make_loop(h), hover_equilibrium(c));
+      const Eigen::MatrixXd ref = lie_jacobian(make_double_varp_loop(h), hover_equilibrium(c));
       const Eigen::MatrixXd A = hover_jacobian(c);
       ASSERT_EQ(A.rows(), 12);
       EXPECT_TRUE((A.array() == ref.array()).all()) << tau2_frame_text(frame) << "\n" << A - ref;

@@ -14,7 +14,7 @@
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
 #include "run_varp.hpp"
-#include "varp/sim/systems.hpp"
+#include "varp/sim/system.hpp"
 
 namespace varp {
 namespace {
@@ -269,6 +269,15 @@ Vec3 eq61_printed(const Gains& g, const Mat3& R, const Vec3& W, const Vec3& eps)
   return -g.mu * W + t1 + t2;
 }
 
+/// Wdot of cfg's closed loop at its initial state (the field's W component).
+Vec3 initial_angular_acceleration(const Config& cfg) {
+  const auto sys = make_system(cfg);
+  Vec3 xi;
+  Eigen::VectorXd xdot;
+  sys->field(sys->initial_state(), 0.0, xi, xdot);
+  return xdot.head<3>();
+}
+
 // The default configuration flies eq. (67) as printed (tau_2 from the world-frame cross product
 // (R e_z) x eps): at a yawed and tilted state, where the printed and the frame-consistent forms
 // differ, the closed loop's Wdot of the default system equals eq. (61) written out by hand.
@@ -278,22 +287,14 @@ TEST(PaperEquations, TheDefaultLawIsEq67AsPrintedAtAYawedState) {
   c.init.rotvec = Vec3(0.1, -0.2, 1.3);  // yaw about 75 deg and a tilt
   c.init.omega = Vec3(0.2, 0.1, -0.3);
   const Vec3 eps = c.target.q - c.init.q;
-  const Vec3 Wdot = visit_system(c, [](const auto& sys, const auto& x0) {
-    typename std::decay_t<decltype(sys)>::deriv_type d;
-    sys(x0, 0.0, d);
-    return Vec3(d.x.template segment<3>(0));
-  });
+  const Vec3 Wdot = initial_angular_acceleration(c);
   const Mat3 R = Eigen::AngleAxisd(c.init.rotvec.norm(), c.init.rotvec.normalized()).toRotationMatrix();
   const Vec3 expected = eq61_printed(c.gains, R, c.init.omega, eps);
   EXPECT_LT((Wdot - expected).norm(), 1e-14 * expected.norm()) << Wdot.transpose() << " vs " << expected.transpose();
   // The two forms really differ here (so the check above can tell them apart).
   Config body = c;
   body.controller.tau2_frame = Tau2Frame::body;
-  const Vec3 Wdot_body = visit_system(body, [](const auto& sys, const auto& x0) {
-    typename std::decay_t<decltype(sys)>::deriv_type d;
-    sys(x0, 0.0, d);
-    return Vec3(d.x.template segment<3>(0));
-  });
+  const Vec3 Wdot_body = initial_angular_acceleration(body);
   EXPECT_GT((Wdot_body - expected).norm(), 1e-3 * expected.norm());
 }
 

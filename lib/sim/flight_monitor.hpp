@@ -1,7 +1,6 @@
-// Internal to the flight runner (flight.cpp, flight_<law>.cpp): the observer of a flight, generic
-// over the system, and the driver that integrates one system with the configured scheme.
-// run_flight (flight.cpp) dispatches on controller.law to fly_<law>, each in its own translation
-// unit (the schemes are instantiated per system type: splitting keeps compile units small).
+// The observer of a flight (FlightMonitor: outputs, metrics, recorded rows, stop conditions),
+// generic over the system, and fly(), which integrates one system with the configured scheme
+// under it. Used by SystemModel (system_model.hpp), so by every law's translation unit.
 #pragma once
 
 #include <algorithm>
@@ -13,17 +12,12 @@
 #include <vector>
 
 #include "varp/sim/flight.hpp"
-#include "varp/sim/systems.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/integrators/registry.hpp"
-#include "varp/loops/ideal_loop.hpp"
-#include "varp/loops/rotor_loop.hpp"
+#include "varp/loops/loop_outputs.hpp"
+#include "varp/model/targets.hpp"
 
 namespace varp::detail {
-
-Summary fly_varp(const Config& cfg, TrajectorySink* sink);      // flight_varp.cpp
-Summary fly_so3_full(const Config& cfg, TrajectorySink* sink);  // flight_so3.cpp
-Summary fly_se3(const Config& cfg, TrajectorySink* sink);       // flight_se3.cpp
 
 inline std::string fmt(double x) {
   std::ostringstream os;
@@ -192,7 +186,8 @@ Summary fly(const Config& cfg, Sys& sys, typename Sys::state_type x, TrajectoryS
   sum.init_v = x.x.template segment<3>(6);
   FlightMonitor<Sys> monitor(cfg, sys, sink, sum);
   try {
-    sum.stats = run_scheme(cfg.sim.integrator, sys, x, 0.0, cfg.sim.tf, integrator_options(cfg.sim), monitor);
+    sum.stats = integrate(cfg.sim.integrator, sys, x, 0.0, cfg.sim.tf, integrator_options(cfg.sim),
+                          ObserverRef<typename Sys::state_type>(monitor));
   } catch (const std::invalid_argument& e) {
     // Unknown names are the integrator's; other invalid options name themselves (sim.rtol, ...).
     const std::string what = e.what();
@@ -212,22 +207,6 @@ Summary fly(const Config& cfg, Sys& sys, typename Sys::state_type x, TrajectoryS
   sum.rhs_evals = sum.stats.rhs_evals;
   monitor.flush();
   return sum;
-}
-
-/// fly() for the system of one law (the plant chosen by cfg): the body of each fly_<law>.
-template <class Law>
-Summary fly_law(const Config& cfg, const Law& law, TrajectorySink* sink) {
-  const State x0 = initial_state(cfg);
-  if (cfg.controller.plant == "rotors") {
-    if (cfg.vehicle.motor_tau > 0.0) {
-      auto sys = make_rotor_loop<Law, true>(cfg, law);
-      return fly(cfg, sys, sys.initial(x0), sink);
-    }
-    auto sys = make_rotor_loop<Law, false>(cfg, law);
-    return fly(cfg, sys, sys.initial(x0), sink);
-  }
-  auto sys = make_ideal_loop(cfg, law);
-  return fly(cfg, sys, sys.initial(x0), sink);
 }
 
 }  // namespace varp::detail

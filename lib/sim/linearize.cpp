@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <type_traits>
+#include <memory>
 
 #include "varp/sim/flight.hpp"
-#include "varp/sim/systems.hpp"
+#include "varp/sim/system.hpp"
 
 namespace varp {
 
@@ -64,33 +64,28 @@ std::string HoverLayout::coordinates() const {
 }
 
 HoverLayout hover_layout(const Config& cfg) {
-  return visit_system(hover_config(cfg), [](auto& sys, const auto& x0) {
-    using Sys = std::decay_t<decltype(sys)>;
-    HoverLayout l;
-    l.reference = Sys::K;
-    l.motors = std::decay_t<decltype(x0)>::kDim - 9 - Sys::K;
-    return l;
-  });
+  const std::unique_ptr<System> sys = make_system(hover_config(cfg));
+  HoverLayout l;
+  l.reference = sys->reference_states();
+  l.motors = sys->motor_states();
+  return l;
 }
 
-// Every law and plant through visit_system (systems.hpp). double-varp on the ideal plant is
+// Every law and plant through the law registry (make_system). double-varp on the ideal plant is
 // IdealLoop<VarpLaw>, whose field is DoubleVarpLoop's (eq. 68) expression for expression, at the
-// same point (hover_state = hover_equilibrium for a 9-dimensional state): the Jacobian is the one
-// of make_loop bit for bit (tests/stability_test.cpp checks it).
+// same point (the hover state is hover_equilibrium for a 9-dimensional state): the Jacobian is the
+// one of make_double_varp_loop bit for bit (tests/sim/linearize_test.cpp checks it).
 Eigen::MatrixXd hover_jacobian(const Config& cfg, double h) {
   const Config c = hover_config(cfg);
-  return visit_system(c, [&](auto& sys, const auto&) -> Eigen::MatrixXd {
-    return lie_jacobian(sys, hover_state(sys, c.target.q), 0.0, h);
-  });
+  const std::unique_ptr<System> sys = make_system(c);
+  return sys->jacobian(sys->hover_state(c.target.q), 0.0, h);
 }
 
 double hover_residual(const Config& cfg) {
   const Config c = hover_config(cfg);
-  return visit_system(c, [&](auto& sys, const auto& x0) -> double {
-    const int n = 3 + std::decay_t<decltype(x0)>::kDim;
-    return local_field(sys, hover_state(sys, c.target.q), 0.0, Eigen::VectorXd::Zero(n))
-        .template lpNorm<Eigen::Infinity>();
-  });
+  const std::unique_ptr<System> sys = make_system(c);
+  return sys->local_field(sys->hover_state(c.target.q), 0.0, Eigen::VectorXd::Zero(3 + sys->dim()))
+      .lpNorm<Eigen::Infinity>();
 }
 
 const std::vector<ControllerVariant>& controller_variants() {

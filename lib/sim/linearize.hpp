@@ -85,7 +85,7 @@ Config hover_config(const Config& cfg);
 State hover_equilibrium(const Config& cfg);
 
 /// The coordinates of the hover linearisation of cfg's system (controller.law, controller.plant,
-/// vehicle.motor_tau; studies/systems.hpp): delta = (dtheta, dW, dq, dv, dz, dw), where dz are the
+/// vehicle.motor_tau; make_system): delta = (dtheta, dW, dq, dv, dz, dw), where dz are the
 /// law's reference-system states (so3-varp-full: the error rotation vector e and W_m, 6) and dw
 /// the motor speeds (rotors plant with vehicle.motor_tau > 0: 4).
 struct HoverLayout {
@@ -100,7 +100,7 @@ HoverLayout hover_layout(const Config& cfg);
 /// Closed-loop Jacobian (hover_layout(cfg).dim() square: 12 for the VARP laws and geometric-se3 on
 /// the ideal plant and on the rotors plant without motor lag, 18 for so3-varp-full, +4 with motor
 /// lag) of cfg's system (controller.law with its options, controller.plant, vehicle.motor_tau) at
-/// its hover point hover_state(sys, q_t) (systems.hpp: R = I, W = 0, q = q_t, v = 0, the reference
+/// its hover point System::hover_state (R = I, W = 0, q = q_t, v = 0, the reference
 /// system at rest there, the motors at the hover speeds). For double-varp on the ideal plant the
 /// system is eq. (68) exactly (IdealLoop<VarpLaw> = DoubleVarpLoop bit for bit), so the result is
 /// the same matrix as lie_jacobian(make_loop(cfg), hover_equilibrium(cfg)).
@@ -128,7 +128,7 @@ struct ControllerVariant {
 /// Every variant available, paper's law first: double-varp/world, double-varp/body (the default
 /// list of `varp stability`), then double-varp-damped, so3-varp-full, geometric-se3 (with
 /// `--variants all` or by name). To add one, append it here (hover_jacobian handles every law
-/// visit_system knows).
+/// the law registry knows).
 const std::vector<ControllerVariant>& controller_variants();
 
 /// "world" | "body".

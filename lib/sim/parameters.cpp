@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "varp/sim/flight.hpp"
+#include "varp/sim/laws.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/integrators/registry.hpp"
@@ -473,17 +474,6 @@ std::vector<ParamSpec> build_table() {
 }
 
 }  // namespace
-
-const std::vector<std::string>& law_names() {
-  static const std::vector<std::string> names{"double-varp", "double-varp-damped", "so3-varp-full",
-                                              "geometric-se3"};
-  return names;
-}
-
-const std::vector<std::string>& plant_names() {
-  static const std::vector<std::string> names{"ideal", "rotors"};
-  return names;
-}
 
 const char* value_hint(ParamType t) {
   switch (t) {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "varp/sim/config.hpp"
+#include "varp/sim/laws.hpp"
 #include "varp/sim/number_text.hpp"
 
 namespace varp {
@@ -49,10 +50,6 @@ struct ParamSpec {
 /// target, disturbance, sim.
 const std::vector<ParamSpec>& param_table();
 
-/// Names accepted by controller.law, in the order of comparisons (the paper's law first).
-const std::vector<std::string>& law_names();
-/// Names accepted by controller.plant.
-const std::vector<std::string>& plant_names();
 
 /// The entry named `name`, or nullptr.
 const ParamSpec* find_param(std::string_view name);

@@ -466,7 +466,7 @@ int run_converge(const std::vector<std::string>& args) {
     cmd.require_out();
     const std::string problem = cmd.vm()["problem"].as<std::string>();
     if (problem == "flight") {
-      Problem<DoubleVarpLoop> P{make_loop(cfg), initial_state(cfg), cfg.sim.tf, false, std::nullopt};
+      Problem<DoubleVarpLoop> P{make_double_varp_loop(cfg), initial_state(cfg), cfg.sim.tf, false, std::nullopt};
       return run_problem(cmd, problem, P, co);
     }
     if (problem == "rigid-body") {

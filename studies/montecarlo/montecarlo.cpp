@@ -1,7 +1,7 @@
 // `varp montecarlo`: N flights of the base configuration with random initial conditions
 // (init.random = true, the distribution of config.hpp / README "Assumptions"); flight i has
 // sim.seed = derive_seed(--seed, i), so its initial state and its random impulses
-// (disturbance.random_*, drawn in make_loop) are a pure function of the study seed and i.
+// (disturbance.random_*, drawn in flight_environment) are a pure function of the study seed and i.
 //
 // Success of a flight: status ok, settled (time_to_target set) and realizable. The study reports
 // the success rate with its 95 % Wilson score interval, the distributions (min, quantiles 0.05,

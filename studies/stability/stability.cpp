@@ -226,7 +226,7 @@ FlightResult fly(const Config& cfg) {
 /// scheme missing from the registry's scheme_info table.
 bool observed_fixed_step(const std::string& scheme, const Config& base) {
   Config c = hover_config(base);
-  DoubleVarpLoop loop = make_loop(c);
+  DoubleVarpLoop loop = make_double_varp_loop(c);
   State x = initial_state(c);
   q(x) = c.target.q + Vec3(1.0, -0.5, 0.3);  // off the equilibrium: a non-trivial field
   W(x) = Vec3(0.2, -0.1, 0.05);
