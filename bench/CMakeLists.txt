@@ -4,6 +4,6 @@ if(NOT VARP_BENCH_SOURCES)
   return()
 endif()
 add_executable(varp_bench ${VARP_BENCH_SOURCES})
-target_link_libraries(varp_bench PRIVATE varp::studies benchmark::benchmark benchmark::benchmark_main
+target_link_libraries(varp_bench PRIVATE varp_cli benchmark::benchmark benchmark::benchmark_main
                       varp_warnings)
 set_target_properties(varp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

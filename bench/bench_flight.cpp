@@ -22,6 +22,7 @@
 #include "varp/integrators/registry.hpp"
 #include "varp/integrators/sundials/sundials.hpp"
 #include "varp/lie/so3.hpp"
+#include "varp/sim/flight.hpp"
 
 namespace {
 

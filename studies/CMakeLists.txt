@@ -5,8 +5,7 @@ file(GLOB VARP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eng
      ${CMAKE_CURRENT_SOURCE_DIR}/converge/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/stability/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/optimize/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/simulate/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp)
 add_library(varp_studies STATIC ${VARP_STUDIES_SOURCES})
 add_library(varp::studies ALIAS varp_studies)
 set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)
@@ -19,6 +18,13 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
 endif()
 
+# The command line: one file per command (not installed; the tests of the command line link it).
+file(GLOB VARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
+target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)
+target_compile_definitions(varp_cli PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+
 add_executable(varp cli/main.cpp)
-target_link_libraries(varp PRIVATE varp::studies varp_warnings)
+target_link_libraries(varp PRIVATE varp_cli varp_warnings)
 set_target_properties(varp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -4,7 +4,7 @@ include(GoogleTest)
 # entry per test case. Tests that drive the `varp` command find it through VARP_EXE.
 function(varp_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE varp::studies GTest::gtest GTest::gtest_main varp_warnings)
+  target_link_libraries(${name} PRIVATE varp_cli GTest::gtest GTest::gtest_main varp_warnings)
   target_compile_definitions(${name} PRIVATE VARP_EXE="$<TARGET_FILE:varp>"
                              VARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} varp)

@@ -17,7 +17,10 @@
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/parameters.hpp"
 #include "run_varp.hpp"
-#include "varp/studies/simulate/simulate.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 
 namespace varp {
 namespace {

@@ -18,6 +18,7 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/sim/ini.hpp"
 
 namespace varp {
 namespace {

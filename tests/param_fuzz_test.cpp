@@ -56,6 +56,7 @@
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
+#include "varp/sim/ini.hpp"
 
 namespace varp {
 namespace {

@@ -60,20 +60,6 @@ void set_param(Config& cfg, const std::string& name, const std::string& value);
 /// Canonical text of one parameter. Unknown name: ConfigError("unknown parameter 'x'").
 std::string get_param(const Config& cfg, const std::string& name);
 
-/// Apply an INI file on top of cfg: `[section]` headers, `key = value` lines, blank lines, whole-line
-/// comments starting with `#` or `;`, and trailing ` # comment`s. cfg is changed only if the whole
-/// file is valid. Errors (ConfigError): `FILE: cannot open config file`,
-/// `FILE:LINE: unknown key 'sim.foo'`, `FILE:LINE: <setter message>`, a key outside a section,
-/// an unknown section, a duplicate key, a line that is not `key = value`.
-void load_ini(Config& cfg, const std::filesystem::path& file);
-
-/// As load_ini, from text; `source` names it in messages (FILE above).
-void load_ini_text(Config& cfg, std::string_view text, const std::string& source);
-
-/// Every parameter as INI text, grouped by section, each key preceded by its doc as a comment;
-/// the scenario is written as a comment. load_ini(to_ini(c)) reproduces every parameter of c
-/// exactly.
-std::string to_ini(const Config& cfg);
 
 /// Semantic checks (ranges, names, the rotor band around hover); throws ConfigError naming the
 /// option, e.g. `--sim.dt: must be positive and finite, got -0.1`.

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/ini.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/sim/text.hpp"
 
@@ -60,28 +61,6 @@ void set_invocation(int argc, const char* const* argv) {
 }
 
 const std::vector<std::string>& invocation() { return invocation_storage(); }
-
-std::string shell_join(const std::vector<std::string>& argv) {
-  std::string out;
-  for (const auto& a : argv) {
-    if (!out.empty()) out += ' ';
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                         "0123456789_./=:,+-@%") == std::string::npos;
-    if (plain) {
-      out += a;
-      continue;
-    }
-    out += '\'';
-    for (const char c : a) {
-      if (c == '\'')
-        out += "'\\''";
-      else
-        out += c;
-    }
-    out += '\'';
-  }
-  return out;
-}
 
 po::options_description config_options() {
   po::options_description d("Configuration (defaults, then --scenario, then --config, then parameter flags)",
@@ -199,6 +178,11 @@ std::optional<std::filesystem::path> RunCommand::config_file() const {
 }
 
 bool RunCommand::quiet() const { return vm_.count("quiet") > 0; }
+
+engine::RunRecord RunCommand::run_record() const {
+  const auto cf = config_file();
+  return {name_, invocation(), cf ? cf->string() : std::string()};
+}
 
 std::string RunCommand::usage() const {
   // One description holding every group, so that the columns line up across groups.

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "varp/sim/config.hpp"
+#include "varp/studies/engine/run_record.hpp"
 
 namespace varp::cli {
 
@@ -41,9 +42,6 @@ struct UsageError : std::runtime_error {
 /// The process's command line (set once by main), for manifests.
 void set_invocation(int argc, const char* const* argv);
 const std::vector<std::string>& invocation();
-
-/// argv as one line a POSIX shell would split back into argv (arguments quoted where needed).
-std::string shell_join(const std::vector<std::string>& argv);
 
 /// --config FILE and --scenario NAME.
 po::options_description config_options();
@@ -93,6 +91,8 @@ class RunCommand {
   /// --config, if given.
   std::optional<std::filesystem::path> config_file() const;
   bool quiet() const;
+  /// The record of this run for its manifest: the command, the process's command line, --config.
+  engine::RunRecord run_record() const;
 
   /// The --help text.
   std::string usage() const;

@@ -1,17 +1,24 @@
-// The study subcommands of `varp` (one file each: converge.cpp, stability.cpp, montecarlo.cpp,
-// sweep.cpp, compare.cpp, optimize.cpp). Each takes the arguments after its name and returns the exit code (cli.hpp).
+// The subcommands of `varp`, one file each (cmd_<name>.cpp): each turns its flags into the typed
+// options of its study, runs it through the library (varp::studies), writes its files and prints
+// one summary line. Each takes the arguments after its name and returns the exit code
+// (command.hpp).
 #pragma once
 
 #include <string>
 #include <vector>
 
-namespace varp {
+namespace varp::cli {
 
-int run_converge(const std::vector<std::string>& args);
-int run_stability(const std::vector<std::string>& args);
-int run_montecarlo(const std::vector<std::string>& args);
-int run_sweep(const std::vector<std::string>& args);
-int run_compare(const std::vector<std::string>& args);  // compare.cpp
-int run_optimize(const std::vector<std::string>& args);  // optimize.cpp
+using Args = std::vector<std::string>;
 
-}  // namespace varp
+int simulate_command(const Args& args);    // cmd_simulate.cpp
+int scenarios_command(const Args& args);   // cmd_simulate.cpp
+int reproduce_command(const Args& args);   // cmd_reproduce.cpp
+int converge_command(const Args& args);    // cmd_converge.cpp
+int stability_command(const Args& args);   // cmd_stability.cpp
+int montecarlo_command(const Args& args);  // cmd_montecarlo.cpp
+int sweep_command(const Args& args);       // cmd_sweep.cpp
+int compare_command(const Args& args);     // cmd_compare.cpp
+int optimize_command(const Args& args);    // cmd_optimize.cpp
+
+}  // namespace varp::cli

@@ -5,10 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "varp/studies/cli/command.hpp"
-#include "varp/studies/reproduce/reproduce.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "command.hpp"
+#include "commands.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/version.hpp"
 
@@ -22,15 +20,15 @@ struct Command {
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list{
-      {"simulate", "fly one flight; write its trajectory, summary, config and manifest", varp::run_simulate},
-      {"scenarios", "list the scenario catalog (the paper's experiments)", varp::run_scenarios},
-      {"reproduce", "reproduce the paper's figures from the catalog", varp::run_reproduce},
-      {"converge", "convergence study: error against dt or tolerance, orders, work-precision", varp::run_converge},
-      {"stability", "largest stable step, linearised hover, gain maps, basins of attraction", varp::run_stability},
-      {"montecarlo", "random-initial-condition flights: success rate and distributions", varp::run_montecarlo},
-      {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::run_sweep},
-      {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::run_compare},
-      {"optimize", "NLopt search of the gains: time to target and effort under rotor limits", varp::run_optimize},
+      {"simulate", "fly one flight; write its trajectory, summary, config and manifest", varp::cli::simulate_command},
+      {"scenarios", "list the scenario catalog (the paper's experiments)", varp::cli::scenarios_command},
+      {"reproduce", "reproduce the paper's figures from the catalog", varp::cli::reproduce_command},
+      {"converge", "convergence study: error against dt or tolerance, orders, work-precision", varp::cli::converge_command},
+      {"stability", "largest stable step, linearised hover, gain maps, basins of attraction", varp::cli::stability_command},
+      {"montecarlo", "random-initial-condition flights: success rate and distributions", varp::cli::montecarlo_command},
+      {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::cli::sweep_command},
+      {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::cli::compare_command},
+      {"optimize", "NLopt search of the gains: time to target and effort under rotor limits", varp::cli::optimize_command},
   };
   return list;
 }

@@ -29,11 +29,14 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -190,7 +193,9 @@ std::string markdown(const std::vector<std::string>& laws, const std::vector<Fli
 
 }  // namespace
 
-int run_compare(const std::vector<std::string>& args) {
+namespace cli {
+
+int compare_command(const std::vector<std::string>& args) {
   return cli::guarded("compare", [&]() -> int {
     cli::RunCommand cmd(
         "compare", "--out DIR [--laws L,...] [--plant P] [--scenarios S,...] [--montecarlo N] [options]",
@@ -310,7 +315,7 @@ int run_compare(const std::vector<std::string>& args) {
             if (f.name != f.scenario) continue;  // the random-initial-condition flights: table only
             Config c = f.cfg;
             c.controller.law = law;
-            write_flight(dir.path() / "flights" / f.name / law, c, "compare");
+            engine::write_flight(dir.path() / "flights" / f.name / law, c, engine::RunRecord{"compare", cli::invocation(), ""});
           }
       }
       write_file_atomic(dir.path() / "compare.csv", csv);
@@ -318,7 +323,7 @@ int run_compare(const std::vector<std::string>& args) {
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
       write_file_atomic(dir.path() / "manifest.json",
-                        manifest_json("compare", base, files, cf ? cf->string() : std::string()));
+                        engine::manifest_json(cmd.run_record(), base, files));
       dir.commit();
       if (!cmd.quiet()) {
         std::size_t ok = 0;
@@ -332,5 +337,7 @@ int run_compare(const std::vector<std::string>& args) {
     return cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -23,16 +23,18 @@
 #include <sstream>
 
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/cli/commands.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/integrators/order_fit.hpp"
 #include "varp/integrators/registry.hpp"
 #include "varp/loops/rigid_body.hpp"
 #include "varp/loops/so3_varp_loop.hpp"
 #include "varp/version.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/text.hpp"
 
 namespace varp {
 
@@ -421,7 +423,7 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
     JsonWriter j;
     j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
     j.key("study").value("converge").key("problem").value(problem_name);
-    j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
+    j.key("command").value(text::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
     j.key("seed").value(co.seed).key("jobs").value(study::resolve_jobs(co.jobs));
     j.key("mpi_ranks").value(study::mpi_size());
     j.key("evaluated").value(ev.evaluated()).key("resumed").value(ev.resumed());
@@ -440,7 +442,9 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
 
 }  // namespace
 
-int run_converge(const std::vector<std::string>& args) {
+namespace cli {
+
+int converge_command(const std::vector<std::string>& args) {
   return cli::guarded("converge", [&]() -> int {
     cli::RunCommand cmd(
         "converge", "--out DIR [options]",
@@ -501,5 +505,7 @@ int run_converge(const std::vector<std::string>& args) {
     throw ConfigError("--problem: unknown problem '" + problem + "' (valid: flight, rigid-body, so3-varp)");
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -26,14 +26,18 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/model/random.hpp"
 #include "varp/version.hpp"
+#include "varp/sim/text.hpp"
 
 namespace varp {
 
@@ -146,7 +150,7 @@ std::string replay_command(const Config& base, const std::string& seed) {
   argv.push_back("--sim.seed=" + seed);
   argv.push_back("--out");
   argv.push_back("replay");
-  return cli::shell_join(argv);
+  return text::shell_join(argv);
 }
 
 void write_distribution(JsonWriter& j, std::vector<double> v, const char* population) {
@@ -179,7 +183,9 @@ std::string g4(double x) {
 
 }  // namespace
 
-int run_montecarlo(const std::vector<std::string>& args) {
+namespace cli {
+
+int montecarlo_command(const std::vector<std::string>& args) {
   return cli::guarded("montecarlo", [&]() -> int {
     cli::RunCommand cmd(
         "montecarlo", "--out DIR [--samples N] [--seed S] [--jobs N] [options]",
@@ -302,10 +308,8 @@ int run_montecarlo(const std::vector<std::string>& args) {
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
       write_file_atomic(dir.path() / "manifest.json",
-                        manifest_json("montecarlo", base,
-                                      {"samples.csv", "summary.json", "failures.csv", "config.ini",
-                                       "manifest.json"},
-                                      cf ? cf->string() : std::string()));
+                        engine::manifest_json(cmd.run_record(), base, {"samples.csv", "summary.json", "failures.csv", "config.ini",
+                                       "manifest.json"}));
       dir.commit();
       if (!cmd.quiet())
         std::cout << "montecarlo: " << n << " flights, " << successes << " successes: success rate "
@@ -317,5 +321,7 @@ int run_montecarlo(const std::vector<std::string>& args) {
     return cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -57,11 +57,14 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -666,7 +669,9 @@ Aggregates summarise(const std::vector<FlightResult>& rs, const ObjectiveSpec& o
 
 }  // namespace
 
-int run_optimize(const std::vector<std::string>& args) {
+namespace cli {
+
+int optimize_command(const std::vector<std::string>& args) {
   return cli::guarded("optimize", [&]() -> int {
     cli::RunCommand cmd(
         "optimize", "--out DIR [--params P[=LO:HI],...] [--scenarios S,...] [--algorithm A] [--budget N] [options]",
@@ -1025,7 +1030,7 @@ int run_optimize(const std::vector<std::string>& args) {
       files.push_back("manifest.json");
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
-      write_file_atomic(dir.path() / "manifest.json", manifest_json("optimize", base, files, cf ? cf->string() : std::string()));
+      write_file_atomic(dir.path() / "manifest.json", engine::manifest_json(cmd.run_record(), base, files));
       dir.commit();
       if (!best.feasible())
         std::cerr << "varp optimize: warning: no feasible point found in " << search_evals
@@ -1038,5 +1043,7 @@ int run_optimize(const std::vector<std::string>& args) {
     return cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

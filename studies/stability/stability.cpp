@@ -29,12 +29,15 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/linearize.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/integrators/integrate_const.hpp"
@@ -846,7 +849,9 @@ Settings read_settings(const cli::RunCommand& cmd, const Config& base) {
 
 }  // namespace
 
-int run_stability(const std::vector<std::string>& args) {
+namespace cli {
+
+int stability_command(const std::vector<std::string>& args) {
   return cli::guarded("stability", [&]() -> int {
     cli::RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kAbout);
     auto& o = cmd.own_options();
@@ -966,7 +971,7 @@ int run_stability(const std::vector<std::string>& args) {
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
       write_file_atomic(dir.path() / "manifest.json",
-                        manifest_json("stability", base, files, cf ? cf->string() : std::string()));
+                        engine::manifest_json(cmd.run_record(), base, files));
       dir.commit();
     }
     ev.finish();
@@ -977,5 +982,7 @@ int run_stability(const std::vector<std::string>& args) {
     return cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -37,11 +37,14 @@
 #include <vector>
 
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -410,7 +413,9 @@ std::string point_text(const Design& d, std::size_t k) {
 
 }  // namespace
 
-int run_sweep(const std::vector<std::string>& args) {
+namespace cli {
+
+int sweep_command(const std::vector<std::string>& args) {
   return cli::guarded("sweep", [&]() -> int {
     cli::RunCommand cmd(
         "sweep", "--method M --out DIR [method options] [--responses R,...] [options]",
@@ -540,8 +545,7 @@ int run_sweep(const std::vector<std::string>& args) {
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
       write_file_atomic(dir.path() / "manifest.json",
-                        manifest_json("sweep", base, {"sweep.csv", "summary.json", "config.ini", "manifest.json"},
-                                      cf ? cf->string() : std::string()));
+                        engine::manifest_json(cmd.run_record(), base, {"sweep.csv", "summary.json", "config.ini", "manifest.json"}));
       dir.commit();
       if (!cmd.quiet())
         std::cout << "sweep: " << rows.size() << " evaluations (" << method << " over " << names_of(d.params)
@@ -552,5 +556,7 @@ int run_sweep(const std::vector<std::string>& args) {
     return cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -4,7 +4,6 @@
 // OUT/<study>/, each with its figures (studies/plots/<plot>.py); and the report OUT/README.md
 // (studies/plots/report.py). --quick shrinks the studies (the report test). Everything is built
 // in a temporary tree beside OUT and moved into OUT when complete (see run_reproduce).
-#include "varp/studies/reproduce/reproduce.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -15,12 +14,16 @@
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
+#include "varp/studies/cli/commands.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/studies/simulate/simulate.hpp"
-#include "varp/studies/cli/commands.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/summary_json.hpp"
+#include "varp/sim/trajectory_csv.hpp"
+#include "varp/studies/engine/run_record.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/version.hpp"
+#include "varp/sim/flight.hpp"
 
 namespace varp {
 
@@ -113,10 +116,10 @@ fs::path plots_dir() {
 /// matplotlib, README). Throws, naming the script, if it fails.
 void run_plot(const std::string& script, const std::vector<std::string>& args) {
   const fs::path path = plots_dir() / script;
-  std::string cmd = "/usr/bin/python3 " + cli::shell_join({path.string()});
+  std::string cmd = "/usr/bin/python3 " + text::shell_join({path.string()});
   for (const auto& a : args) {
     cmd += ' ';
-    cmd += cli::shell_join({a});
+    cmd += text::shell_join({a});
   }
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
@@ -146,30 +149,30 @@ const std::vector<ReproStudy>& reproduce_studies() {
   static const std::vector<ReproStudy> list{
       {{"converge", "--problem", "rigid-body", "--init.omega=1,0.5,2", "--init.rotvec=0.3,-0.2,0.1",
         "--sim.tf=2"},
-       "converge-rigid-body", run_converge, "plot_converge.py"},
+       "converge-rigid-body", cli::converge_command, "plot_converge.py"},
       {{"converge", "--scenario", "impulse-double", "--sim.tf=12", "--disturbance.duration=0.05",
         "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
-       "converge-flight", run_converge, "plot_converge.py"},
+       "converge-flight", cli::converge_command, "plot_converge.py"},
       {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
-       run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+       cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
         "hover,drag"},
-       "stability-notes-gains", run_stability, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+       "stability-notes-gains", cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
-       run_stability, "plot_stability.py",
+       cli::stability_command, "plot_stability.py",
        {"--x=gains.C1=1:8:4", "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
       {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
-       run_montecarlo, "plot_montecarlo.py", {"--samples=40"}},
+       cli::montecarlo_command, "plot_montecarlo.py", {"--samples=40"}},
       {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
         "--trajectories"},
-       "compare", run_compare, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
+       "compare", cli::compare_command, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
       // Gains optimised over the whole catalog on both plants (README "Optimisation"): the optimum
       // under rotor limits and motor lag against the paper's idealised loop.
       {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
-       "optimize-ideal", run_optimize, "plot_optimize.py",
+       "optimize-ideal", cli::optimize_command, "plot_optimize.py",
        {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
       {{"optimize", "--controller.plant=rotors", "--budget", "600", "--pareto", "5", "--validate", "50"},
-       "optimize-rotors", run_optimize, "plot_optimize.py",
+       "optimize-rotors", cli::optimize_command, "plot_optimize.py",
        {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
   };
   return list;
@@ -202,7 +205,7 @@ void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunComm
   OutputDir paper(dir);
   const auto cf = cmd.config_file();
   for (auto& r : rows) {
-    r.s = write_flight(paper.path() / r.sc.name, r.cfg, "reproduce", cf ? cf->string() : std::string());
+    r.s = engine::write_flight(paper.path() / r.sc.name, r.cfg, engine::RunRecord{"reproduce", cli::invocation(), cf ? cf->string() : std::string()});
     r.eq26 = run_flight(with_eq26_spins(r.cfg));
     if (!cmd.quiet())
       std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
@@ -212,7 +215,7 @@ void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunComm
   write_file_atomic(paper.path() / "summary.md", summary_md(rows));
   JsonWriter j;
   j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
-  j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
+  j.key("command").value(text::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
   j.key("scenarios").begin_array(true);
   for (const auto& r : rows) j.value(r.sc.name);
   j.end_array().end_object();
@@ -231,7 +234,7 @@ void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::
     return c;
   };
   const std::vector<std::string> sub = command(dir), user = command(shown);
-  if (!quiet) std::cerr << "  varp " << cli::shell_join(user) << "\n";
+  if (!quiet) std::cerr << "  varp " << text::shell_join(user) << "\n";
   const std::vector<std::string> saved = cli::invocation();
   const auto set = [](const std::vector<std::string>& argv) {
     std::vector<const char*> c;
@@ -244,7 +247,7 @@ void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::
   const int rc = st.run({sub.begin() + 1, sub.end()});
   set(saved);
   if (rc != cli::exit_ok)
-    throw std::runtime_error("the study 'varp " + cli::shell_join(user) + "' failed (exit " +
+    throw std::runtime_error("the study 'varp " + text::shell_join(user) + "' failed (exit " +
                              std::to_string(rc) + ")");
 }
 
@@ -266,7 +269,9 @@ void check_entries(const fs::path& out, bool studies) {
 // removes the temporary tree a killed run left. Entries of OUT that the run does not write (OUT/bench
 // from scripts/bench.sh, study directories under --no-studies) stay as they are, and the report
 // sees them. A killed run's studies are not resumed: their logs lived in its temporary tree.
-int run_reproduce(const std::vector<std::string>& args) {
+namespace cli {
+
+int reproduce_command(const std::vector<std::string>& args) {
   return cli::guarded("reproduce", [&]() -> int {
     cli::RunCommand cmd("reproduce", "[--out DIR] [options]",
                         "Reproduce the paper's experiments: every catalog scenario (varp scenarios) is "
@@ -337,5 +342,7 @@ int run_reproduce(const std::vector<std::string>& args) {
     return failed ? cli::exit_flight_stopped : cli::exit_ok;
   });
 }
+
+}  // namespace cli
 
 }  // namespace varp

@@ -1,0 +1,124 @@
+#include "varp/sim/ini.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/version.hpp"
+
+namespace varp {
+
+namespace {
+using text::trim;
+std::string squote(std::string_view s) { return text::quoted(s); }
+std::string joined(const std::vector<std::string>& v) { return text::join(v); }
+/// The pieces of s between separators, untrimmed ("a,,b" -> a, "", b).
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = s.find(sep, start);
+    parts.push_back(s.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start));
+    if (k == std::string_view::npos) return parts;
+    start = k + 1;
+  }
+}
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// INI files
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> section_names() {
+  std::vector<std::string> s;
+  for (const auto& p : param_table()) {
+    const std::string sec = p.section();
+    if (std::find(s.begin(), s.end(), sec) == s.end()) s.push_back(sec);
+  }
+  return s;
+}
+
+}  // namespace
+
+void load_ini_text(Config& cfg, std::string_view text, const std::string& source) {
+  Config c = cfg;
+  const std::vector<std::string> sections = section_names();
+  std::string section;
+  std::map<std::string, int> first_line;
+  int lineno = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
+  for (const std::string_view raw : split(text, '\n')) {
+    ++lineno;
+    std::string_view line = trim(raw);
+    if (line.empty() || line.front() == '#' || line.front() == ';') continue;
+    const std::string where = source + ":" + std::to_string(lineno) + ": ";
+    if (line.front() == '[') {
+      if (line.back() != ']') throw ConfigError(where + "expected '[section]', got " + squote(line));
+      const std::string name(trim(line.substr(1, line.size() - 2)));
+      if (std::find(sections.begin(), sections.end(), name) == sections.end())
+        throw ConfigError(where + "unknown section " + squote(name) + " (valid: " + joined(sections) + ")");
+      section = name;
+      continue;
+    }
+    // A '#' never occurs in a value: everything after it is a comment.
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = trim(line.substr(0, hash));
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos)
+      throw ConfigError(where + "expected 'key = value', got " + squote(line));
+    const std::string key(trim(line.substr(0, eq)));
+    const std::string value(trim(line.substr(eq + 1)));
+    if (key.empty()) throw ConfigError(where + "missing key before '=' in " + squote(line));
+    if (section.empty())
+      throw ConfigError(where + "key " + squote(key) +
+                        " outside a section (put it under a [section] header, e.g. [sim])");
+    const std::string full = section + "." + key;
+    const ParamSpec* p = find_param(full);
+    if (!p) throw ConfigError(where + "unknown key " + squote(full));
+    if (const auto it = first_line.find(full); it != first_line.end())
+      throw ConfigError(where + "duplicate key " + squote(full) + " (first set on line " +
+                        std::to_string(it->second) + ")");
+    first_line.emplace(full, lineno);
+    try {
+      p->set(c, value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(where + e.what());
+    }
+  }
+  cfg = std::move(c);
+}
+
+void load_ini(Config& cfg, const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw ConfigError(file.string() + ": cannot open config file (it is a directory)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string() + ": cannot open config file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(file.string() + ": cannot read config file");
+  load_ini_text(cfg, ss.str(), file.string());
+}
+
+std::string to_ini(const Config& cfg) {
+  std::string out;
+  out += "# varp configuration (varp " VARP_VERSION "): every parameter; use with --config FILE.\n";
+  out += "# scenario: " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
+  std::string section;
+  for (const auto& p : param_table()) {
+    if (p.section() != section) {
+      section = p.section();
+      out += "\n[" + section + "]\n";
+    }
+    out += "# " + p.doc + "\n";
+    const std::string value = p.get(cfg);
+    out += p.key() + (value.empty() ? " =\n" : " = " + value + "\n");
+  }
+  return out;
+}
+
+}  // namespace varp

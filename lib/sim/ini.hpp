@@ -1,0 +1,28 @@
+// INI files of parameters: `[section]` then `key = value`, the same names as the command line's
+// --section.key. A run's config.ini (to_ini) is accepted unchanged by --config.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "varp/sim/config.hpp"
+
+namespace varp {
+
+/// Apply an INI file on top of cfg: `[section]` headers, `key = value` lines, blank lines, whole-line
+/// comments starting with `#` or `;`, and trailing ` # comment`s. cfg is changed only if the whole
+/// file is valid. Errors (ConfigError): `FILE: cannot open config file`,
+/// `FILE:LINE: unknown key 'sim.foo'`, `FILE:LINE: <setter message>`, a key outside a section,
+/// an unknown section, a duplicate key, a line that is not `key = value`.
+void load_ini(Config& cfg, const std::filesystem::path& file);
+
+/// As load_ini, from text; `source` names it in messages (FILE above).
+void load_ini_text(Config& cfg, std::string_view text, const std::string& source);
+
+/// Every parameter as INI text, grouped by section, each key preceded by its doc as a comment;
+/// the scenario is written as a comment. load_ini(to_ini(c)) reproduces every parameter of c
+/// exactly.
+std::string to_ini(const Config& cfg);
+
+}  // namespace varp

@@ -1,0 +1,78 @@
+#include "varp/sim/summary_json.hpp"
+
+#include "varp/sim/json_writer.hpp"
+#include "varp/version.hpp"
+
+namespace varp {
+
+namespace {
+
+void vec3_value(JsonWriter& j, const Vec3& v) { j.numbers(v.data(), 3); }
+
+void string_or_null(JsonWriter& j, const std::string& s) {
+  if (s.empty())
+    j.null();
+  else
+    j.value(s);
+}
+
+}  // namespace
+
+std::string summary_json(const Config& cfg, const Summary& s) {
+  JsonWriter j;
+  j.begin_object();
+  j.key("status").value(to_string(s.status));
+  j.key("reason").value(s.reason);
+  j.key("t_end").value(s.t_end);
+  j.key("time_to_target").value(s.time_to_target);
+  j.key("first_arrival").value(s.first_arrival);
+  j.key("final_distance").value(s.final_distance);
+  j.key("targets_reached").value(s.targets_reached);
+  j.key("max_tilt_deg").value(s.max_tilt_deg);
+  j.key("peak_effort").value(s.peak_effort);
+  j.key("integrated_effort").value(s.integrated_effort);
+  j.key("min_rotor_speed").value(s.min_rotor_speed);
+  j.key("max_rotor_speed").value(s.max_rotor_speed);
+  j.key("realizable").value(s.realizable);
+  j.key("unrealizable_time").value(s.unrealizable_time);
+  j.key("max_hdot_torque").value(s.max_hdot_torque);
+  j.key("max_orthogonality_defect").value(s.max_orthogonality_defect);
+  j.key("law").value(s.law.empty() ? cfg.controller.law : s.law);
+  j.key("plant").value(s.plant.empty() ? cfg.controller.plant : s.plant);
+  j.key("saturation_time");
+  j.numbers(s.saturation_time.data(), 4);
+  j.key("max_saturation_time").value(s.max_saturation_time());
+  j.key("max_torque_error").value(s.max_torque_error);
+  j.key("max_thrust_error").value(s.max_thrust_error);
+  j.key("met_target").value(s.met_target());
+  j.key("itae").value(s.itae);
+  j.key("band_violation").value(s.limits.band_violation);
+  j.key("min_w2").value(s.limits.min_w2);
+  j.key("min_r33").value(s.limits.min_r33);
+  j.key("steps").value(s.steps);
+  j.key("rhs_evals").value(s.rhs_evals);
+  j.key("stats").begin_object();
+  j.key("steps").value(s.stats.steps);
+  j.key("rhs_evals").value(s.stats.rhs_evals);
+  j.key("rejected").value(s.stats.rejected);
+  j.key("projections").value(s.stats.projections);
+  j.key("chart_switches").value(s.stats.chart_switches);
+  j.key("t_end").value(s.stats.t_end);
+  j.key("stopped").value(s.stats.stopped);
+  j.end_object();
+  j.key("integrator").value(s.integrator.empty() ? cfg.sim.integrator : s.integrator);
+  j.key("init_rotvec");
+  vec3_value(j, s.init_rotvec);
+  j.key("init_omega");
+  vec3_value(j, s.init_omega);
+  j.key("init_v");
+  vec3_value(j, s.init_v);
+  j.key("scenario");
+  string_or_null(j, cfg.scenario);
+  j.key("version").value(VARP_VERSION);
+  j.key("seed").value(cfg.sim.seed);
+  j.end_object();
+  return j.str();
+}
+
+}  // namespace varp
