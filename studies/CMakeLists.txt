@@ -5,7 +5,8 @@ file(GLOB VARP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eng
      ${CMAKE_CURRENT_SOURCE_DIR}/converge/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/stability/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/optimize/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_options.cpp)
 add_library(varp_studies STATIC ${VARP_STUDIES_SOURCES})
 add_library(varp::studies ALIAS varp_studies)
 set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)

@@ -1,6 +1,6 @@
 // A seeded fuzz test of the parameter parser, in process and through the code `varp` runs: INI text
 // through load_ini_text (what --config FILE reads), argument vectors through cli::RunCommand::parse,
-// then what a subcommand checks before it flies (study::read_common_options and read_samples for a
+// then what a subcommand checks before it flies (cli::read_common_options and read_samples for a
 // study, require_out, validate). Inputs are valid seeds (to_ini of the default configuration and of
 // every catalog scenario, typical command lines) with structured mutations: lines and arguments
 // dropped, duplicated, swapped, split or joined, keys and option names misspelt, values cut or
@@ -53,6 +53,7 @@
 #include "varp/studies/cli/command.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -1063,15 +1064,15 @@ std::string po_error_problem(const po::error& e, const std::vector<std::string>&
 
 /// What a subcommand does with its arguments before it flies; throws what it throws. stage tells
 /// where it stopped. Returns false for --help.
-bool run_argv(const ArgvCase& c, std::string& stage, Config& cfg, study::CommonStudyOptions& common) {
+bool run_argv(const ArgvCase& c, std::string& stage, Config& cfg, cli::CommonStudyOptions& common) {
   cli::RunCommand cmd(c.study ? "montecarlo" : "simulate", "--out DIR [options]", "fuzzed");
-  if (c.study) study::add_common_options(cmd.own_options(), 100);
+  if (c.study) cli::add_common_options(cmd.own_options(), 100);
   stage = "parse";
   if (!cmd.parse(c.args)) return false;
   stage = "study";
   if (c.study) {
-    common = study::read_common_options(cmd.vm());
-    (void)study::read_samples(cmd.vm());
+    common = cli::read_common_options(cmd.vm());
+    (void)cli::read_samples(cmd.vm());
   }
   stage = "out";
   (void)cmd.require_out();
@@ -1083,7 +1084,7 @@ bool run_argv(const ArgvCase& c, std::string& stage, Config& cfg, study::CommonS
 
 /// "" if every number given to an accepted command line reads as strtod/strtoull read it.
 std::string accepted_values_problem(const std::vector<std::string>& args, const Config& cfg,
-                                    const study::CommonStudyOptions& common, bool study, Tally& tally) {
+                                    const cli::CommonStudyOptions& common, bool study, Tally& tally) {
   for (const auto& [name, value] : option_values(args)) {
     if (const ParamSpec* p = find_param(name))
       if (auto problem = value_oracle_problem(cfg, *p, value, tally); !problem.empty()) return problem;
@@ -1115,7 +1116,7 @@ std::string describe(const ArgvCase& c) {
 std::string check_argv_case(const ArgvCase& c, Tally& tally) {
   std::string stage;
   Config cfg;
-  study::CommonStudyOptions common;
+  cli::CommonStudyOptions common;
   std::string problem;
   try {
     if (!run_argv(c, stage, cfg, common)) return "";  // --help

@@ -28,7 +28,7 @@ namespace varp {
 namespace {
 
 namespace fs = std::filesystem;
-using study::Evaluator;
+using engine::Evaluator;
 
 std::string read_file(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   // temporary directories behind without a word; ignored, the write fails with EFBIG like any
   // other write error (a full disk), which the writers report and clean up after.
   std::signal(SIGXFSZ, SIG_IGN);
-  varp::study::mpi_init(&argc, &argv);
+  varp::engine::mpi_init(&argc, &argv);
   varp::cli::set_invocation(argc, argv);
   if (argc < 2) {
     usage(std::cerr);

@@ -16,7 +16,7 @@
 // flights/<scenario>/<law>/ for every catalog scenario (not the random flights), the files of
 // `varp simulate` (trajectory.csv, summary.json, config.ini, manifest.json), flown again after
 // the table by rank 0 (the same flights: each summary equals its compare.csv row). Parallel and resumable through
-// study::Evaluator (--jobs, MPI), with the same results for any thread or rank count.
+// engine::Evaluator (--jobs, MPI), with the same results for any thread or rank count.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +37,7 @@
 #include "varp/sim/summary_json.hpp"
 #include "varp/sim/trajectory_csv.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -218,12 +219,12 @@ int compare_command(const std::vector<std::string>& args) {
          "catalog scenario the random-initial-condition flights start from")
         ("trajectories", po::bool_switch()->default_value(false),
          "also write DIR/flights/<scenario>/<law>/ (as varp simulate) for the catalog scenarios");
-    study::add_common_options(cmd.own_options());
+    cli::add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return cli::exit_ok;
     const po::variables_map& vm = cmd.vm();
     if (vm.count("scenario"))
       throw ConfigError("--scenario: not used by compare (use --scenarios and --montecarlo-scenario)");
-    const study::CommonStudyOptions common = study::read_common_options(vm);
+    const cli::CommonStudyOptions common = cli::read_common_options(vm);
     const fs::path out = cmd.require_out();
 
     std::vector<std::string> laws = law_names();
@@ -293,7 +294,7 @@ int compare_command(const std::vector<std::string>& args) {
     if (n_mc > 0) fingerprint += "[montecarlo]\n" + to_ini(flights.back().cfg);
 
     const std::size_t F = flights.size();
-    study::Evaluator ev("compare", out, fingerprint, common.jobs, !cmd.quiet());
+    engine::Evaluator ev("compare", out, fingerprint, common.jobs, !cmd.quiet());
     const std::vector<std::string> rows = ev.run("flights", laws.size() * F, [&](std::size_t k) {
       const std::string& law = laws[k / F];
       const Flight& f = flights[k % F];
@@ -302,7 +303,7 @@ int compare_command(const std::vector<std::string>& args) {
       return row_of(law, f, run_flight(c), plant);
     });
 
-    if (study::is_root()) {
+    if (engine::is_root()) {
       std::string csv = joined(columns(), ",") + "\n";
       for (const auto& r : rows) csv += r + "\n";
       const std::string md = markdown(laws, flights, rows, base, n_mc);

@@ -27,6 +27,7 @@
 #include "varp/sim/flight.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/integrators/order_fit.hpp"
 #include "varp/integrators/registry.hpp"
@@ -217,7 +218,7 @@ std::string equilibrium_hint(const std::string& problem) {
 
 template <class Sys>
 int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Problem<Sys>& P,
-                const study::CommonStudyOptions& co) {
+                const cli::CommonStudyOptions& co) {
   if (starts_at_equilibrium(P))
     throw ConfigError("--problem " + problem_name +
                       ": the initial state is an equilibrium (the vector field is 0 at t = 0 and nothing "
@@ -280,7 +281,7 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
   for (const auto& s : schemes) fp << s << ",";
   fp << "\ndts=" << vm["dts"].as<std::string>() << "\ntols=" << vm["tols"].as<std::string>()
      << "\nrepeats=" << repeats << "\n" << to_ini(cfg);
-  study::Evaluator ev("converge", cmd.require_out(), fp.str(), co.jobs, !cmd.quiet());
+  engine::Evaluator ev("converge", cmd.require_out(), fp.str(), co.jobs, !cmd.quiet());
 
   // Row: scheme,kind,h,error,steps,rhs_evals,rejected,projections,chart_switches,orth_defect,
   //      energy_drift,status,wall_s
@@ -320,7 +321,7 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
     return row;
   });
 
-  if (!study::is_root()) {
+  if (!engine::is_root()) {
     ev.finish();
     return cli::exit_ok;
   }
@@ -424,8 +425,8 @@ int run_problem(cli::RunCommand& cmd, const std::string& problem_name, const Pro
     j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
     j.key("study").value("converge").key("problem").value(problem_name);
     j.key("command").value(text::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
-    j.key("seed").value(co.seed).key("jobs").value(study::resolve_jobs(co.jobs));
-    j.key("mpi_ranks").value(study::mpi_size());
+    j.key("seed").value(co.seed).key("jobs").value(engine::resolve_jobs(co.jobs));
+    j.key("mpi_ranks").value(engine::mpi_size());
     j.key("evaluated").value(ev.evaluated()).key("resumed").value(ev.resumed());
     j.key("note").value("wall_s_median in work_precision.csv is a measurement (it varies run to run and with --jobs); every other column is reproducible");
     j.end_object();
@@ -462,9 +463,9 @@ int converge_command(const std::vector<std::string>& args) {
         ("tols", cli::po::value<std::string>()->default_value("1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10"),
          "tolerances (rtol = atol) of the adaptive schemes")
         ("repeats", cli::po::value<int>()->default_value(3), "timed repetitions per run (median)");
-    study::add_common_options(cmd.own_options());
+    cli::add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return cli::exit_ok;
-    const study::CommonStudyOptions co = study::read_common_options(cmd.vm());
+    const cli::CommonStudyOptions co = cli::read_common_options(cmd.vm());
     Config& cfg = cmd.config();
     validate(cfg);
     cmd.require_out();

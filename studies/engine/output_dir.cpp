@@ -143,7 +143,7 @@ void recover_one(const fs::path& out, const fs::path& tmp, const fs::path& old) 
 }  // namespace
 
 void recover_stale_siblings(const fs::path& out) {
-  if (!study::is_root()) return;
+  if (!engine::is_root()) return;
   const std::string name = out.filename().string();
   const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   std::vector<pid_t> pids;

@@ -10,28 +10,13 @@
 // is refused.
 #pragma once
 
-#include <boost/program_options.hpp>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
-namespace varp::study {
-
-namespace po = boost::program_options;
-
-/// The options every study has, with one spelling: --jobs, --seed (and --samples where sampled).
-struct CommonStudyOptions {
-  int jobs = 0;              // --jobs N: threads per process (0 = all cores)
-  std::uint64_t seed = 1;    // --seed S: the study seed
-};
-
-/// Adds --jobs and --seed to `opts` (and --samples N with the given default if samples_default > 0).
-void add_common_options(po::options_description& opts, std::size_t samples_default = 0);
-/// Reads them back (validated: --jobs >= 0, --samples >= 1). Throws ConfigError naming the option.
-CommonStudyOptions read_common_options(const po::variables_map& vm);
-std::size_t read_samples(const po::variables_map& vm);
+namespace varp::engine {
 
 /// MPI, when varp was built with it and launched by mpirun; otherwise a single rank.
 int mpi_rank();
@@ -86,4 +71,4 @@ class Evaluator {
   std::size_t evaluated_ = 0, resumed_ = 0;
 };
 
-}  // namespace varp::study
+}  // namespace varp::engine

@@ -65,6 +65,7 @@
 #include "varp/sim/summary_json.hpp"
 #include "varp/sim/trajectory_csv.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -369,7 +370,7 @@ class SetEvaluator {
 
   /// The flights of `flights` at physical point x.
   std::vector<FlightResult> fly(const std::vector<Flight>& flights, const std::vector<double>& x) const {
-    const std::vector<std::string> rows = study::parallel_map(flights.size(), jobs_, [&](std::size_t i) {
+    const std::vector<std::string> rows = engine::parallel_map(flights.size(), jobs_, [&](std::size_t i) {
       Config c = flights[i].cfg;
       for (std::size_t j = 0; j < vars_.size(); ++j) *vars_[j].spec->number(c) = x[j];
       return FlightResult::of(run_flight(c), c, o_).encode();
@@ -718,12 +719,12 @@ int optimize_command(const std::vector<std::string>& args) {
          "effort bounds of the levels, as multiples of the best point's effort")
         ("pareto-budget", po::value<long long>()->default_value(60)->value_name("N"),
          "evaluations per Pareto level (LN_COBYLA from the best point)");
-    study::add_common_options(cmd.own_options());
+    cli::add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return cli::exit_ok;
     const po::variables_map& vm = cmd.vm();
     if (vm.count("scenario"))
       throw ConfigError("--scenario: not used by optimize (use --scenarios and --random-scenario)");
-    const study::CommonStudyOptions common = study::read_common_options(vm);
+    const cli::CommonStudyOptions common = cli::read_common_options(vm);
     const fs::path out = cmd.require_out();
 
     // Options.
@@ -826,7 +827,7 @@ int optimize_command(const std::vector<std::string>& args) {
                    "--vehicle.rotor_spin=physical is the physical convention\n";
 
     // The search.
-    const bool progress = !cmd.quiet() && study::is_root() && ::isatty(2);
+    const bool progress = !cmd.quiet() && engine::is_root() && ::isatty(2);
     nlopt::srand(static_cast<unsigned long>(common.seed));
     SetEvaluator ev(flights, vars, spec, common.jobs, base.vehicle.w_min);
     std::vector<HistoryRow> history;
@@ -907,7 +908,7 @@ int optimize_command(const std::vector<std::string>& args) {
       val_best = ev.fly(held_out, best.x);
     }
 
-    if (study::is_root()) {
+    if (engine::is_root()) {
       const std::vector<std::string> cnames = constraint_names(spec, n_pareto > 0);
       OutputDir dir(out);
       std::vector<std::string> files{"history.csv", "best.ini", "best_flights.csv", "optimize.md", "summary.json"};
@@ -985,8 +986,8 @@ int optimize_command(const std::vector<std::string>& args) {
           md += "## Pareto front\n\n" + std::to_string(pareto.size()) + " of " + std::to_string(n_pareto) +
                 " effort levels have a feasible point (pareto.csv).\n\n";
         md += "Throughput: " + g4(evals_per_s) + " evaluations per second (" + std::to_string(flights.size()) +
-              " flights each, --jobs " + std::to_string(study::resolve_jobs(common.jobs)) + ", " +
-              std::to_string(study::mpi_size()) + " rank(s)).\n";
+              " flights each, --jobs " + std::to_string(engine::resolve_jobs(common.jobs)) + ", " +
+              std::to_string(engine::mpi_size()) + " rank(s)).\n";
         write_file_atomic(dir.path() / "optimize.md", md);
       }
       {
@@ -1020,8 +1021,8 @@ int optimize_command(const std::vector<std::string>& args) {
         // Measurements (machine-dependent; not part of the reproducible results).
         j.key("timing").begin_object();
         j.key("wall_s").value(wall).key("evaluation_s").value(ev.seconds());
-        j.key("evaluations_per_s").value(evals_per_s).key("jobs").value(study::resolve_jobs(common.jobs));
-        j.key("ranks").value(study::mpi_size());
+        j.key("evaluations_per_s").value(evals_per_s).key("jobs").value(engine::resolve_jobs(common.jobs));
+        j.key("ranks").value(engine::mpi_size());
         j.end_object();
         j.end_object();
         write_file_atomic(dir.path() / "summary.json", j.str());

@@ -10,7 +10,7 @@
 //          pass/fail criterion against a fine reference flight (max_dt.csv);
 //   gains  a grid over two numeric parameters, per variant (gain_map.csv);
 //   basin  a grid of initial tilt x angular speed x yaw, per variant (basin.csv).
-// Every list of evaluations goes through study::Evaluator (parallel, resumable, MPI), so the
+// Every list of evaluations goes through engine::Evaluator (parallel, resumable, MPI), so the
 // outputs are identical for any --jobs and rank count.
 #include <algorithm>
 #include <charconv>
@@ -38,6 +38,7 @@
 #include "varp/sim/summary_json.hpp"
 #include "varp/sim/trajectory_csv.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/integrators/integrate_const.hpp"
@@ -287,7 +288,7 @@ struct Settings {
   Range tilt, omega;
   std::vector<double> yaw;
   // common
-  study::CommonStudyOptions common;
+  cli::CommonStudyOptions common;
 
   bool has(const std::string& a) const {
     return std::find(analyses.begin(), analyses.end(), a) != analyses.end();
@@ -776,7 +777,7 @@ const char* kAbout =
 Settings read_settings(const cli::RunCommand& cmd, const Config& base) {
   const po::variables_map& vm = cmd.vm();
   Settings s;
-  s.common = study::read_common_options(vm);
+  s.common = cli::read_common_options(vm);
   s.analyses = parse_names("--analyses", vm["analyses"].as<std::string>(), analysis_names(), "analysis");
   // --variants: names out of controller_variants(), or "all"; unset: the default list.
   std::vector<std::string> vnames, defaults;
@@ -886,7 +887,7 @@ int stability_command(const std::vector<std::string>& args) {
          "basin: initial angular speed about body x, the tilt axis (rad/s)")
         ("yaw", po::value<std::string>()->default_value("0")->value_name("LIST"),
          "basin: initial yaw angles (deg), comma-separated");
-    study::add_common_options(o);
+    cli::add_common_options(o);
     if (!cmd.parse(args)) return cli::exit_ok;
     if (!cmd.vm().count("scenario") && !cmd.vm().count("config")) {
       // The default base: a flight that goes somewhere (see kAbout).
@@ -919,10 +920,10 @@ int stability_command(const std::vector<std::string>& args) {
     // Every rank checks and creates its own temporary directory (the checks are the same on every
     // rank, so a refusal stops all of them); only rank 0 writes and commits.
     OutputDir dir(out);
-    study::Evaluator ev("stability", out, settings_fingerprint(s, base), s.common.jobs, !cmd.quiet());
+    engine::Evaluator ev("stability", out, settings_fingerprint(s, base), s.common.jobs, !cmd.quiet());
     std::vector<std::string> files, summary;
     const auto write = [&](const std::string& name, const std::string& text) {
-      if (study::is_root()) write_file_atomic(dir.path() / name, text);
+      if (engine::is_root()) write_file_atomic(dir.path() / name, text);
       files.push_back(name);
     };
 
@@ -967,7 +968,7 @@ int stability_command(const std::vector<std::string>& args) {
 
     files.push_back("config.ini");
     files.push_back("manifest.json");
-    if (study::is_root()) {
+    if (engine::is_root()) {
       write_file_atomic(dir.path() / "config.ini", to_ini(base));
       const auto cf = cmd.config_file();
       write_file_atomic(dir.path() / "manifest.json",
@@ -975,7 +976,7 @@ int stability_command(const std::vector<std::string>& args) {
       dir.commit();
     }
     ev.finish();
-    if (study::is_root() && !cmd.quiet()) {
+    if (engine::is_root() && !cmd.quiet()) {
       for (const auto& line : summary) std::cout << line << "\n";
       std::cout << "wrote " << dir.final_path().string() << "\n";
     }

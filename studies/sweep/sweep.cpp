@@ -45,6 +45,7 @@
 #include "varp/sim/summary_json.hpp"
 #include "varp/sim/trajectory_csv.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/cli/study_options.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/model/random.hpp"
@@ -384,7 +385,7 @@ Design make_design(const po::variables_map& vm, const std::string& method, std::
   if (method == "grid") return grid(parse_bounds(str(vm, "bounds", method)), str(vm, "partitions", method));
   if (method == "lhs") {
     const Bounds b = parse_bounds(str(vm, "bounds", method));
-    return lhs(b, study::read_samples(vm), seed);
+    return lhs(b, cli::read_samples(vm), seed);
   }
   throw ConfigError("--method: unknown method " + squote(method) + " (valid: " + joined(method_names()) + ")");
 }
@@ -442,10 +443,10 @@ int sweep_command(const std::vector<std::string>& args) {
         ("partitions", po::value<std::string>()->value_name("a=n,...|n"), "grid: intervals per axis")
         ("responses", po::value<std::string>()->value_name("R,..."),
          ("metrics to record (default: all): " + joined(metric_names())).c_str());
-    study::add_common_options(cmd.own_options(), 10);
+    cli::add_common_options(cmd.own_options(), 10);
     if (!cmd.parse(args)) return cli::exit_ok;
     const po::variables_map& vm = cmd.vm();
-    const study::CommonStudyOptions common = study::read_common_options(vm);
+    const cli::CommonStudyOptions common = cli::read_common_options(vm);
     if (!vm.count("method"))
       throw cli::UsageError("--method is required (" + joined(method_names()) + ")");
     const std::string method(trim(vm["method"].as<std::string>()));
@@ -480,7 +481,7 @@ int sweep_command(const std::vector<std::string>& args) {
                               "\nparameters = " + names_of(d.params) + "\npoints:\n";
     for (std::size_t k = 0; k < d.points.size(); ++k) fingerprint += point_text(d, k) + "\n";
     fingerprint += to_ini(base);
-    study::Evaluator ev("sweep", out, fingerprint, common.jobs, !cmd.quiet());
+    engine::Evaluator ev("sweep", out, fingerprint, common.jobs, !cmd.quiet());
     const std::vector<std::string> rows = ev.run("points", d.points.size(), [&](std::size_t k) {
       const Summary s = run_flight(point_config(k));
       std::string r = std::to_string(k);
@@ -497,7 +498,7 @@ int sweep_command(const std::vector<std::string>& args) {
       return r;
     });
 
-    if (study::is_root()) {
+    if (engine::is_root()) {
       std::string csv = "index";
       for (const auto* p : d.params) csv += "," + p->name;
       csv += ",status";

@@ -1,0 +1,231 @@
+// run_montecarlo and its rows (montecarlo.hpp).
+#include <cstdlib>
+#include <stdexcept>
+
+#include "varp/control/double_varp.hpp"
+#include "varp/model/random.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/number_text.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/studies/montecarlo/montecarlo.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+std::string num(double x) { return format_number(x); }
+std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
+
+/// The fields of a samples.csv row: `reason`, the last one, may hold commas (CSV-quoted).
+std::vector<std::string> split_row(std::string_view row, std::size_t ncols) {
+  std::vector<std::string> f;
+  std::size_t pos = 0;
+  while (f.size() + 1 < ncols) {
+    const std::size_t c = row.find(',', pos);
+    if (c == std::string_view::npos) throw std::runtime_error("montecarlo: malformed sample row '" + std::string(row) + "'");
+    f.emplace_back(row.substr(pos, c - pos));
+    pos = c + 1;
+  }
+  f.emplace_back(row.substr(pos));
+  return f;
+}
+
+std::optional<double> cell(const std::string& s) {
+  if (s.empty()) return std::nullopt;
+  return std::strtod(s.c_str(), nullptr);
+}
+
+FlightStatus status_of(const std::string& s) {
+  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
+                                FlightStatus::integrator_failure})
+    if (s == to_string(st)) return st;
+  throw std::runtime_error("montecarlo: unknown status '" + s + "'");
+}
+
+/// csv_quote's inverse for a field it wrote.
+std::string unquote(const std::string& s) {
+  if (s.size() < 2 || s.front() != '"') return s;
+  std::string out;
+  for (std::size_t i = 1; i + 1 < s.size(); ++i) {
+    out += s[i];
+    if (s[i] == '"') ++i;  // a doubled quote
+  }
+  return out;
+}
+
+const std::vector<std::string>& sample_columns() {
+  static const std::vector<std::string> c{
+      "index", "seed", "status", "success", "time_to_target", "first_arrival", "final_distance",
+      "targets_reached", "max_tilt_deg", "peak_effort", "integrated_effort", "min_rotor_speed",
+      "max_rotor_speed", "realizable", "unrealizable_time", "t_end", "init_tilt_deg",
+      "init_omega", "init_speed", "reason"};
+  return c;
+}
+
+}  // namespace
+
+std::string montecarlo_sample_header() { return text::join(sample_columns(), ","); }
+
+MonteCarloSample MonteCarloSample::of(std::size_t index, std::uint64_t seed, const Summary& s) {
+  MonteCarloSample m;
+  m.index = index;
+  m.seed = seed;
+  m.status = s.status;
+  m.success = succeeded(s, Success::met_target_within_limits);
+  m.time_to_target = s.time_to_target;
+  m.first_arrival = s.first_arrival;
+  m.final_distance = s.final_distance;
+  m.targets_reached = s.targets_reached;
+  m.max_tilt_deg = s.max_tilt_deg;
+  m.peak_effort = s.peak_effort;
+  m.integrated_effort = s.integrated_effort;
+  m.min_rotor_speed = s.min_rotor_speed;
+  m.max_rotor_speed = s.max_rotor_speed;
+  m.realizable = s.realizable;
+  m.unrealizable_time = s.unrealizable_time;
+  m.t_end = s.t_end;
+  m.init_tilt_deg = inclination(so3::Exp(s.init_rotvec)) * 180.0 / so3::kPi;
+  m.init_omega = s.init_omega.norm();
+  m.init_speed = s.init_v.norm();
+  m.reason = unquote(csv_quote(s.reason));  // line breaks as csv_quote writes them (spaces)
+  return m;
+}
+
+std::string MonteCarloSample::to_text() const {
+  std::string r;
+  r += std::to_string(index) + ',' + std::to_string(seed) + ',' + to_string(status) + ',';
+  r += success ? "1," : "0,";
+  r += num(time_to_target) + ',' + num(first_arrival) + ',' + num(final_distance) + ',';
+  r += std::to_string(targets_reached) + ',' + num(max_tilt_deg) + ',' + num(peak_effort) + ',';
+  r += num(integrated_effort) + ',' + num(min_rotor_speed) + ',' + num(max_rotor_speed) + ',';
+  r += realizable ? "1," : "0,";
+  r += num(unrealizable_time) + ',' + num(t_end) + ',' + num(init_tilt_deg) + ',';
+  r += num(init_omega) + ',' + num(init_speed) + ',' + csv_quote(reason);
+  return r;
+}
+
+MonteCarloSample MonteCarloSample::from_text(std::string_view row) {
+  const auto f = split_row(row, sample_columns().size());
+  MonteCarloSample m;
+  m.index = std::stoull(f[0]);
+  m.seed = std::stoull(f[1]);
+  m.status = status_of(f[2]);
+  m.success = f[3] == "1";
+  m.time_to_target = cell(f[4]);
+  m.first_arrival = cell(f[5]);
+  m.final_distance = *cell(f[6]);
+  m.targets_reached = std::stoi(f[7]);
+  m.max_tilt_deg = *cell(f[8]);
+  m.peak_effort = *cell(f[9]);
+  m.integrated_effort = *cell(f[10]);
+  m.min_rotor_speed = *cell(f[11]);
+  m.max_rotor_speed = *cell(f[12]);
+  m.realizable = f[13] == "1";
+  m.unrealizable_time = *cell(f[14]);
+  m.t_end = *cell(f[15]);
+  m.init_tilt_deg = *cell(f[16]);
+  m.init_omega = *cell(f[17]);
+  m.init_speed = *cell(f[18]);
+  m.reason = unquote(f[19]);
+  return m;
+}
+
+const std::vector<std::string>& montecarlo_distribution_columns() {
+  static const std::vector<std::string> c{"time_to_target", "peak_effort", "max_tilt_deg", "min_rotor_speed",
+                                          "max_rotor_speed"};
+  return c;
+}
+
+std::string montecarlo_fingerprint(const MonteCarloOptions& o, const Config& base) {
+  return "varp montecarlo 1\nsamples = " + std::to_string(o.samples) + "\nseed = " + std::to_string(o.seed) +
+         "\n" + to_ini(base);
+}
+
+namespace {
+
+/// The values of one distribution column over the samples (time to target: settled flights).
+std::vector<double> column_values(const std::vector<MonteCarloSample>& samples, const std::string& column) {
+  std::vector<double> v;
+  for (const auto& s : samples) {
+    if (column == "time_to_target") {
+      if (s.time_to_target) v.push_back(*s.time_to_target);
+    } else if (column == "peak_effort") {
+      v.push_back(s.peak_effort);
+    } else if (column == "max_tilt_deg") {
+      v.push_back(s.max_tilt_deg);
+    } else if (column == "min_rotor_speed") {
+      v.push_back(s.min_rotor_speed);
+    } else {
+      v.push_back(s.max_rotor_speed);
+    }
+  }
+  return v;
+}
+
+void tally(MonteCarloResult& r) {
+  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
+                                FlightStatus::integrator_failure})
+    r.by_status[to_string(st)] = 0;
+  for (const auto& s : r.samples) {
+    ++r.by_status[to_string(s.status)];
+    r.successes += s.success;
+    r.settled += s.time_to_target.has_value();
+    r.realizable += s.realizable;
+  }
+  const std::size_t n = r.samples.size();
+  r.rate = static_cast<double>(r.successes) / static_cast<double>(n);
+  r.interval = engine::wilson(r.successes, n);
+  for (const auto& c : montecarlo_distribution_columns()) r.distributions[c] = engine::distribution(column_values(r.samples, c));
+}
+
+}  // namespace
+
+MonteCarloResult run_montecarlo(const MonteCarloOptions& o, const Config& base, engine::Context& ctx) {
+  if (o.samples == 0) throw ConfigError("--samples: must be at least 1, got 0");
+  // Random initial conditions around a start that is the target, at rest, measure nothing but a
+  // hover: refuse the default origin-to-origin flight.
+  if (const std::string why = trivial_flight_reason(base); !why.empty())
+    throw ConfigError("the base configuration measures nothing: " + why);
+  MonteCarloResult r;
+  r.options = o;
+  r.base = base;
+  r.base.init.random = true;
+  const Config& b = r.base;
+  ctx.begin("montecarlo", montecarlo_fingerprint(o, b));
+  r.samples = ctx.map<MonteCarloSample>("samples", o.samples, [&](std::size_t i) {
+    Config c = b;
+    c.sim.seed = derive_seed(o.seed, i);
+    return MonteCarloSample::of(i, c.sim.seed, run_flight(c));
+  });
+  tally(r);
+  r.evaluated = ctx.evaluated();
+  r.resumed = ctx.resumed();
+  return r;
+}
+
+std::string montecarlo_replay_command(const Config& base, const std::string& seed) {
+  Config ref;
+  std::vector<std::string> argv{"varp", "simulate"};
+  if (!base.scenario.empty()) {
+    apply_scenario(ref, base.scenario);
+    argv.push_back("--scenario=" + base.scenario);
+  }
+  for (const auto& p : param_table()) {
+    if (p.name == "init.random" || p.name == "sim.seed") continue;
+    const std::string v = p.get(base);
+    if (v == p.get(ref)) continue;
+    if (v.empty()) {  // an empty list: "--name=" is not accepted, "--name ''" is
+      argv.push_back("--" + p.name);
+      argv.push_back("");
+    } else {
+      argv.push_back("--" + p.name + "=" + v);
+    }
+  }
+  argv.insert(argv.end(), {"--init.random=true", "--sim.seed=" + seed, "--out", "replay"});
+  return text::shell_join(argv);
+}
+
+}  // namespace varp::studies
