@@ -53,6 +53,30 @@ target_compile_options(varp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 add_subdirectory(integrators)  # varp::integrators: drivers, steppers, SUNDIALS, the scheme registry
 add_subdirectory(lib)          # varp::model (header-only) and varp::sim
 add_subdirectory(studies)      # varp::studies and the `varp` command
+
+# The installable package: `cmake --install <build> --prefix P` puts the headers, the libraries
+# and lib/cmake/varp/varpConfig.cmake under P, for find_package(varp CONFIG REQUIRED).
+include(CMakePackageConfigHelpers)
+set(VARP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/varp)
+set(VARP_HAVE_MPI ${MPI_CXX_FOUND})
+if(NOT VARP_HAVE_MPI)
+  set(VARP_HAVE_MPI FALSE)
+endif()
+install(TARGETS varp_model varp_integrators varp_sim varp_studies EXPORT varpTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS varp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY lib/include/varp integrators/include/varp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY lib/sim/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/varp/sim FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/varp/studies FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "cli" EXCLUDE PATTERN "plots" EXCLUDE)
+install(FILES ${VARP_BUILD_INCLUDE_DIR}/varp/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/varp)
+install(EXPORT varpTargets NAMESPACE varp:: DESTINATION ${VARP_CMAKE_DIR})
+configure_package_config_file(lib/varpConfig.cmake.in ${PROJECT_BINARY_DIR}/varpConfig.cmake
+                              INSTALL_DESTINATION ${VARP_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/varpConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/varpConfig.cmake ${PROJECT_BINARY_DIR}/varpConfigVersion.cmake
+        DESTINATION ${VARP_CMAKE_DIR})
+
 if(VARP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

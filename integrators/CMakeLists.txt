@@ -11,4 +11,4 @@ target_compile_features(varp_integrators PUBLIC cxx_std_20)
 target_link_libraries(varp_integrators PUBLIC varp::model SUNDIALS::cvode_shared SUNDIALS::arkode_shared
                       SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
                       SUNDIALS::sunlinsoldense_shared
-                      PRIVATE varp_warnings)
+                      PRIVATE $<BUILD_INTERFACE:varp_warnings>)

@@ -12,7 +12,7 @@ add_library(varp::studies ALIAS varp_studies)
 set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)
 varp_header_folder(studies ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads Boost::program_options
-                      PRIVATE varp_warnings)
+                      PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
