@@ -4,7 +4,7 @@
 //   BM_OptimizeEvaluation/ideal    controller.plant = ideal (the paper's closed loop, eq. 68)
 //   BM_OptimizeEvaluation/rotors   controller.plant = rotors (allocation, band, motor lag)
 // Counter evaluations_per_second: 1 / (time per evaluation); a 1,000-evaluation run takes
-// 1000 / that seconds on one core (README "Optimisation").
+// 1000 / that seconds on one core (docs/studies/optimize.md).
 #include <benchmark/benchmark.h>
 
 #include <string>

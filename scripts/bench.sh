@@ -3,7 +3,7 @@
 # run build/release/bin/varp_bench (medians of 5 repetitions), then write
 #   results/bench/bench.json    Google Benchmark's JSON (aggregates; the machine in "context")
 #   results/bench/machine.json  the load average at the end and the wall time of the run
-#   results/bench/summary.md    medians, the ratios issue #7 targets, the machine (plot_bench.py)
+#   results/bench/summary.md    medians, the performance targets, the machine (plot_bench.py)
 # each under a temporary name and renamed when complete (a failed run leaves the old files).
 # Extra arguments go to varp_bench (e.g. --benchmark_filter=BM_Step); the repetition and output
 # options are fixed here. `varp reproduce` puts summary.md's table into results/README.md.

@@ -85,7 +85,7 @@ TEST_F(reproduce_report, QuickRunWritesEveryFigureAndTableTheReportLinks) {
       "converge-rigid-body/convergence.png", "converge-rigid-body/work_precision.png",
       "converge-flight/convergence.png", "converge-flight/work_precision.png",
       "stability/drag.png", "stability/hover_eigenvalues.png", "stability/max_dt.png",
-      "stability/max_dt.csv", "stability-notes-gains/drag.png",
+      "stability/max_dt.csv", "stability-soft-gains/drag.png",
       "stability-maps/gain_map.png", "stability-maps/basin.png",
       "montecarlo/montecarlo.png", "compare/compare.png", "compare/overlay_horizontal.png",
       "compare/compare.md", "compare/compare.csv",

@@ -4,13 +4,13 @@
 
 namespace varp {
 
-// Catalog coordinates and gains (the paper's were lost with its figures, NOTES.md). Every flight
+// Catalog coordinates and gains (the paper's were lost with its figures, docs/paper-gaps.md). Every flight
 // starts at the origin; z is up. Distances are a few metres, as the paper's panels suggest
 // (trajectory discrepancies "of the order of millimeters", speeds near hover). Final times are
 // long enough for every flight to settle within sim.arrive_tol with the default gains (the test
-// catalog_test.cpp checks it). Gain set 1 is Gains{} (the defaults, README "Gains"); set 2 doubles
+// catalog_test.cpp checks it). Gain set 1 is Gains{} (the defaults, docs/paper-gaps.md); set 2 doubles
 // the positional steering C2 (Section 3.9: "wider trajectory"; the paper also says "considerably
-// lesser time", which this law does not show here: see README "What the results show").
+// lesser time", which this law does not show here: see docs/paper-gaps.md).
 namespace {
 
 Gains gain_set_2() {
@@ -36,7 +36,7 @@ void base(Config& c, Vec3 target, double tf) {
 }
 
 // Seeds of the four random-initial-condition scenarios: each gives an initial tilt of 15-20 deg,
-// the upper part of the distribution (README "Random initial conditions"); every one of seeds
+// the upper part of the distribution (docs/paper-gaps.md); every one of seeds
 // 1-12 reaches the target, so the choice shows the harder cases, not the lucky ones.
 void random_ic(Config& c, std::uint64_t seed) {
   c.init.random = true;

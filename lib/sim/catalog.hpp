@@ -1,6 +1,6 @@
 // The scenario catalog: one entry per experiment of the paper's Section 3 (Figures 2-16). The
-// paper's coordinates and gains were lost with its figures (NOTES.md); the values here are the
-// toolkit's own choice, documented in catalog.cpp and README "Scenario catalog".
+// paper's coordinates and gains were lost with its figures (docs/paper-gaps.md); the values here are the
+// toolkit's own choice, documented in catalog.cpp and docs/scenarios.md.
 #pragma once
 
 #include <string>

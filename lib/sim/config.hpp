@@ -1,6 +1,6 @@
 // The configuration of one flight: every parameter has a name `section.key` (params.hpp) that is
 // the same on the command line (--gains.C1=2) and in an INI file ([gains] C1 = 2).
-// Defaults live in the lib/ structs (VehicleParams, Gains) and here; README "Assumptions" lists them.
+// Defaults live in the lib/ structs (VehicleParams, Gains) and here; docs/assumptions.md lists them.
 #pragma once
 
 #include <cstdint>
@@ -64,11 +64,11 @@ struct InitialConditions {
   Vec3 rotvec = Vec3::Zero();  // init.rotvec (rad): R0 = Exp([[rotvec]])
   Vec3 omega = Vec3::Zero();   // init.omega (rad/s): body angular velocity W0
   // Random initial conditions (init.random = true), drawn from sim.seed, replacing rotvec, omega
-  // and v (README "Random initial conditions"): R0 = Rz(yaw) Exp(tilt * a), a a uniformly random
+  // and v (docs/paper-gaps.md): R0 = Rz(yaw) Exp(tilt * a), a a uniformly random
   // horizontal unit axis, tilt uniform in [0, tilt_max_deg], yaw uniform in
   // [-yaw_max_deg, yaw_max_deg]; omega and v uniform in the balls of radius omega_max and v_max.
   // The yaw range is limited by default: eq. (67) as printed (tau2_frame = world) steers wrongly
-  // at large yaw (NOTES.md), which the stability study maps instead.
+  // at large yaw (docs/paper-gaps.md), which the stability study maps instead.
   bool random = false;          // init.random
   double tilt_max_deg = 20.0;   // init.tilt_max_deg (deg)
   double yaw_max_deg = 30.0;    // init.yaw_max_deg (deg), in [0, 180]

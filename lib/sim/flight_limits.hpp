@@ -1,5 +1,5 @@
 // The limits a flight must respect, as continuous worst-case margins (the nonlinear inequality
-// constraints of `varp optimize`, README "Optimisation"): accumulated over every accepted state of
+// constraints of `varp optimize`, docs/studies/optimize.md): accumulated over every accepted state of
 // a flight from the allocated squared rotor speeds (eq. 49 with eta) and the attitude.
 //
 //   band_violation = max over instants and rotors of max(w_min - s_i, s_i - w_max)   (rad/s)

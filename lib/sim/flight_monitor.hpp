@@ -29,7 +29,7 @@ inline std::string fmt(double x) {
 /// Observer of a flight: the physical outputs (sys.outputs: eq. 69 torque, rotor speeds, thrust,
 /// saturation) at every accepted state, the metrics, the recorded rows and the stop conditions.
 /// On the ideal plant the rotor speeds are a report (IdealLoop::outputs resolves the algebraic
-/// loop of eq. 69 over steps, README "rotor-inertia term"); on the rotors plant they act.
+/// loop of eq. 69 over steps, docs/paper-gaps.md); on the rotors plant they act.
 template <class Sys>
 class FlightMonitor {
  public:

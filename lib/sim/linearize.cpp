@@ -92,7 +92,7 @@ const std::vector<ControllerVariant>& controller_variants() {
   static const std::vector<ControllerVariant> v{
       // eq. (67) as printed: the paper's law
       {"double-varp/world", "double-varp", Tau2Frame::world, true},
-      // frame-consistent tau_2 (NOTES.md)
+      // frame-consistent tau_2 (docs/paper-gaps.md)
       {"double-varp/body", "double-varp", Tau2Frame::body, true},
       // the R^3-VARP with a velocity term (laws.hpp VarpLaw, gains.kv): hover without drag
       {"double-varp-damped", "double-varp-damped", Tau2Frame::world, false},

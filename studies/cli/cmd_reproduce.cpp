@@ -157,7 +157,7 @@ const std::vector<ReproStudy>& reproduce_studies() {
        cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
         "hover,drag"},
-       "stability-notes-gains", cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+       "stability-soft-gains", cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
        cli::stability_command, "plot_stability.py",
        {"--x=gains.C1=1:8:4", "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
@@ -166,7 +166,7 @@ const std::vector<ReproStudy>& reproduce_studies() {
       {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
         "--trajectories"},
        "compare", cli::compare_command, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
-      // Gains optimised over the whole catalog on both plants (README "Optimisation"): the optimum
+      // Gains optimised over the whole catalog on both plants (docs/studies/optimize.md): the optimum
       // under rotor limits and motor lag against the paper's idealised loop.
       {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
        "optimize-ideal", cli::optimize_command, "plot_optimize.py",

@@ -5,7 +5,7 @@
       DIR holds bench.json (Google Benchmark JSON with --benchmark_repetitions and
       --benchmark_report_aggregates_only, as scripts/bench.sh writes it; machine.json optional:
       the load at the end). Writes DIR/summary.md: the machine (CPU model, cores, clock, load
-      average), the ratios issue #7 targets (BM_Step/lie-euler against BM_Step/handwritten,
+      average), the performance targets (BM_Step/lie-euler against BM_Step/handwritten,
       BM_Step/rkmk4 against BM_Step/lie-euler, the fastest Lie-group BM_Flight against the fastest
       SUNDIALS BM_Flight at matched accuracy, with the per-evaluation costs that explain it), and
       the median CPU time of every benchmark with its counters. Every number is read from the
@@ -159,7 +159,7 @@ def bench_markdown(d, heading="#"):
     L += ["```sh", cmd, "```", ""]
     L += machine_lines(b) + [""]
 
-    L += [h2 + " Targets of issue #7", "",
+    L += [h2 + " Performance targets", "",
           "| ratio (median CPU times) | measured | target | met |", "|---|---|---|---|"]
     hw, le, r4 = b.cpu("BM_Step/handwritten"), b.cpu("BM_Step/lie-euler"), b.cpu("BM_Step/rkmk4")
 

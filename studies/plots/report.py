@@ -78,7 +78,7 @@ def section_paper(out, lines):
     lines += [
         f"{ok} of {len(rows)} catalog flights settle within 5 cm of their final target with every rotor "
         "speed inside the band. Coordinates, gains and random draws are the toolkit's own (the paper's "
-        "were lost with its figures): see the top-level README, \"Scenario catalog\".",
+        "were lost with its figures): see docs/scenarios.md.",
         "",
     ]
     with open(os.path.join(paper, "summary.md"), encoding="utf-8") as f:
@@ -105,7 +105,7 @@ def section_paper(out, lines):
         notes.append(
             f"Gain set 2 (twice the positional steering) settles on the last target in {g(t2)} s against "
             f"{g(t1)} s for set 1: a wider path, as the paper says, but not the \"considerably lesser time\" "
-            "it reports. With no velocity term in the positional law (NOTES.md), stronger steering "
+            "it reports. With no velocity term in the positional law, stronger steering "
             "mostly buys more overshoot.")
     notes.append(
         "The approach is lightly damped: flights overshoot their target by up to about 2 m before settling, "
@@ -205,7 +205,7 @@ def drag_scale(d):
 
 def section_stability(out, lines):
     d = os.path.join(out, "stability")
-    dn = os.path.join(out, "stability-notes-gains")
+    dn = os.path.join(out, "stability-soft-gains")
     dm = os.path.join(out, "stability-maps")
     if not any(os.path.isdir(x) for x in (d, dn, dm)):
         return
@@ -213,7 +213,7 @@ def section_stability(out, lines):
     crossings = {}     # label -> [crossing per variant]
     at_configured = {}  # label -> (abscissa, stable) of the first variant at the configured drag
     at_zero = {}        # label -> abscissa at gamma = 0 (first variant)
-    for dd, label in ((dn, "NOTES.md's checked gains (C1 = 2, C2 = 0.005)"), (d, "the default gains")):
+    for dd, label in ((dn, "the softer gains (C1 = 2, C2 = 0.005) of the paper-data check"), (d, "the default gains")):
         if not os.path.isdir(dd):
             continue
         lines += [f"### Hover and drag: {label}", ""] + command_block(dd)
@@ -248,7 +248,7 @@ def section_stability(out, lines):
                 picks = [r for r in rows if fnum(r.get("gamma")) in (0.0, 0.01, 0.1)
                          and r.get("kind") == "isotropic" and r.get("variant", "").endswith("/world")]
                 if picks:
-                    lines.append("- drag sweep, paper's law (NOTES.md: +0.0032 at 0, -0.0046 at 0.01, -0.075 at "
+                    lines.append("- drag sweep, paper's law (the paper's hover data: +0.0032 at 0, -0.0046 at 0.01, -0.075 at "
                                  "0.1): " + "; ".join(f"gamma {r['gamma']} kg/s: abscissa {g(r['spectral_abscissa'], 3)}"
                                                       for r in picks))
         lines.append("")
@@ -314,7 +314,7 @@ def section_stability(out, lines):
             text.append("The two tau2 frames cross at different drags.")
         else:
             text.append("Both tau2 frames cross at the same drag (at hover tau2 is proportional to the position "
-                        "error, so the frames give the same Jacobian; they differ away from hover, NOTES.md).")
+                        "error, so the frames give the same Jacobian; they differ away from hover, docs/paper-gaps.md).")
     zero = [(lab, a) for lab, a in at_zero.items() if a is not None]
     if zero:
         text.append("Without drag the abscissa is " + " and ".join(
@@ -440,7 +440,7 @@ def section_compare(out, lines):
         failing = [l for l, (ok, n, _, _) in stats.items() if ok == 0]
         if failing:
             text.append(", ".join(failing) + " settles in none" + (
-                " (README, \"Plants and control laws\": eq. (36) feeds back the attitude error only, and with "
+                " (docs/plants-and-laws.md: eq. (36) feeds back the attitude error only, and with "
                 "motor lag the drone's error to its reference system grows)" if "so3-varp-full" in failing else "") + ".")
         lines += [" ".join(text), ""]
 
@@ -451,7 +451,7 @@ def section_optimize(out, lines):
     if not dirs:
         return
     lines += ["## Gain optimisation", "",
-              "NLopt searches the six VARP gains (log scale, README \"Optimisation\") for the least mean of "
+              "NLopt searches the six VARP gains (log scale, docs/studies/optimize.md) for the least mean of "
               "1 x settling time + 10 s/rad x integrated effort over the catalog, subject to every allocated "
               "rotor speed inside the band, w^2 >= 0, R33 > 0 and no stopped flight; the best gains are then "
               "flown on held-out random flights against the start (the defaults).", ""]

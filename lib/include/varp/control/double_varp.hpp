@@ -10,15 +10,15 @@
 
 namespace varp {
 
-/// Frame of the positional pseudo-torque tau_2 (NOTES.md): `world` is eq. (67) as printed
+/// Frame of the positional pseudo-torque tau_2 (docs/paper-gaps.md): `world` is eq. (67) as printed
 /// (a world-frame cross product added to a body-frame chidot); `body` is the frame-consistent
 /// R^T [[(R e_z) x eps]] R = [[e_z x (R^T eps)]]. They agree only at R = I.
 enum class Tau2Frame { world, body };
 
-/// Gains of eqs. (63), (65), (67), (61). The paper's were lost (NOTES.md). Defaults: the catalog's
+/// Gains of eqs. (63), (65), (67), (61). The paper's were lost (docs/paper-gaps.md). Defaults: the catalog's
 /// gain set 1, found by a grid search over (C1, mu, C2, l2, Ceta) for which every catalog flight and
 /// 20 random-initial-condition flights settle with rotor speeds inside the band, choosing a
-/// moderate point of the feasible set (README "Gains"). NOTES.md's checked set is C1 = 2,
+/// moderate point of the feasible set (docs/paper-gaps.md). The softer set used to check the paper's hover data is C1 = 2,
 /// C2 = 0.005 (other values equal).
 struct Gains {
   double C1 = 4.0;     // attitude attraction (1/s^2), eq. (65)
@@ -32,13 +32,13 @@ struct Gains {
   // (s). Default 4 s: at hover with Gamma = 0 and the other defaults the linearised horizontal
   // channel s^4 + mu s^3 + C1 s^2 + C2 g kv s + C2 g is Hurwitz for kv in (0.13, 10) s, its
   // abscissa is about -0.10 (+0.003 at kv = 0, the paper's law), and the vertical channel
-  // s^2 + g Ceta kv s + g Ceta is overdamped (abscissa -0.27); see README "Controller variants".
+  // s^2 + g Ceta kv s + g Ceta is overdamped (abscissa -0.27); see docs/plants-and-laws.md.
   double kv = 4.0;
   // so3-varp-full: error feedback gain kappa of eq. (35)-(36) (1/s^2). Eq. (36) feeds back the
   // attitude error only: the drone's error to its reference obeys e'' = -kappa e (undamped, at
   // sqrt(kappa) rad/s) wherever the drone cannot follow the reference exactly, and a motor lag tau
   // makes it grow at about kappa tau / 2. Default 1: a weak pull (1 rad/s) that keeps the drift of
-  // kappa = 0 bounded while that growth stays small (README "Controller variants").
+  // kappa = 0 bounded while that growth stays small (docs/plants-and-laws.md).
   double kappa = 1.0;
 };
 
@@ -56,7 +56,7 @@ inline Vec3 tau1(const Gains& g, const Mat3& R_WB) {
 inline Vec3 tau2(const Gains& g, const Mat3& R_WB, const Vec3& eps_W, Tau2Frame frame) {
   const double k = g.C2 * std::exp(-eps_W.squaredNorm() / g.l2);
   if (frame == Tau2Frame::world) return k * R_WB.col(2).cross(eps_W);  // eq. (67) as printed
-  return k * Vec3::UnitZ().cross(R_WB.transpose() * eps_W);  // body form, NOTES.md
+  return k * Vec3::UnitZ().cross(R_WB.transpose() * eps_W);  // body form, docs/paper-gaps.md
 }
 
 /// tau_2 with a steering vector other than eps: C2 exp(-|eps|^2 / l2) [[(R e_z) x steer]] (the
@@ -100,7 +100,7 @@ inline bool is_upright(const Mat3& R_WB) { return R_WB(2, 2) > 0.0; }
 /// Physical torque of eq. (69) (N m, body frame), in vector form:
 ///   tau_VARP = -mu D chi D + D tau1 D + D tau2 D - [Jhat, chi^2] - [beta, chi] + betadot
 ///            = J (-mu W + tau1 + tau2) + W x J W - h x W + hdot,
-/// using D [[x]] D = [[J x]], [Jhat, chi^2] = -[[W x J W]], [beta, chi] = [[h x W]] (NOTES.md).
+/// using D [[x]] D = [[J x]], [Jhat, chi^2] = -[[W x J W]], [beta, chi] = [[h x W]] (docs/model.md).
 /// h, hdot: rotor angular momentum and its rate (kg m^2/s, kg m^2/s^2), beta = [[h]].
 inline Vec3 tau_varp(const VehicleParams& p, const Vec3& Wdot_cmd, const Vec3& W_B, const Vec3& h,
                      const Vec3& hdot) {

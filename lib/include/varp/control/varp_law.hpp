@@ -11,7 +11,7 @@
 namespace varp {
 
 /// double-varp (kv = 0, eqs. 61-69 exactly) and double-varp-damped (kv > 0).
-/// Damped variant (the natural fix NOTES.md points to, like the friction -beta v of Levine's
+/// Damped variant (the natural fix for the missing velocity feedback, like the friction -beta v of Levine's
 /// eq. 5): the positional potential steers along eps - kv v instead of eps, in tau_2
 ///   tau_2 = C2 exp(-|eps|^2 / l2) [[(R e_z) x (eps - kv v)]]   (the Gaussian still of |eps|),
 /// and the throttle follows the same vector's vertical component,

@@ -2,10 +2,10 @@
 //
 // Minimum API in the manner of manif/Sophus: hat/vee, Exp, Log, compose (matrix product), act
 // (matrix-vector product); everything else (distance, Jacobians) is derived from these once.
-// Conventions (see README "Conventions"):
+// Conventions (see docs/model.md):
 //  - R_WB maps body coordinates to world coordinates; Rdot = R [[W_B]] (body angular velocity).
 //  - Exp is the standard Rodrigues formula Exp(phi n) = I + sin(phi)[[n]] + (1-cos(phi))[[n]]^2.
-//    The paper's eq. (4) carries "- sin(phi)[[n]]" and is the rotation by -phi (NOTES.md).
+//    The paper's eq. (4) carries "- sin(phi)[[n]]" and is the rotation by -phi (docs/model.md).
 //  - Log is the principal logarithm: |Log(R)| = theta in [0, pi].
 //  - Vectors w in R^3 stand for algebra elements [[w]]; the paper's Frobenius norms of algebra
 //    elements are ||[[w]]||_F = sqrt(2) |w|.

@@ -33,7 +33,7 @@
 //       exact). The alternative of the idealised report (the rate of a first allocation made
 //       without hdot) multiplies the yaw motor pole by 1 + J_R sum_i 1/(8 gamma w_i) / motor_tau
 //       (3.5 at 0.05 s, 126 at 1 ms): a stiff loop for small motor_tau, and no cure, since the
-//       right-half-plane zero is the plant's whatever the controller does (README "Rotors plant").
+//       right-half-plane zero is the plant's whatever the controller does (docs/plants-and-laws.md).
 // The motor states join the Euclidean part: x = [W, q, v, z (law's reference states), w (motors)].
 #pragma once
 
@@ -108,7 +108,7 @@ struct IdealLoop {
   }
 
   /// The rotor speeds the ideal plant would need (a report: they do not act). The algebraic loop of
-  /// eq. (69) (NOTES.md: tau_VARP needs beta = [[h]] and betadot, which depend on the rotor speeds
+  /// eq. (69) (docs/paper-gaps.md: tau_VARP needs beta = [[h]] and betadot, which depend on the rotor speeds
   /// the allocation computes from tau_VARP itself) is resolved over the accepted steps:
   ///  1. h is taken from the rotor speeds allocated at the previous step;
   ///  2. a first allocation without the betadot term gives speeds w0 and h0 = h(w0);
@@ -116,7 +116,7 @@ struct IdealLoop {
   ///     torque tau_VARP = tau0 + betadot is allocated.
   /// Feeding the finite difference of the final speeds back instead is unstable: a yaw torque tau_z
   /// changes -w1+w2-w3+w4 by tau_z / (2 gamma w_ss), so betadot would amplify tau_z by
-  /// J_R / (2 gamma w_ss dt) = 12.5 at dt = 0.01 s (README "Assumptions", rotor-inertia term).
+  /// J_R / (2 gamma w_ss dt) = 12.5 at dt = 0.01 s (docs/assumptions.md, rotor-inertia term).
   StepOutputs outputs(const state_type& s, double t, ReportMemory& m) const {
     const Vec3 Wb = s.x.template segment<3>(0);
     const LawCommand c = law.command(s.R, Wb, s.x.template segment<3>(3), s.x.template segment<3>(6),

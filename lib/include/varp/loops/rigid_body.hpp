@@ -2,7 +2,7 @@
 // solvable test system of the integrator layer.
 //   Rdot = R [[W]],   J Wdot = (J W) x W   (Euler's equations without torque).
 // Invariants: kinetic energy 1/2 W^T J W, body |J W|, spatial angular momentum R J W.
-// For an axisymmetric body (Jx = Jy = I1, Jz = I3) the flow has the closed form of NOTES.md
+// For an axisymmetric body (Jx = Jy = I1, Jz = I3) the flow has the closed form of docs/model.md
 // ("A closed form for verifying integrators"): with P0 = J W0, c = P0_z (1/I3 - 1/I1),
 //   R(t) = R0 Exp(t P0 / I1) Exp(t c e_z),   W(t) = J^-1 Exp(-t c e_z) P0.
 // (Derivation: Pdot = P x W = -c e_z x P, so P(t) = Exp(-t c e_z) P0; then

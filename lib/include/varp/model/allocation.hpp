@@ -13,7 +13,7 @@ namespace varp {
 
 /// The per-rotor squared speed of the throttle eta at tilt R33: eta w_ss^2 / R33, the base term
 /// of eq. (49) with eq. (52) ((rad/s)^2); its thrust 2 b base is eta M g / R33.
-/// Departure from the paper (NOTES.md): eq. (49) has the base term w_ss^2 / R33, i.e. thrust for
+/// Departure from the paper (docs/paper-gaps.md): eq. (49) has the base term w_ss^2 / R33, i.e. thrust for
 /// eta = 1 only. The thrust actually applied in eq. (61) is eta M g / R33 (eq. 52), so the base
 /// here is eta w_ss^2 / R33; with eta = 1 this is eq. (49) exactly. Precondition: R33 > 0.
 inline double throttle_base(const VehicleParams& p, double eta, double R33) {

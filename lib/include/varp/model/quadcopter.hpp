@@ -1,5 +1,5 @@
 // The quadcopter plant, eq. (26), driven by rotor speeds w = (w1, w2, w3, w4) (rad/s).
-// Written in the paper's matrix form on so(3); NOTES.md shows it equals the body-frame Euler
+// Written in the paper's matrix form on so(3); docs/model.md shows it equals the body-frame Euler
 // equation J Wdot = -W x JW + h x W - hdot + tau, which the tests check.
 #pragma once
 
@@ -12,7 +12,7 @@ namespace varp {
 
 using Vec4 = Eigen::Vector4d;
 
-/// Jhat_q = 1/2 tr(J) I - J, the non-standard inertia matrix (kg m^2) (NOTES.md, ref. [32]).
+/// Jhat_q = 1/2 tr(J) I - J, the non-standard inertia matrix (kg m^2) (the paper's ref. [32]; docs/model.md).
 inline Mat3 inertia_hat(const VehicleParams& p) {
   const Vec3 J = p.inertia();
   return (0.5 * J.sum() * Vec3::Ones() - J).asDiagonal();

@@ -1,6 +1,6 @@
 // Vehicle parameters: Table 1 of the paper (OS4 Mini-VTOL) plus the assumptions the paper leaves
-// open (drag Gamma, rotor band). Every default is written here once; README "Assumptions" repeats
-// them with the reasons (NOTES.md).
+// open (drag Gamma, rotor band). Every default is written here once; docs/assumptions.md repeats
+// them with the reasons (docs/assumptions.md).
 #pragma once
 
 #include <cmath>
@@ -16,8 +16,7 @@ namespace varp {
 /// and when it accelerates: both act on the body opposite to the rotor's spin). `physical`:
 /// h = -J_R (-w1 + w2 - w3 + w4) e_z, the momentum consistent with the yaw torque's signs. Only
 /// the rotors plant with motor dynamics feels the difference in its motion (the reaction torque
-/// -hdot); the ideal plant's report of eq. (69)'s torque changes too. See README "Plants and
-/// control laws".
+/// -hdot); the ideal plant's report of eq. (69)'s torque changes too. See docs/plants-and-laws.md.
 enum class RotorSpin { paper, physical };
 
 struct VehicleParams {
@@ -30,17 +29,17 @@ struct VehicleParams {
   double JR = 6e-5;       // rotor inertia (kg m^2), Table 1
   double r = 0.23;        // arm length (m), Table 1
   double g = 9.81;        // gravitational acceleration (m/s^2), Table 1
-  // Assumption (NOTES.md): translational drag Gamma = diag(0.1, 0.1, 0.15) (kg/s); Table 1 has
-  // no value. Hover stability of the paper's law depends on it (README "Stability").
+  // Assumption (docs/assumptions.md): translational drag Gamma = diag(0.1, 0.1, 0.15) (kg/s); Table 1 has
+  // no value. Hover stability of the paper's law depends on it (docs/studies/stability.md).
   Vec3 drag = Vec3(0.1, 0.1, 0.15);
   // Assumption: rotor band [w_min, w_max] (rad/s). Props do not reverse and ESCs idle, so
   // w_min = 100 rad/s (955 rpm, ~10% of hover thrust); w_max = 500 rad/s (4775 rpm) gives a
   // thrust-to-weight ratio (500/319.2)^2 = 2.45, typical of small quadrotors (2 to 3).
   double w_min = 100.0;
   double w_max = 500.0;
-  // Assumption (NOTES.md): first-order motor time constant (s) of the rotors plant
+  // Assumption (docs/assumptions.md): first-order motor time constant (s) of the rotors plant
   // (controller.plant = rotors): wdot = (w_cmd - w) / motor_tau; 0 = instantaneous motors.
-  // 0.05 s is the value NOTES.md calls common in simulators. The idealised plant (the default,
+  // 0.05 s is a common value in simulators. The idealised plant (the default,
   // eq. 68) has no motors and ignores it.
   double motor_tau = 0.05;
   // Decision: the physical pairing (RotorSpin). Eq. (26) as written pairs a rotor's drag torque
