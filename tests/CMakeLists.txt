@@ -17,3 +17,10 @@ foreach(src ${VARP_TEST_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   varp_add_test(${stem} ${src})
 endforeach()
+
+# The installable package: install this tree, build examples/custom_law against it, compare its
+# numbers with varp's (tests/package/custom_law_test.sh). Builds a project: heavy.
+add_test(NAME package.CustomLawExampleBuildsAgainstTheInstalledTreeAndMatchesVarp
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/custom_law_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.CustomLawExampleBuildsAgainstTheInstalledTreeAndMatchesVarp PROPERTIES
+                     LABELS "package;heavy" TIMEOUT 1200)
