@@ -1,5 +1,5 @@
 // `varp converge`: the estimated orders are right on the closed-form body, a wrong scheme is
-// caught, and the outputs do not depend on --jobs.
+// caught, the flight is the configured law, and the outputs do not depend on --jobs.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,6 +86,28 @@ TEST_F(converge_command, ReferenceOfTheFlightIsTwoIndependentSolutionsThatAgree)
   EXPECT_LT(std::stod(m[1]), 1e-9);  // both are far more accurate than the runs they judge
 }
 
+TEST_F(converge_command, TheFlightProblemMeasuresTheConfiguredLaw) {
+  // The horizontal flight with the geometric SE(3) law: not the double-VARP loop's errors, and
+  // the schemes' own orders on that law.
+  const std::string args = "converge --scenario horizontal --sim.tf=3 --schemes lie-euler,rkmk4 "
+                           "--dts 0.02,0.01,0.005,0.0025 --repeats 1 --quiet";
+  ASSERT_EQ(run(args + " --out varp").code, 0);
+  const auto r = run(args + " --controller.law=geometric-se3 --out se3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = testing_support::lines(file("varp/convergence.csv"));
+  const auto b = testing_support::lines(file("se3/convergence.csv"));
+  ASSERT_EQ(a.size(), 9u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    const double ea = std::stod(testing_support::fields(a[i])[3]), eb = std::stod(testing_support::fields(b[i])[3]);
+    EXPECT_GT(std::abs(ea - eb), 0.1 * ea) << a[i] << "\n" << b[i];
+  }
+  const std::string json = file("se3/orders.json");
+  EXPECT_NEAR(order_of(json, "lie-euler"), 1.0, 0.2) << json;
+  EXPECT_NEAR(order_of(json, "rkmk4"), 4.0, 0.2) << json;
+  EXPECT_NE(file("se3/config.ini").find("geometric-se3"), std::string::npos);
+}
+
 TEST_F(converge_command, RejectsUnknownSchemeAndBadSteps) {
   auto r = run("converge --problem rigid-body --init.omega=1,0,0 --schemes foo --out cv");
   EXPECT_EQ(r.code, 2);
@@ -94,6 +116,10 @@ TEST_F(converge_command, RejectsUnknownSchemeAndBadSteps) {
   r = run("converge --problem rigid-body --init.omega=1,0,0 --dts 0.01,-1 --out cv");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--dts"), std::string::npos) << r.err;
+  r = run("converge --problem rigid-body --init.omega=1,0,0 --schemes ' , ' --out cv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--schemes: empty list"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("cv")));
   r = run("converge --problem nonsense --out cv");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--problem"), std::string::npos) << r.err;
