@@ -1,15 +1,18 @@
 // The parameter registry (studies/params.hpp): names and docs, strict parsing with messages that
 // name the option, INI round trips that reproduce every parameter exactly, INI error locations,
-// and the semantic checks of validate().
+// and the semantic checks of validate(): every row's own check, then the cross checks.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <set>
@@ -547,6 +550,144 @@ TEST(config_validate, RejectsNonFiniteValuesSetDirectly) {
   c = Config{};
   c.init.q.x() = std::numeric_limits<double>::infinity();
   EXPECT_EQ(error_of([&] { validate(c); }).rfind("--init.q: must be finite", 0), 0u);
+}
+
+
+/// The row checks the value parsers cannot fail (they read only finite numbers): values set from
+/// code, one per row of that kind.
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const std::map<std::string, std::function<void(Config&)>>& finite_only_from_code() {
+  static const std::map<std::string, std::function<void(Config&)>> m{
+      {"init.q", [](Config& c) { c.init.q.y() = kInf; }},
+      {"init.v", [](Config& c) { c.init.v.z() = -kInf; }},
+      {"init.rotvec", [](Config& c) { c.init.rotvec.x() = kInf; }},
+      {"init.omega", [](Config& c) { c.init.omega.x() = std::nan(""); }},
+      {"target.q", [](Config& c) { c.target.q.x() = kInf; }},
+      {"target.list", [](Config& c) { c.target.list = {Vec3(1, 2, 3), Vec3(0, kInf, 0)}; }},
+  };
+  return m;
+}
+
+/// Ways to make row p's value bad: NaN for a number, texts its parser accepts but no range should,
+/// the code-only values above.
+std::vector<std::function<void(Config&)>> bad_values(const ParamSpec& p) {
+  std::vector<std::function<void(Config&)>> out;
+  if (p.number) out.push_back([&p](Config& c) { *p.number(c) = std::nan(""); });
+  const std::map<ParamType, std::vector<std::string>> texts{
+      {ParamType::integer, {"-1", "0"}},        {ParamType::vec3, {"0,-1,0"}},
+      {ParamType::number_list, {"5, 3", "0"}}, {ParamType::impulse_list, {"-1:1,2,3", "1:1,2,3:-1"}},
+      {ParamType::text, {"nope"}},              {ParamType::choice, {"nope"}}};
+  if (const auto it = texts.find(p.type); it != texts.end())
+    for (const auto& t : it->second)
+      out.push_back([&p, t](Config& c) {
+        try {
+          p.set(c, t);
+        } catch (const ConfigError&) {  // not a value of this row: leaves the default
+        }
+      });
+  if (const auto it = finite_only_from_code().find(p.name); it != finite_only_from_code().end())
+    out.push_back(it->second);
+  return out;
+}
+
+TEST(config_validate, EveryRowCheckRejectsABadValueWithAMessageNamingItsRow) {
+  std::size_t checked = 0;
+  for (const auto& p : param_table()) {
+    if (!p.check) continue;
+    ++checked;
+    const std::string prefix = "--" + p.name + ": ";
+    EXPECT_NO_THROW(p.check(Config{})) << p.name << ": the default is valid";
+    bool rejected = false;
+    for (const auto& make_bad : bad_values(p)) {
+      Config c;
+      make_bad(c);
+      const std::string own = error_of([&] { p.check(c); });
+      if (own.empty()) continue;
+      rejected = true;
+      EXPECT_EQ(own.rfind(prefix, 0), 0u) << own;
+      EXPECT_EQ(error_of([&] { validate(c); }), own) << p.name << ": validate reports the row's message";
+    }
+    EXPECT_TRUE(rejected) << p.name << ": no bad value found for its check";
+  }
+  EXPECT_GT(checked, 60u);
+  for (const auto& [name, make_bad] : finite_only_from_code()) EXPECT_TRUE(find_param(name)->check) << name;
+}
+
+TEST(config_validate, EveryNumberIsCheckedByItsRowOrACrossCheckNamingIt) {
+  for (const auto& p : param_table()) {
+    if (!p.number) continue;
+    Config c;
+    *p.number(c) = std::nan("");
+    const std::string msg = error_of([&] { validate(c); });
+    EXPECT_EQ(msg.rfind("--" + p.name + ": ", 0), 0u) << p.name << ": " << msg;
+  }
+}
+
+/// A violation of each cross check (every value valid on its own).
+const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& cross_violations() {
+  static const std::map<std::string, std::vector<std::pair<std::string, std::string>>> m{
+      {"vehicle.w_max > vehicle.w_min", {{"vehicle.w_min", "60"}, {"vehicle.w_max", "50"}}},
+      {"the hover speed within [vehicle.w_min, vehicle.w_max]", {{"vehicle.mass", "4"}}},
+      {"target.gap_max >= target.gap_min", {{"target.gap_min", "5"}, {"target.gap_max", "4"}}},
+      {"disturbance.random_t_max >= disturbance.random_t_min",
+       {{"disturbance.random_t_min", "5"}, {"disturbance.random_t_max", "4"}}},
+      {"sim.dt <= sim.tf", {{"sim.tf", "1"}, {"sim.dt", "2"}}},
+      {"sim.dt_min <= sim.dt_max", {{"sim.dt_min", "1"}, {"sim.dt_max", "0.5"}}},
+      {"at most 1e12 steps of sim.dt (sim.dt_max for adaptive schemes) in sim.tf",
+       {{"sim.tf", "1e13"}, {"sim.dt", "1"}}},
+  };
+  return m;
+}
+
+TEST(config_validate, EveryCrossCheckRejectsItsViolationNamingOneOfItsOptions) {
+  ASSERT_FALSE(cross_checks().empty());
+  for (const auto& x : cross_checks()) {
+    const auto it = cross_violations().find(x.name);
+    ASSERT_NE(it, cross_violations().end()) << "no violation written for the cross check '" << x.name << "'";
+    Config c;
+    for (const auto& [name, value] : it->second) {
+      set_param(c, name, value);
+      EXPECT_NE(std::find(x.options.begin(), x.options.end(), name), x.options.end())
+          << x.name << " does not relate " << name;
+    }
+    for (const auto& p : param_table()) {
+      if (!p.check) continue;
+      EXPECT_NO_THROW(p.check(c)) << x.name << ": every value is valid on its own (" << p.name << ")";
+    }
+    EXPECT_NO_THROW(x.check(Config{})) << x.name << ": the defaults satisfy it";
+    const std::string msg = error_of([&] { x.check(c); });
+    ASSERT_FALSE(msg.empty()) << x.name << ": accepted its violation";
+    const bool names_one = std::any_of(x.options.begin(), x.options.end(), [&](const std::string& o) {
+      return msg.rfind("--" + o + ":", 0) == 0 || msg.rfind("--" + o + ",", 0) == 0;
+    });
+    EXPECT_TRUE(names_one) << x.name << ": " << msg;
+    EXPECT_EQ(error_of([&] { validate(c); }), msg) << x.name;
+  }
+}
+
+TEST(config_table, SearchBoundsArePositiveIntervalsHoldingTheDefaultAndValidForTheRow) {
+  const Config defaults;
+  std::size_t with_bounds = 0;
+  for (const auto& p : param_table()) {
+    if (!p.search_bounds) continue;
+    ++with_bounds;
+    const auto [lo, hi] = *p.search_bounds;
+    ASSERT_TRUE(p.number) << p.name << ": a search varies a number";
+    EXPECT_GT(lo, 0.0) << p.name << ": a positive scale (searched in log space)";
+    EXPECT_LT(lo, hi) << p.name;
+    Config c = defaults;
+    const double x0 = *p.number(c);
+    EXPECT_TRUE(x0 >= lo && x0 <= hi) << p.name << ": the default " << x0 << " outside [" << lo << ", " << hi
+                                      << "]";
+    for (const double x : {lo, hi}) {
+      *p.number(c) = x;
+      EXPECT_NO_THROW(validate(c)) << p.name << " = " << x;
+    }
+  }
+  for (const char* gain : {"gains.C1", "gains.l1", "gains.C2", "gains.l2", "gains.Ceta", "gains.mu"})
+    EXPECT_TRUE(find_param(gain)->search_bounds) << gain << ": a gain of double-varp has default bounds";
+  EXPECT_GE(with_bounds, 6u);
 }
 
 }  // namespace

@@ -6,9 +6,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 
 #include "varp/sim/flight.hpp"
 #include "varp/sim/laws.hpp"
@@ -307,20 +311,170 @@ std::string joined(const std::vector<std::string>& v) {
 
 std::string opt_text(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
 
-// One table entry per parameter. NAME is a string literal "section.key", FIELD the Config member.
-#define VARP_NUM(NAME, FIELD, DOC)                                                              \
+// ---------------------------------------------------------------------------------------------
+// Row checks: each a callable check(name, value) for the value of one row, throwing
+// ConfigError("--name: ...") for a value out of its range.
+// ---------------------------------------------------------------------------------------------
+
+[[noreturn]] void invalid(const char* name, const std::string& msg) { bad_value(name, msg); }
+
+/// A row without a check of its own: its parser accepts only valid values, or a cross check
+/// (cross_checks()) relates it to another parameter.
+struct Unchecked {};
+constexpr Unchecked any;
+
+struct Positive {
+  void operator()(const char* name, double x) const {
+    if (!(x > 0.0) || !std::isfinite(x))
+      invalid(name, "must be positive and finite, got " + format_number(x));
+  }
+};
+constexpr Positive positive;
+
+struct NonNegative {
+  void operator()(const char* name, double x) const {
+    if (!(x >= 0.0) || !std::isfinite(x))
+      invalid(name, "must be non-negative and finite, got " + format_number(x));
+  }
+  void operator()(const char* name, int n) const {
+    if (n < 0) invalid(name, "must be non-negative, got " + std::to_string(n));
+  }
+};
+constexpr NonNegative non_negative;
+
+/// Every component finite (a vector, or every vector of a list). The parsers accept only finite
+/// numbers: this guards values set from code.
+struct Finite {
+  void operator()(const char* name, const Vec3& v) const {
+    if (!v.allFinite()) invalid(name, "must be finite, got " + vec3_text(v));
+  }
+  void operator()(const char* name, const std::vector<Vec3>& list) const {
+    for (std::size_t k = 0; k < list.size(); ++k)
+      if (!list[k].allFinite())
+        invalid(name, "item " + std::to_string(k + 1) + " must be finite, got " + vec3_text(list[k]));
+  }
+};
+constexpr Finite finite;
+
+struct NonNegativeComponents {
+  void operator()(const char* name, const Vec3& v) const {
+    if (!v.allFinite() || !(v.minCoeff() >= 0.0))
+      invalid(name, "components must be non-negative and finite, got " + vec3_text(v));
+  }
+};
+constexpr NonNegativeComponents non_negative_components;
+
+struct AtLeast {
+  int min;
+  void operator()(const char* name, int n) const {
+    if (n < min) invalid(name, "must be at least " + std::to_string(min) + ", got " + std::to_string(n));
+  }
+};
+constexpr AtLeast at_least(int min) { return AtLeast{min}; }
+
+/// x in the interval as the message shows it ("[0, 90)", "(0, pi)"): its brackets say which end
+/// points belong to it. NaN is outside every interval.
+struct Within {
+  double lo, hi;
+  const char* shown;
+  void operator()(const char* name, double x) const {
+    const std::string_view iv(shown);
+    const bool above = iv.front() == '[' ? x >= lo : x > lo;
+    const bool below = iv.back() == ']' ? x <= hi : x < hi;
+    if (!(above && below)) invalid(name, "must be in " + std::string(iv) + ", got " + format_number(x));
+  }
+};
+constexpr Within within(double lo, double hi, const char* shown) { return Within{lo, hi, shown}; }
+
+/// A name of a registry (laws, plants, integrators), read when the check runs (laws may be
+/// registered at run time).
+struct OneOf {
+  const std::vector<std::string>& (*names)();
+  const char* what;  // "control law": "unknown control law 'x' (valid: ...)"
+  void operator()(const char* name, const std::string& value) const {
+    const auto& valid = names();
+    if (std::find(valid.begin(), valid.end(), value) == valid.end())
+      invalid(name, std::string("unknown ") + what + " " + squote(value) + " (valid: " + joined(valid) + ")");
+  }
+};
+constexpr OneOf one_of(const std::vector<std::string>& (*names)(), const char* what) {
+  return OneOf{names, what};
+}
+
+struct ShiftTimes {
+  void operator()(const char* name, const std::vector<double>& times) const {
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const double t = times[k];
+      if (!(t > 0.0) || !std::isfinite(t) || (k > 0 && !(t >= times[k - 1])))
+        invalid(name, "must be positive, finite and non-decreasing, got " + squote(number_list_text(times)));
+    }
+  }
+};
+constexpr ShiftTimes positive_non_decreasing;
+
+struct ImpulseFields {
+  void operator()(const char* name, const std::vector<Impulse>& impulses) const {
+    for (std::size_t k = 0; k < impulses.size(); ++k) {
+      const Impulse& i = impulses[k];
+      const std::string item = "impulse " + std::to_string(k + 1) + ": ";
+      if (!(i.t_hit >= 0.0) || !std::isfinite(i.t_hit))
+        invalid(name, item + "time must be non-negative and finite, got " + format_number(i.t_hit));
+      if (!i.F.allFinite()) invalid(name, item + "force must be finite, got " + vec3_text(i.F));
+      if (!(i.duration >= 0.0) || !std::isfinite(i.duration))
+        invalid(name, item + "duration must be non-negative and finite, got " + format_number(i.duration));
+    }
+  }
+};
+constexpr ImpulseFields valid_impulses;
+
+template <class T>
+struct is_optional : std::false_type {};
+template <class T>
+struct is_optional<std::optional<T>> : std::true_type {};
+
+/// The row check of `name`: check(name, field(cfg)); an unset optional (a model.* entry that is
+/// the vehicle's) is not checked.
+template <class Check, class Field>
+std::function<void(const Config&)> row_check(const char* name, Check check, Field field) {
+  return [=](const Config& c) {
+    const auto& v = field(c);
+    if constexpr (is_optional<std::decay_t<decltype(v)>>::value) {
+      if (v) check(name, *v);
+    } else {
+      check(name, v);
+    }
+  };
+}
+
+template <class Field>
+std::function<void(const Config&)> row_check(const char*, Unchecked, Field) {
+  return {};
+}
+
+std::optional<std::pair<double, double>> search(double lo, double hi) { return std::make_pair(lo, hi); }
+
+// One table entry per parameter. NAME is a string literal "section.key", FIELD the Config member,
+// CHECK the row's check (above: positive, non_negative, finite, within(lo, hi, "[lo, hi)"), ...,
+// or any).
+#define VARP_FIELD(FIELD) [](const Config& c) -> const auto& { return c.FIELD; }
+#define VARP_NUM_ROW(NAME, FIELD, DOC, CHECK, BOUNDS)                                         \
   ParamSpec{NAME, DOC, ParamType::number,                                                      \
             [](const Config& c) { return format_number(c.FIELD); },                            \
             [](Config& c, const std::string& s) { c.FIELD = parse_number(NAME, s); },          \
-            [](Config& c) -> double* { return &c.FIELD; }}
-#define VARP_PARAM(NAME, TYPE, DOC, GET, PARSE)                                                \
+            [](Config& c) -> double* { return &c.FIELD; },                                     \
+            row_check(NAME, CHECK, VARP_FIELD(FIELD)), BOUNDS}
+#define VARP_NUM(NAME, FIELD, DOC, CHECK) VARP_NUM_ROW(NAME, FIELD, DOC, CHECK, std::nullopt)
+// A gain an optimiser varies by default, with its default search interval [LO, HI].
+#define VARP_GAIN(NAME, FIELD, DOC, CHECK, LO, HI) VARP_NUM_ROW(NAME, FIELD, DOC, CHECK, search(LO, HI))
+#define VARP_PARAM(NAME, TYPE, DOC, FIELD, CHECK, GET, PARSE)                                  \
   ParamSpec{NAME, DOC, ParamType::TYPE, [](const Config& c) -> std::string { return GET; },    \
-            [](Config& c, const std::string& s) { PARSE; }, nullptr}
-#define VARP_VEC3(NAME, FIELD, DOC) \
-  VARP_PARAM(NAME, vec3, DOC, vec3_text(c.FIELD), c.FIELD = parse_vec3(NAME, s))
+            [](Config& c, const std::string& s) { PARSE; }, nullptr,                           \
+            row_check(NAME, CHECK, VARP_FIELD(FIELD)), std::nullopt}
+#define VARP_VEC3(NAME, FIELD, DOC, CHECK) \
+  VARP_PARAM(NAME, vec3, DOC, FIELD, CHECK, vec3_text(c.FIELD), c.FIELD = parse_vec3(NAME, s))
 // model.FIELD: unset (empty text) = the vehicle's value. The number accessor (sweeps) sets it to
 // the vehicle's value first, so that varying it starts from the vehicle.
-#define VARP_MODEL(FIELD, DOC)                                                                 \
+#define VARP_MODEL(FIELD, DOC, CHECK)                                                          \
   ParamSpec{"model." #FIELD, DOC, ParamType::number,                                          \
             [](const Config& c) { return opt_text(c.model.FIELD); },                          \
             [](Config& c, const std::string& s) {                                             \
@@ -332,139 +486,164 @@ std::string opt_text(const std::optional<double>& x) { return x ? format_number(
             [](Config& c) -> double* {                                                        \
               if (!c.model.FIELD) c.model.FIELD = c.vehicle.FIELD;                            \
               return &*c.model.FIELD;                                                         \
-            }}
+            },                                                                                \
+            row_check("model." #FIELD, CHECK, VARP_FIELD(model.FIELD)), std::nullopt}
 
 std::vector<ParamSpec> build_table() {
   const std::string integrators = joined(integrator_names());
   std::vector<ParamSpec> t{
       // [vehicle]: Table 1 of the paper and the assumptions of lib/include/varp/vehicle.hpp.
-      VARP_NUM("vehicle.mass", vehicle.mass, "vehicle mass M_q (kg)"),
-      VARP_NUM("vehicle.Jx", vehicle.Jx, "moment of inertia about body x (kg m^2)"),
-      VARP_NUM("vehicle.Jy", vehicle.Jy, "moment of inertia about body y (kg m^2)"),
-      VARP_NUM("vehicle.Jz", vehicle.Jz, "moment of inertia about body z (kg m^2)"),
-      VARP_NUM("vehicle.b", vehicle.b, "rotor thrust coefficient b (N s^2)"),
-      VARP_NUM("vehicle.gamma", vehicle.gamma, "rotor drag (yaw torque) coefficient gamma (N m s^2)"),
-      VARP_NUM("vehicle.JR", vehicle.JR, "rotor inertia J_R (kg m^2)"),
-      VARP_NUM("vehicle.r", vehicle.r, "arm length r (m)"),
-      VARP_NUM("vehicle.g", vehicle.g, "gravitational acceleration g (m/s^2)"),
-      VARP_VEC3("vehicle.drag", vehicle.drag, "translational drag diag(Gamma) x,y,z (kg/s)"),
-      VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s)"),
-      VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s)"),
+      VARP_NUM("vehicle.mass", vehicle.mass, "vehicle mass M_q (kg)", positive),
+      VARP_NUM("vehicle.Jx", vehicle.Jx, "moment of inertia about body x (kg m^2)", positive),
+      VARP_NUM("vehicle.Jy", vehicle.Jy, "moment of inertia about body y (kg m^2)", positive),
+      VARP_NUM("vehicle.Jz", vehicle.Jz, "moment of inertia about body z (kg m^2)", positive),
+      VARP_NUM("vehicle.b", vehicle.b, "rotor thrust coefficient b (N s^2)", positive),
+      VARP_NUM("vehicle.gamma", vehicle.gamma, "rotor drag (yaw torque) coefficient gamma (N m s^2)",
+               positive),
+      VARP_NUM("vehicle.JR", vehicle.JR, "rotor inertia J_R (kg m^2)", non_negative),
+      VARP_NUM("vehicle.r", vehicle.r, "arm length r (m)", positive),
+      VARP_NUM("vehicle.g", vehicle.g, "gravitational acceleration g (m/s^2)", positive),
+      VARP_VEC3("vehicle.drag", vehicle.drag, "translational drag diag(Gamma) x,y,z (kg/s)",
+                non_negative_components),
+      VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s)", non_negative),
+      VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s)", any),  // > w_min
       VARP_NUM("vehicle.motor_tau", vehicle.motor_tau,
-               "first-order motor time constant of the rotors plant (s); 0 = instantaneous"),
+               "first-order motor time constant of the rotors plant (s); 0 = instantaneous",
+               non_negative),
       VARP_PARAM("vehicle.rotor_spin", choice,
                  "rotor momentum signs: paper (eq. 26 as written) | physical (consistent with the "
                  "yaw torque; matters with motor dynamics)",
-                 rotor_spin_name(c.vehicle.rotor_spin),
+                 vehicle.rotor_spin, any, rotor_spin_name(c.vehicle.rotor_spin),
                  c.vehicle.rotor_spin = parse_rotor_spin("vehicle.rotor_spin", s)),
       // [model]: the controller's copy of the vehicle parameters (config.hpp ModelOverrides).
-      VARP_MODEL(mass, "controller's vehicle mass (kg); empty = vehicle.mass"),
-      VARP_MODEL(Jx, "controller's inertia about body x (kg m^2); empty = vehicle.Jx"),
-      VARP_MODEL(Jy, "controller's inertia about body y (kg m^2); empty = vehicle.Jy"),
-      VARP_MODEL(Jz, "controller's inertia about body z (kg m^2); empty = vehicle.Jz"),
-      VARP_MODEL(b, "controller's thrust coefficient (N s^2); empty = vehicle.b"),
-      VARP_MODEL(gamma, "controller's rotor drag coefficient (N m s^2); empty = vehicle.gamma"),
-      VARP_MODEL(JR, "controller's rotor inertia (kg m^2); empty = vehicle.JR"),
-      VARP_MODEL(r, "controller's arm length (m); empty = vehicle.r"),
-      VARP_MODEL(g, "controller's gravitational acceleration (m/s^2); empty = vehicle.g"),
+      VARP_MODEL(mass, "controller's vehicle mass (kg); empty = vehicle.mass", positive),
+      VARP_MODEL(Jx, "controller's inertia about body x (kg m^2); empty = vehicle.Jx", positive),
+      VARP_MODEL(Jy, "controller's inertia about body y (kg m^2); empty = vehicle.Jy", positive),
+      VARP_MODEL(Jz, "controller's inertia about body z (kg m^2); empty = vehicle.Jz", positive),
+      VARP_MODEL(b, "controller's thrust coefficient (N s^2); empty = vehicle.b", positive),
+      VARP_MODEL(gamma, "controller's rotor drag coefficient (N m s^2); empty = vehicle.gamma", positive),
+      VARP_MODEL(JR, "controller's rotor inertia (kg m^2); empty = vehicle.JR", non_negative),
+      VARP_MODEL(r, "controller's arm length (m); empty = vehicle.r", positive),
+      VARP_MODEL(g, "controller's gravitational acceleration (m/s^2); empty = vehicle.g", positive),
       VARP_PARAM("model.drag", vec3, "controller's drag diag(Gamma) x,y,z (kg/s); empty = vehicle.drag",
-                 c.model.drag ? vec3_text(*c.model.drag) : std::string(),
+                 model.drag, non_negative_components, c.model.drag ? vec3_text(*c.model.drag) : std::string(),
                  if (trim(s).empty()) c.model.drag.reset(); else c.model.drag = parse_vec3("model.drag", s)),
       // [gains]: eqs. (61), (63), (65), (67).
-      VARP_NUM("gains.C1", gains.C1, "attitude attraction C1, eq. (65) (1/s^2)"),
-      VARP_NUM("gains.l1", gains.l1, "attitude Gaussian width l1, eq. (65) (rad^2)"),
-      VARP_NUM("gains.C2", gains.C2, "positional steering C2, eq. (67) (1/(m s^2))"),
-      VARP_NUM("gains.l2", gains.l2, "positional Gaussian width l2, eq. (67) (m^2)"),
-      VARP_NUM("gains.Ceta", gains.Ceta, "throttle sensitivity C_eta, eq. (63) (1/m)"),
-      VARP_NUM("gains.mu", gains.mu, "angular friction mu, eq. (61) (1/s)"),
-      VARP_NUM("gains.kv", gains.kv,
-               "double-varp-damped: velocity term, steering vector eps - kv v (s)"),
-      VARP_NUM("gains.kappa", gains.kappa,
-               "so3-varp-full: attitude error feedback kappa, eq. (35) (1/s^2)"),
-      VARP_NUM("gains.se3_kx", se3.kx, "geometric-se3: position gain kx (N/m)"),
-      VARP_NUM("gains.se3_kv", se3.kv, "geometric-se3: velocity gain kv (N s/m)"),
-      VARP_NUM("gains.se3_kR", se3.kR, "geometric-se3: attitude gain kR (N m/rad)"),
-      VARP_NUM("gains.se3_kW", se3.kW, "geometric-se3: angular-velocity gain kW (N m s/rad)"),
+      VARP_GAIN("gains.C1", gains.C1, "attitude attraction C1, eq. (65) (1/s^2)", non_negative, 0.2, 40.0),
+      VARP_GAIN("gains.l1", gains.l1, "attitude Gaussian width l1, eq. (65) (rad^2)", positive, 0.05,
+                20.0),
+      VARP_GAIN("gains.C2", gains.C2, "positional steering C2, eq. (67) (1/(m s^2))", non_negative, 1e-3,
+                0.5),
+      VARP_GAIN("gains.l2", gains.l2, "positional Gaussian width l2, eq. (67) (m^2)", positive, 2.0,
+                2000.0),
+      VARP_GAIN("gains.Ceta", gains.Ceta, "throttle sensitivity C_eta, eq. (63) (1/m)", non_negative, 0.01,
+                2.0),
+      VARP_GAIN("gains.mu", gains.mu, "angular friction mu, eq. (61) (1/s)", non_negative, 0.05, 10.0),
+      VARP_GAIN("gains.kv", gains.kv,
+                "double-varp-damped: velocity term, steering vector eps - kv v (s)", non_negative, 0.2, 20.0),
+      VARP_GAIN("gains.kappa", gains.kappa,
+                "so3-varp-full: attitude error feedback kappa, eq. (35) (1/s^2)", non_negative, 0.05, 20.0),
+      VARP_NUM("gains.se3_kx", se3.kx, "geometric-se3: position gain kx (N/m)", non_negative),
+      VARP_NUM("gains.se3_kv", se3.kv, "geometric-se3: velocity gain kv (N s/m)", non_negative),
+      VARP_NUM("gains.se3_kR", se3.kR, "geometric-se3: attitude gain kR (N m/rad)", non_negative),
+      VARP_NUM("gains.se3_kW", se3.kW, "geometric-se3: angular-velocity gain kW (N m s/rad)",
+               non_negative),
       // [controller]
-      VARP_PARAM("controller.law", text, "control law: " + joined(law_names()), c.controller.law,
-                 c.controller.law = std::string(trim(s))),
+      VARP_PARAM("controller.law", text, "control law: " + joined(law_names()), controller.law,
+                 one_of(law_names, "control law"), c.controller.law, c.controller.law = std::string(trim(s))),
       VARP_PARAM("controller.plant", choice,
                  "plant: ideal (command acts exactly, eq. 68) | rotors (allocation, band, motors, eq. 26)",
-                 c.controller.plant, c.controller.plant = std::string(trim(s))),
+                 controller.plant, one_of(plant_names, "plant"), c.controller.plant,
+                 c.controller.plant = std::string(trim(s))),
       VARP_PARAM("controller.tau2_frame", choice,
                  "frame of tau_2: world (eq. 67 as printed) | body (frame-consistent)",
-                 tau2_frame_name(c.controller.tau2_frame),
+                 controller.tau2_frame, any, tau2_frame_name(c.controller.tau2_frame),
                  c.controller.tau2_frame = parse_tau2_frame("controller.tau2_frame", s)),
       // [init]
-      VARP_VEC3("init.q", init.q, "initial position x,y,z (m), world frame"),
-      VARP_VEC3("init.v", init.v, "initial velocity x,y,z (m/s), world frame (replaced if init.random)"),
+      VARP_VEC3("init.q", init.q, "initial position x,y,z (m), world frame", finite),
+      VARP_VEC3("init.v", init.v, "initial velocity x,y,z (m/s), world frame (replaced if init.random)",
+                finite),
       VARP_VEC3("init.rotvec", init.rotvec,
-                "initial attitude R0 = Exp(rotvec), rotation vector (rad) (replaced if init.random)"),
+                "initial attitude R0 = Exp(rotvec), rotation vector (rad) (replaced if init.random)", finite),
       VARP_VEC3("init.omega", init.omega,
-                "initial body angular velocity (rad/s) (replaced if init.random)"),
+                "initial body angular velocity (rad/s) (replaced if init.random)", finite),
       VARP_PARAM("init.random", boolean,
-                 "draw R0, omega and v from sim.seed (true|false)",
+                 "draw R0, omega and v from sim.seed (true|false)", init.random, any,
                  c.init.random ? "true" : "false", c.init.random = parse_bool("init.random", s)),
-      VARP_NUM("init.tilt_max_deg", init.tilt_max_deg, "random initial tilt bound, in [0, 90) (deg)"),
-      VARP_NUM("init.yaw_max_deg", init.yaw_max_deg, "random initial yaw bound, in [0, 180] (deg)"),
-      VARP_NUM("init.omega_max", init.omega_max, "random initial angular speed bound (rad/s)"),
-      VARP_NUM("init.v_max", init.v_max, "random initial speed bound (m/s)"),
+      VARP_NUM("init.tilt_max_deg", init.tilt_max_deg, "random initial tilt bound, in [0, 90) (deg)",
+               within(0.0, 90.0, "[0, 90)")),
+      VARP_NUM("init.yaw_max_deg", init.yaw_max_deg, "random initial yaw bound, in [0, 180] (deg)",
+               within(0.0, 180.0, "[0, 180]")),
+      VARP_NUM("init.omega_max", init.omega_max, "random initial angular speed bound (rad/s)",
+               non_negative),
+      VARP_NUM("init.v_max", init.v_max, "random initial speed bound (m/s)", non_negative),
       // [target]
-      VARP_VEC3("target.q", target.q, "first (or only) target x,y,z (m), world frame"),
+      VARP_VEC3("target.q", target.q, "first (or only) target x,y,z (m), world frame", finite),
       VARP_PARAM("target.list", vec3_list, "further targets in order, 'x,y,z; x,y,z; ...' (m); empty = none",
-                 vec3_list_text(c.target.list), c.target.list = parse_vec3_list("target.list", s)),
+                 target.list, finite, vec3_list_text(c.target.list),
+                 c.target.list = parse_vec3_list("target.list", s)),
       VARP_PARAM("target.mode", choice,
                  "fixed | on_approach (shift within target.radius) | timed (shift at target.times)",
-                 target_mode_name(c.target.mode),
+                 target.mode, any, target_mode_name(c.target.mode),
                  c.target.mode = parse_target_mode("target.mode", s)),
-      VARP_NUM("target.radius", target.radius, "on_approach shift radius (m)"),
+      VARP_NUM("target.radius", target.radius, "on_approach shift radius (m)", positive),
       VARP_PARAM("target.times", number_list,
                  "timed shift times 't1, t2, ...' (s); empty = random gaps from sim.seed",
-                 number_list_text(c.target.times),
+                 target.times, positive_non_decreasing, number_list_text(c.target.times),
                  c.target.times = parse_number_list("target.times", s)),
-      VARP_NUM("target.gap_min", target.gap_min, "shortest random gap between timed shifts (s)"),
-      VARP_NUM("target.gap_max", target.gap_max, "longest random gap between timed shifts (s)"),
+      VARP_NUM("target.gap_min", target.gap_min, "shortest random gap between timed shifts (s)",
+               positive),
+      VARP_NUM("target.gap_max", target.gap_max, "longest random gap between timed shifts (s)",
+               any),  // >= gap_min
       // [disturbance]
       VARP_PARAM("disturbance.impulses", impulse_list,
                  "impulsive forces 't:fx,fy,fz; ...' (s:N, world frame; optional ':duration' (s)); "
                  "empty = none",
-                 impulses_text(c.disturbance.impulses),
+                 disturbance.impulses, valid_impulses, impulses_text(c.disturbance.impulses),
                  c.disturbance.impulses = parse_impulses("disturbance.impulses", s)),
       VARP_NUM("disturbance.duration", disturbance.duration,
-               "impulse duration dT_hit (s); 0 = one step sim.dt, eq. (72)"),
+               "impulse duration dT_hit (s); 0 = one step sim.dt, eq. (72)", non_negative),
       VARP_PARAM("disturbance.random_count", integer,
                  "random impulses drawn from sim.seed, added to disturbance.impulses",
-                 std::to_string(c.disturbance.random_count),
+                 disturbance.random_count, non_negative, std::to_string(c.disturbance.random_count),
                  c.disturbance.random_count = parse_int("disturbance.random_count", s)),
       VARP_NUM("disturbance.random_t_min", disturbance.random_t_min,
-               "random impulses: earliest onset time (s)"),
+               "random impulses: earliest onset time (s)", non_negative),
       VARP_NUM("disturbance.random_t_max", disturbance.random_t_max,
-               "random impulses: latest onset time (s)"),
+               "random impulses: latest onset time (s)", any),  // >= random_t_min
       VARP_NUM("disturbance.random_force", disturbance.random_force,
-               "random impulses: each force component uniform in [-f, f], eq. (72) (N)"),
+               "random impulses: each force component uniform in [-f, f], eq. (72) (N)", non_negative),
       // [sim]
-      VARP_PARAM("sim.integrator", choice, "integration scheme: " + integrators, c.sim.integrator,
+      VARP_PARAM("sim.integrator", choice, "integration scheme: " + integrators, sim.integrator,
+                 one_of(integrator_names, "integrator"), c.sim.integrator,
                  c.sim.integrator = std::string(trim(s))),
-      VARP_NUM("sim.dt", sim.dt, "time step (s) (initial step for adaptive schemes)"),
-      VARP_NUM("sim.tf", sim.tf, "final time (s)"),
-      VARP_PARAM("sim.seed", integer, "seed of random target times and initial conditions",
+      VARP_NUM("sim.dt", sim.dt, "time step (s) (initial step for adaptive schemes)", positive),
+      VARP_NUM("sim.tf", sim.tf, "final time (s)", positive),
+      VARP_PARAM("sim.seed", integer, "seed of random target times and initial conditions", sim.seed, any,
                  std::to_string(c.sim.seed), c.sim.seed = parse_u64("sim.seed", s)),
       VARP_PARAM("sim.record_every", integer, "a trajectory row every N steps (and the last)",
-                 std::to_string(c.sim.record_every),
+                 sim.record_every, at_least(1), std::to_string(c.sim.record_every),
                  c.sim.record_every = parse_int("sim.record_every", s)),
-      VARP_NUM("sim.arrive_tol", sim.arrive_tol, "settled when the distance stays below this (m)"),
-      VARP_NUM("sim.max_dist", sim.max_dist, "diverged beyond this distance from the target (m)"),
-      VARP_NUM("sim.rtol", sim.rtol, "adaptive schemes: relative tolerance"),
-      VARP_NUM("sim.atol", sim.atol, "adaptive schemes: absolute tolerance"),
-      VARP_NUM("sim.dt_max", sim.dt_max, "adaptive schemes: largest step (s)"),
-      VARP_NUM("sim.dt_min", sim.dt_min, "adaptive schemes: smallest step before failing (s)"),
+      VARP_NUM("sim.arrive_tol", sim.arrive_tol, "settled when the distance stays below this (m)",
+               positive),
+      VARP_NUM("sim.max_dist", sim.max_dist, "diverged beyond this distance from the target (m)",
+               positive),
+      VARP_NUM("sim.rtol", sim.rtol, "adaptive schemes: relative tolerance", positive),
+      VARP_NUM("sim.atol", sim.atol, "adaptive schemes: absolute tolerance", positive),
+      VARP_NUM("sim.dt_max", sim.dt_max, "adaptive schemes: largest step (s)", positive),
+      VARP_NUM("sim.dt_min", sim.dt_min, "adaptive schemes: smallest step before failing (s)",
+               positive),
       VARP_NUM("sim.psi_max", sim.psi_max,
-               "exponential-coordinate charts: re-centre at |psi| = psi_max, in (0, pi) (rad)"),
+               "exponential-coordinate charts: re-centre at |psi| = psi_max, in (0, pi) (rad)",
+               within(0.0, so3::kPi, "(0, pi)")),
   };
   return t;
 }
 
+#undef VARP_FIELD
+#undef VARP_NUM_ROW
 #undef VARP_NUM
+#undef VARP_GAIN
 #undef VARP_PARAM
 #undef VARP_VEC3
 #undef VARP_MODEL
@@ -514,24 +693,55 @@ std::string get_param(const Config& cfg, const std::string& name) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Semantic checks
+// Cross checks: the relations between parameters (each row's own range is its check)
 // ---------------------------------------------------------------------------------------------
 
 namespace {
 
-[[noreturn]] void invalid(const char* name, const std::string& msg) { bad_value(name, msg); }
-
-void positive(const char* name, double x) {
-  if (!(x > 0.0) || !std::isfinite(x)) invalid(name, "must be positive and finite, got " + format_number(x));
+void rotor_speeds_ordered(const Config& c) {
+  const VehicleParams& p = c.vehicle;
+  if (!(p.w_max > p.w_min) || !std::isfinite(p.w_max))
+    invalid("vehicle.w_max", "must be finite and exceed vehicle.w_min = " + format_number(p.w_min) +
+                                 ", got " + format_number(p.w_max));
 }
 
-void non_negative(const char* name, double x) {
-  if (!(x >= 0.0) || !std::isfinite(x))
-    invalid(name, "must be non-negative and finite, got " + format_number(x));
+/// The hover speed sqrt(M g / (2 b)) of the vehicle must be realizable.
+void band_holds_hover(const Config& c) {
+  const VehicleParams& p = c.vehicle;
+  const double hover = p.hover_speed();
+  if (hover >= p.w_min && hover <= p.w_max) return;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", hover);
+  invalid(hover > p.w_max ? "vehicle.w_max" : "vehicle.w_min",
+          "the band [w_min, w_max] = [" + format_number(p.w_min) + ", " + format_number(p.w_max) +
+              "] rad/s excludes the hover speed " + buf + " rad/s");
 }
 
-void finite3(const char* name, const Vec3& v) {
-  if (!v.allFinite()) invalid(name, "must be finite, got " + vec3_text(v));
+void gaps_ordered(const Config& c) {
+  const TargetOptions& t = c.target;
+  if (!(t.gap_max >= t.gap_min) || !std::isfinite(t.gap_max))
+    invalid("target.gap_max", "must be finite and at least target.gap_min = " + format_number(t.gap_min) +
+                                  ", got " + format_number(t.gap_max));
+}
+
+void random_times_ordered(const Config& c) {
+  const DisturbanceOptions& d = c.disturbance;
+  if (!(d.random_t_max >= d.random_t_min) || !std::isfinite(d.random_t_max))
+    invalid("disturbance.random_t_max", "must be finite and at least disturbance.random_t_min = " +
+                                            format_number(d.random_t_min) + ", got " +
+                                            format_number(d.random_t_max));
+}
+
+void step_within_flight(const Config& c) {
+  if (!(c.sim.dt <= c.sim.tf))
+    invalid("sim.dt",
+            "must not exceed sim.tf = " + format_number(c.sim.tf) + ", got " + format_number(c.sim.dt));
+}
+
+void step_limits_ordered(const Config& c) {
+  if (!(c.sim.dt_min <= c.sim.dt_max))
+    invalid("sim.dt_min", "must not exceed sim.dt_max = " + format_number(c.sim.dt_max) + ", got " +
+                              format_number(c.sim.dt_min));
 }
 
 /// The largest number of steps a flight may ask for. A step count that does not fit (tf/dt of 1e20
@@ -540,7 +750,8 @@ constexpr double kMaxSteps = 1e12;
 
 /// A flight must have a step count that fits: sim.tf / sim.dt steps of a fixed-step scheme, at
 /// least sim.tf / sim.dt_max steps of an adaptive one (its step never exceeds dt_max).
-void check_step_count(const SimOptions& sim) {
+void step_count_fits(const Config& c) {
+  const SimOptions& sim = c.sim;
   const bool adaptive = scheme_info(sim.integrator).adaptive;
   const double h = adaptive ? sim.dt_max : sim.dt;
   const double n = sim.tf / h;
@@ -554,143 +765,26 @@ void check_step_count(const SimOptions& sim) {
 
 }  // namespace
 
-void validate(const Config& c) {
-  // [vehicle]
-  const VehicleParams& p = c.vehicle;
-  positive("vehicle.mass", p.mass);
-  positive("vehicle.Jx", p.Jx);
-  positive("vehicle.Jy", p.Jy);
-  positive("vehicle.Jz", p.Jz);
-  positive("vehicle.b", p.b);
-  positive("vehicle.gamma", p.gamma);
-  non_negative("vehicle.JR", p.JR);
-  positive("vehicle.r", p.r);
-  positive("vehicle.g", p.g);
-  if (!p.drag.allFinite() || !(p.drag.minCoeff() >= 0.0))
-    invalid("vehicle.drag", "components must be non-negative and finite, got " + vec3_text(p.drag));
-  non_negative("vehicle.w_min", p.w_min);
-  if (!(p.w_max > p.w_min) || !std::isfinite(p.w_max))
-    invalid("vehicle.w_max", "must be finite and exceed vehicle.w_min = " + format_number(p.w_min) +
-                                 ", got " + format_number(p.w_max));
-  non_negative("vehicle.motor_tau", p.motor_tau);
-  // [model]: only the entries set (the others are the vehicle's, checked above).
-  const ModelOverrides& m = c.model;
-  const auto model_positive = [](const char* name, const std::optional<double>& x) {
-    if (x) positive(name, *x);
+const std::vector<CrossCheck>& cross_checks() {
+  static const std::vector<CrossCheck> checks{
+      {"vehicle.w_max > vehicle.w_min", {"vehicle.w_max", "vehicle.w_min"}, rotor_speeds_ordered},
+      {"the hover speed within [vehicle.w_min, vehicle.w_max]",
+       {"vehicle.w_min", "vehicle.w_max", "vehicle.mass", "vehicle.g", "vehicle.b"}, band_holds_hover},
+      {"target.gap_max >= target.gap_min", {"target.gap_max", "target.gap_min"}, gaps_ordered},
+      {"disturbance.random_t_max >= disturbance.random_t_min",
+       {"disturbance.random_t_max", "disturbance.random_t_min"}, random_times_ordered},
+      {"sim.dt <= sim.tf", {"sim.dt", "sim.tf"}, step_within_flight},
+      {"sim.dt_min <= sim.dt_max", {"sim.dt_min", "sim.dt_max"}, step_limits_ordered},
+      {"at most 1e12 steps of sim.dt (sim.dt_max for adaptive schemes) in sim.tf",
+       {"sim.tf", "sim.dt", "sim.dt_max", "sim.integrator"}, step_count_fits},
   };
-  model_positive("model.mass", m.mass);
-  model_positive("model.Jx", m.Jx);
-  model_positive("model.Jy", m.Jy);
-  model_positive("model.Jz", m.Jz);
-  model_positive("model.b", m.b);
-  model_positive("model.gamma", m.gamma);
-  if (m.JR) non_negative("model.JR", *m.JR);
-  model_positive("model.r", m.r);
-  model_positive("model.g", m.g);
-  if (m.drag && (!m.drag->allFinite() || !(m.drag->minCoeff() >= 0.0)))
-    invalid("model.drag", "components must be non-negative and finite, got " + vec3_text(*m.drag));
-  const double hover = p.hover_speed();
-  if (!(hover >= p.w_min && hover <= p.w_max)) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.4g", hover);
-    invalid(hover > p.w_max ? "vehicle.w_max" : "vehicle.w_min",
-            "the band [w_min, w_max] = [" + format_number(p.w_min) + ", " + format_number(p.w_max) +
-                "] rad/s excludes the hover speed " + buf + " rad/s");
-  }
-  // [gains]
-  const Gains& g = c.gains;
-  non_negative("gains.C1", g.C1);
-  positive("gains.l1", g.l1);
-  non_negative("gains.C2", g.C2);
-  positive("gains.l2", g.l2);
-  non_negative("gains.Ceta", g.Ceta);
-  non_negative("gains.mu", g.mu);
-  non_negative("gains.kv", g.kv);
-  non_negative("gains.kappa", g.kappa);
-  non_negative("gains.se3_kx", c.se3.kx);
-  non_negative("gains.se3_kv", c.se3.kv);
-  non_negative("gains.se3_kR", c.se3.kR);
-  non_negative("gains.se3_kW", c.se3.kW);
-  // [controller]
-  const auto& laws = law_names();
-  if (std::find(laws.begin(), laws.end(), c.controller.law) == laws.end())
-    invalid("controller.law",
-            "unknown control law " + squote(c.controller.law) + " (valid: " + joined(laws) + ")");
-  const auto& plants = plant_names();
-  if (std::find(plants.begin(), plants.end(), c.controller.plant) == plants.end())
-    invalid("controller.plant",
-            "unknown plant " + squote(c.controller.plant) + " (valid: " + joined(plants) + ")");
-  // [init]
-  finite3("init.q", c.init.q);
-  finite3("init.v", c.init.v);
-  finite3("init.rotvec", c.init.rotvec);
-  finite3("init.omega", c.init.omega);
-  if (!(c.init.tilt_max_deg >= 0.0 && c.init.tilt_max_deg < 90.0))
-    invalid("init.tilt_max_deg", "must be in [0, 90), got " + format_number(c.init.tilt_max_deg));
-  if (!(c.init.yaw_max_deg >= 0.0 && c.init.yaw_max_deg <= 180.0))
-    invalid("init.yaw_max_deg", "must be in [0, 180], got " + format_number(c.init.yaw_max_deg));
-  non_negative("init.omega_max", c.init.omega_max);
-  non_negative("init.v_max", c.init.v_max);
-  // [target]
-  finite3("target.q", c.target.q);
-  for (std::size_t k = 0; k < c.target.list.size(); ++k)
-    if (!c.target.list[k].allFinite())
-      invalid("target.list", "item " + std::to_string(k + 1) + " must be finite, got " +
-                                 vec3_text(c.target.list[k]));
-  positive("target.radius", c.target.radius);
-  for (std::size_t k = 0; k < c.target.times.size(); ++k) {
-    const double t = c.target.times[k];
-    if (!(t > 0.0) || !std::isfinite(t) || (k > 0 && !(t >= c.target.times[k - 1])))
-      invalid("target.times", "must be positive, finite and non-decreasing, got " +
-                                  squote(number_list_text(c.target.times)));
-  }
-  positive("target.gap_min", c.target.gap_min);
-  if (!(c.target.gap_max >= c.target.gap_min) || !std::isfinite(c.target.gap_max))
-    invalid("target.gap_max", "must be finite and at least target.gap_min = " +
-                                  format_number(c.target.gap_min) + ", got " + format_number(c.target.gap_max));
-  // [disturbance]
-  for (std::size_t k = 0; k < c.disturbance.impulses.size(); ++k) {
-    const Impulse& i = c.disturbance.impulses[k];
-    const std::string item = "impulse " + std::to_string(k + 1) + ": ";
-    if (!(i.t_hit >= 0.0) || !std::isfinite(i.t_hit))
-      invalid("disturbance.impulses", item + "time must be non-negative and finite, got " + format_number(i.t_hit));
-    if (!i.F.allFinite()) invalid("disturbance.impulses", item + "force must be finite, got " + vec3_text(i.F));
-    if (!(i.duration >= 0.0) || !std::isfinite(i.duration))
-      invalid("disturbance.impulses",
-              item + "duration must be non-negative and finite, got " + format_number(i.duration));
-  }
-  non_negative("disturbance.duration", c.disturbance.duration);
-  if (c.disturbance.random_count < 0)
-    invalid("disturbance.random_count", "must be non-negative, got " + std::to_string(c.disturbance.random_count));
-  non_negative("disturbance.random_t_min", c.disturbance.random_t_min);
-  if (!(c.disturbance.random_t_max >= c.disturbance.random_t_min) || !std::isfinite(c.disturbance.random_t_max))
-    invalid("disturbance.random_t_max", "must be finite and at least disturbance.random_t_min = " +
-                                            format_number(c.disturbance.random_t_min) + ", got " +
-                                            format_number(c.disturbance.random_t_max));
-  non_negative("disturbance.random_force", c.disturbance.random_force);
-  // [sim]
-  const auto& schemes = integrator_names();
-  if (std::find(schemes.begin(), schemes.end(), c.sim.integrator) == schemes.end())
-    invalid("sim.integrator",
-            "unknown integrator " + squote(c.sim.integrator) + " (valid: " + joined(schemes) + ")");
-  positive("sim.dt", c.sim.dt);
-  positive("sim.tf", c.sim.tf);
-  if (!(c.sim.dt <= c.sim.tf))
-    invalid("sim.dt", "must not exceed sim.tf = " + format_number(c.sim.tf) + ", got " + format_number(c.sim.dt));
-  if (c.sim.record_every < 1)
-    invalid("sim.record_every", "must be at least 1, got " + std::to_string(c.sim.record_every));
-  positive("sim.arrive_tol", c.sim.arrive_tol);
-  positive("sim.max_dist", c.sim.max_dist);
-  positive("sim.rtol", c.sim.rtol);
-  positive("sim.atol", c.sim.atol);
-  positive("sim.dt_max", c.sim.dt_max);
-  positive("sim.dt_min", c.sim.dt_min);
-  if (!(c.sim.dt_min <= c.sim.dt_max))
-    invalid("sim.dt_min", "must not exceed sim.dt_max = " + format_number(c.sim.dt_max) + ", got " +
-                              format_number(c.sim.dt_min));
-  if (!(c.sim.psi_max > 0.0 && c.sim.psi_max < so3::kPi))
-    invalid("sim.psi_max", "must be in (0, pi), got " + format_number(c.sim.psi_max));
-  check_step_count(c.sim);
+  return checks;
+}
+
+void validate(const Config& c) {
+  for (const auto& p : param_table())
+    if (p.check) p.check(c);
+  for (const auto& x : cross_checks()) x.check(c);
 }
 
 }  // namespace varp

@@ -2,7 +2,10 @@
 // command line (--gains.C1=2), in an INI file ([gains] C1 = 2) and in manifests. Each entry has a
 // one-line doc with units, a getter giving a canonical string (shortest round-trip form: parsing
 // it gives back the same double bit for bit) and a setter that parses strictly and throws
-// ConfigError naming the option (`--sim.dt: expected a number, got 'abc'`).
+// ConfigError naming the option (`--sim.dt: expected a number, got 'abc'`), and the row's own
+// semantic check (the range of its value, e.g. `--sim.dt: must be positive and finite, got -0.1`).
+// The checks that relate several parameters (dt <= tf, the rotor band around hover, ...) are
+// cross_checks(); validate(cfg) runs every row's check, then every cross check.
 //
 // Value formats:
 //   number        1.5, -2e-3 (the whole text; nan/inf rejected)
@@ -17,8 +20,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "varp/sim/config.hpp"
@@ -41,6 +47,15 @@ struct ParamSpec {
   /// The scalar behind a ParamType::number parameter (nullptr for other types): for studies that
   /// vary one number (sweep, optimize) without going through strings.
   double* (*number)(Config&) = nullptr;
+  /// The row's semantic check of its own value: throws ConfigError("--name: ...") if the value in
+  /// cfg is out of range (unset model.* entries pass: they are the vehicle's). Empty for a row
+  /// whose every parseable value is valid (a choice, a seed) or that is checked only against
+  /// another parameter (vehicle.w_max, target.gap_max, disturbance.random_t_max: cross_checks()).
+  std::function<void(const Config&)> check;
+  /// The default search interval [lo, hi] of an optimiser varying this parameter (the gains of
+  /// the VARP laws: a decade or more around the defaults, every bound positive, so that a search
+  /// in log space is possible); empty for the parameters without one.
+  std::optional<std::pair<double, double>> search_bounds;
 
   std::string section() const { return name.substr(0, name.find('.')); }
   std::string key() const { return name.substr(name.find('.') + 1); }
@@ -61,8 +76,20 @@ void set_param(Config& cfg, const std::string& name, const std::string& value);
 std::string get_param(const Config& cfg, const std::string& name);
 
 
-/// Semantic checks (ranges, names, the rotor band around hover); throws ConfigError naming the
-/// option, e.g. `--sim.dt: must be positive and finite, got -0.1`.
+/// A check of a relation between parameters (not of one value). Its message starts with "--" and
+/// one of its options: `--sim.dt: must not exceed sim.tf = 1, got 2`.
+struct CrossCheck {
+  std::string name;                  // what it checks, in words: "sim.dt <= sim.tf"
+  std::vector<std::string> options;  // the parameters it relates
+  void (*check)(const Config&) = nullptr;  // throws ConfigError naming one of options
+};
+
+/// The cross-parameter checks, in the order validate runs them (after every row's check, so each
+/// may assume its parameters are individually valid).
+const std::vector<CrossCheck>& cross_checks();
+
+/// Semantic checks: every row's check in table order, then every cross check; throws the first
+/// ConfigError, naming the option, e.g. `--sim.dt: must be positive and finite, got -0.1`.
 void validate(const Config& cfg);
 
 /// The strict readers behind the setters, for options outside the registry (--jobs, --seed, a
