@@ -68,9 +68,24 @@ TEST(CompareRow, RoundTripsThroughItsTextExactly) {
   EXPECT_EQ(text.find('\n'), std::string::npos);
   EXPECT_EQ(CompareRow::from_text(text), r);
   EXPECT_EQ(CompareRow::from_text(text).to_text(), text);
-  EXPECT_EQ(r.reason, "a \"quoted\", comma and a line break");  // line breaks as CSV writes them
+  // As compare.csv holds it: quoted, inner quotes doubled, the line break a space.
+  EXPECT_EQ(r.reason, "\"a \"\"quoted\"\", comma and a line break\"");
+  EXPECT_EQ(text.substr(text.size() - r.reason.size() - 1), "," + r.reason);
   EXPECT_EQ(r.max_saturation_time(), 1e6);
   EXPECT_FALSE(r.success);  // diverged: not ok
+}
+
+TEST(CompareRow, AReasonWithOnlyALineBreakStaysQuotedAcrossTheRoundTrip) {
+  Summary s;
+  s.status = FlightStatus::integrator_failure;
+  s.reason = "first line\nsecond line";  // quoted in compare.csv for its line break alone
+  const CompareFlight f{"vertical", "vertical", false, Config{}};
+  const CompareRow r = CompareRow::of("l", f, s, Success::met_target);
+  const std::string text = r.to_text();
+  const std::string quoted = ",\"first line second line\"";
+  ASSERT_GE(text.size(), quoted.size());
+  EXPECT_EQ(text.substr(text.size() - quoted.size()), quoted);
+  EXPECT_EQ(CompareRow::from_text(text).to_text(), text);  // not unquoted on the way back
 }
 
 TEST(CompareRow, HasOneFieldPerHeaderColumnBeforeTheReason) {
@@ -308,7 +323,9 @@ TEST_F(CompareRun, WritesTheBinarysFilesAndTrajectoriesOfTheCatalogFlightsOnly) 
   o.trajectories = true;
   engine::Context ctx(2);
   const auto r = studies::run_compare(o, ctx);
-  studies::write_compare(r, engine::RunRecord{"compare", {"varp", "compare"}, ""}, path("api"));
+  const auto written = studies::write_compare(r, engine::RunRecord{"compare", {"varp", "compare"}, ""},
+                                              path("api") / "");
+  EXPECT_EQ(written, path("api"));  // the directory, without the trailing separator it was given
   for (const auto& f : studies::compare_files(o)) EXPECT_TRUE(std::filesystem::exists(path("api") / f)) << f;
   for (const auto& law : o.laws) {
     EXPECT_TRUE(std::filesystem::is_regular_file(path("api/flights/vertical") / law / "trajectory.csv")) << law;

@@ -86,8 +86,8 @@ int compare_command(const Args& args) {
     ctx.resume_in(out);
     const studies::CompareResult r = studies::run_compare(o, ctx);
     if (ctx.is_root()) {
-      studies::write_compare(r, cmd.run_record(), out);
-      if (!cmd.quiet()) print_summary(r, out);
+      const std::filesystem::path written = studies::write_compare(r, cmd.run_record(), out);
+      if (!cmd.quiet()) print_summary(r, written);
     }
     ctx.finish();
     return exit_ok;

@@ -20,6 +20,10 @@
 //   engine::Context ctx(2);
 //   const CompareResult r = run_compare(o, ctx);   // r.rows, r.laws (per-law successes, medians)
 //   write_compare(r, record, "cmp");               // compare.csv, compare.md, config.ini, ...
+//
+// The flights start from different catalog configurations, so there is no one base Config to pass
+// (as run_montecarlo takes): the user's configuration is CompareOptions::overrides, applied on top
+// of each scenario's.
 #pragma once
 
 #include <array>
@@ -75,6 +79,10 @@ struct CompareRow {
   double max_torque_error = 0.0, max_thrust_error = 0.0;
   bool realizable = false;
   double t_end = 0.0;
+  // Why the flight stopped, as compare.csv's last field holds it: csv_quote(Summary::reason), i.e.
+  // quoted when it has a comma, a quote or a line break, line breaks written as spaces. Kept as
+  // written (not unquoted) because a reason whose only special character was a line break is
+  // quoted in the file but would not be quoted again once the line break is a space.
   std::string reason;
 
   /// The row of `law` on flight f with summary s, success by `rule`.
@@ -151,7 +159,9 @@ std::string compare_markdown(const CompareResult& r);
 
 /// Write the files into out (a results directory, replaced as a whole; rank 0 only). With
 /// options.trajectories, flies the catalog flights again to write their trajectories (each flight
-/// directory's manifest names run's command line, without a config file).
-void write_compare(const CompareResult& r, const engine::RunRecord& run, const std::filesystem::path& out);
+/// directory's manifest names run's command line, without a config file). Returns the directory
+/// written (out without a trailing separator: "cmp/" gives "cmp").
+std::filesystem::path write_compare(const CompareResult& r, const engine::RunRecord& run,
+                                    const std::filesystem::path& out);
 
 }  // namespace varp::studies

@@ -52,17 +52,6 @@ FlightStatus status_of(const std::string& s) {
   throw std::runtime_error("compare: unknown status '" + s + "'");
 }
 
-/// csv_quote's inverse for a field it wrote.
-std::string unquote(const std::string& s) {
-  if (s.size() < 2 || s.front() != '"') return s;
-  std::string out;
-  for (std::size_t i = 1; i + 1 < s.size(); ++i) {
-    out += s[i];
-    if (s[i] == '"') ++i;  // a doubled quote
-  }
-  return out;
-}
-
 std::optional<double> median(std::vector<double> v) {
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
@@ -93,7 +82,7 @@ CompareRow CompareRow::of(const std::string& law, const CompareFlight& f, const 
   r.max_thrust_error = s.max_thrust_error;
   r.realizable = s.realizable;
   r.t_end = s.t_end;
-  r.reason = unquote(csv_quote(s.reason));  // line breaks as csv_quote writes them (spaces)
+  r.reason = csv_quote(s.reason);
   return r;
 }
 
@@ -109,7 +98,7 @@ std::string CompareRow::to_text() const {
   r += num(integrated_effort) + ',' + num(max_tilt_deg) + ',' + num(max_saturation_time()) + ',';
   for (const double t : saturation_time) r += num(t) + ',';
   r += num(max_torque_error) + ',' + num(max_thrust_error) + ',' + (realizable ? "1," : "0,");
-  r += num(t_end) + ',' + csv_quote(reason);
+  r += num(t_end) + ',' + reason;
   return r;
 }
 
@@ -133,7 +122,7 @@ CompareRow CompareRow::from_text(std::string_view row) {
   r.max_thrust_error = number(f[18]);
   r.realizable = f[19] == "1";
   r.t_end = number(f[20]);
-  r.reason = unquote(f[21]);
+  r.reason = f[21];
   return r;
 }
 

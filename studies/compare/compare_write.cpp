@@ -103,13 +103,15 @@ std::string compare_markdown(const CompareResult& r) {
   return md + time_table(r);
 }
 
-void write_compare(const CompareResult& r, const engine::RunRecord& run, const std::filesystem::path& out) {
+std::filesystem::path write_compare(const CompareResult& r, const engine::RunRecord& run,
+                                    const std::filesystem::path& out) {
   OutputDir dir(out);
   if (r.options.trajectories) write_trajectories(r, run, dir.path());
   write_file_atomic(dir.path() / "compare.csv", compare_csv(r));
   write_file_atomic(dir.path() / "compare.md", compare_markdown(r));
   engine::write_run_files(dir.path(), run, r.base, compare_files(r.options));
   dir.commit();
+  return dir.final_path();
 }
 
 }  // namespace varp::studies
