@@ -159,26 +159,27 @@ TEST(CompareAggregate, ALawWithoutRowsOrSettledFlightsHasNoMedian) {
 TEST(CompareOptionsCheck, RefusesUnknownLawsPlantsAndScenariosNamingTheOption) {
   CompareOptions o;
   o.laws = {law_names().front(), "pid"};
-  EXPECT_EQ(error_of([&] { studies::check_compare_options(o); }).rfind("--laws: unknown control law 'pid' (valid: ", 0), 0u);
+  const auto check = [&] { studies::check_compare_options(o); };
+  const auto flights = [&] { studies::compare_flights(o); };
+  EXPECT_EQ(error_of(check).rfind("--laws: unknown control law 'pid' (valid: ", 0), 0u);
   o.laws.clear();
-  EXPECT_EQ(error_of([&] { studies::check_compare_options(o); }).rfind("--laws: no law given", 0), 0u);
+  EXPECT_EQ(error_of(check).rfind("--laws: no law given", 0), 0u);
   o = CompareOptions{};
   o.plant = "wind";
-  EXPECT_EQ(error_of([&] { studies::check_compare_options(o); }), "--plant: unknown plant 'wind' (valid: ideal, rotors)");
+  EXPECT_EQ(error_of(check), "--plant: unknown plant 'wind' (valid: ideal, rotors)");
   o = CompareOptions{};
   o.montecarlo = 1000001;
-  EXPECT_EQ(error_of([&] { studies::check_compare_options(o); }), "--montecarlo: at most 1000000 flights");
+  EXPECT_EQ(error_of(check), "--montecarlo: at most 1000000 flights");
   o.montecarlo = 1000000;
-  EXPECT_EQ(error_of([&] { studies::check_compare_options(o); }), "");
+  EXPECT_EQ(error_of(check), "");
   o = CompareOptions{};
   o.scenarios = {"horizontal", "nowhere"};
-  EXPECT_EQ(error_of([&] { studies::compare_flights(o); }).rfind("--scenarios: unknown scenario 'nowhere'", 0), 0u);
+  EXPECT_EQ(error_of(flights).rfind("--scenarios: unknown scenario 'nowhere'", 0), 0u);
   o.scenarios.clear();
-  EXPECT_EQ(error_of([&] { studies::compare_flights(o); }), "--scenarios: no flight to fly (none, and --montecarlo 0)");
+  EXPECT_EQ(error_of(flights), "--scenarios: no flight to fly (none, and --montecarlo 0)");
   o.montecarlo = 1;
   o.montecarlo_scenario = "nope";
-  EXPECT_EQ(error_of([&] { studies::compare_flights(o); }).rfind("--montecarlo-scenario: unknown scenario 'nope'", 0),
-            0u);
+  EXPECT_EQ(error_of(flights).rfind("--montecarlo-scenario: unknown scenario 'nope'", 0), 0u);
 }
 
 TEST(CompareFlights, CatalogScenariosThenRandomFlightsWithOverridesPlantAndDerivedSeeds) {
@@ -244,7 +245,8 @@ studies::CompareResult two_laws_result(const std::string& plant) {
   r.options.montecarlo = 1;
   r.base.controller.plant = plant;
   r.flights = {{"vertical", "vertical", false, Config{}}, {"vertical/mc0", "vertical", true, Config{}}};
-  r.rows = {row("a", 12.3456, 1.0), row("a", std::nullopt, 2.0, false), row("b", 1.0, 1.0), row("b", 2.0, 1.0)};
+  r.rows = {row("a", 12.3456, 1.0), row("a", std::nullopt, 2.0, false), row("b", 1.0, 1.0),
+            row("b", 2.0, 1.0)};
   r.rows[3].status = FlightStatus::integrator_failure;
   for (const auto& l : r.options.laws) r.laws.push_back(studies::aggregate_law(l, r.rows));
   return r;
@@ -253,7 +255,8 @@ studies::CompareResult two_laws_result(const std::string& plant) {
 TEST(CompareMarkdown, CellsShowTimesUnsettledFlightsAndStoppedStatuses) {
   const std::string md = studies::compare_markdown(two_laws_result("rotors"));
   EXPECT_NE(md.find("Plant: rotors (band [100, 500] rad/s"), std::string::npos) << md;
-  EXPECT_NE(md.find("2 flights per law (1 catalog scenarios, 1 random-initial-condition flights)."), std::string::npos)
+  EXPECT_NE(md.find("2 flights per law (1 catalog scenarios, 1 random-initial-condition flights)."),
+            std::string::npos)
       << md;
   EXPECT_NE(md.find("of the final target.\n"), std::string::npos) << md;
   EXPECT_NE(md.find("| a | 1/2 | 12.35 | 1.5 |"), std::string::npos) << md;
@@ -328,7 +331,8 @@ TEST_F(CompareRun, WritesTheBinarysFilesAndTrajectoriesOfTheCatalogFlightsOnly) 
   EXPECT_EQ(written, path("api"));  // the directory, without the trailing separator it was given
   for (const auto& f : studies::compare_files(o)) EXPECT_TRUE(std::filesystem::exists(path("api") / f)) << f;
   for (const auto& law : o.laws) {
-    EXPECT_TRUE(std::filesystem::is_regular_file(path("api/flights/vertical") / law / "trajectory.csv")) << law;
+    EXPECT_TRUE(std::filesystem::is_regular_file(path("api/flights/vertical") / law / "trajectory.csv"))
+        << law;
     EXPECT_FALSE(std::filesystem::exists(path("api/flights/horizontal"))) << "random flights: table only";
   }
   const auto cli = run("compare --laws " + o.laws[0] + "," + o.laws[1] +

@@ -104,11 +104,13 @@ TEST_F(compare_command, DefaultsCompareTheFourLawsOnTheRotorsPlant) {
 TEST_F(compare_command, SummaryLineNamesTheDirectoryWrittenWithoutATrailingSlash) {
   const auto r = run("compare --laws double-varp --scenarios vertical --sim.tf=2 --out cmp/");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.out, "compare: 1 laws x 1 flights on the rotors plant, 0 successes; 1 flown, 0 resumed; wrote cmp\n");
+  EXPECT_EQ(r.out,
+            "compare: 1 laws x 1 flights on the rotors plant, 0 successes; 1 flown, 0 resumed; wrote cmp\n");
 }
 
 TEST_F(compare_command, AKilledRunResumesToTheFilesOfAnUninterruptedOne) {
-  const std::string study = "compare --laws double-varp --scenarios none --montecarlo 100 --sim.tf=8 --jobs 1";
+  const std::string study =
+      "compare --laws double-varp --scenarios none --montecarlo 100 --sim.tf=8 --jobs 1";
   ASSERT_EQ(run(study + " --quiet --out full").code, 0);
   ASSERT_TRUE(kill_midway(study + " --out cmp", dir_ / "cmp.partial" / "flights-r0.log", 10))
       << "the run finished before it could be interrupted";

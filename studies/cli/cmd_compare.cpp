@@ -12,6 +12,8 @@ namespace varp::cli {
 
 namespace {
 
+constexpr const char* kSynopsis =
+    "--out DIR [--laws L,...] [--plant P] [--scenarios S,...] [--montecarlo N] [options]";
 constexpr const char* kAbout =
     "Fly a set of control laws over the scenario catalog (and optionally N random-initial-condition\n"
     "flights) on one plant and tabulate time to target, final distance, peak and integrated effort,\n"
@@ -66,8 +68,7 @@ void print_summary(const studies::CompareResult& r, const std::filesystem::path&
 
 int compare_command(const Args& args) {
   return guarded("compare", [&]() -> int {
-    RunCommand cmd("compare",
-                   "--out DIR [--laws L,...] [--plant P] [--scenarios S,...] [--montecarlo N] [options]", kAbout);
+    RunCommand cmd("compare", kSynopsis, kAbout);
     add_compare_options(cmd.own_options());
     add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;

@@ -118,8 +118,12 @@ struct CompareResult {
   std::vector<CompareRow> rows;         // law-major: law l on flight k is rows[l * F + k]
   std::vector<CompareLawSummary> laws;  // in options.laws order
   std::size_t successes = 0;            // over every row
-  std::size_t evaluated = 0, resumed = 0;  // by this process / from the partial logs
-  const CompareRow& row(std::size_t law, std::size_t flight) const { return rows[law * flights.size() + flight]; }
+  // Flown by this process / taken from the partial logs (engine::Context counts them only when
+  // resumable: both 0 without ctx.resume_in).
+  std::size_t evaluated = 0, resumed = 0;
+  const CompareRow& row(std::size_t law, std::size_t flight) const {
+    return rows[law * flights.size() + flight];
+  }
 };
 
 /// Whether the rotors act on `plant` (the allocated speeds are clipped to the band, motors lag):

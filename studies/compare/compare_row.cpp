@@ -30,7 +30,8 @@ std::vector<std::string> split_row(std::string_view row) {
   std::size_t pos = 0;
   while (f.size() + 1 < n) {
     const std::size_t c = row.find(',', pos);
-    if (c == std::string_view::npos) throw std::runtime_error("compare: malformed row '" + std::string(row) + "'");
+    if (c == std::string_view::npos)
+      throw std::runtime_error("compare: malformed row '" + std::string(row) + "'");
     f.emplace_back(row.substr(pos, c - pos));
     pos = c + 1;
   }
@@ -91,7 +92,8 @@ double CompareRow::max_saturation_time() const {
 }
 
 std::string CompareRow::to_text() const {
-  std::string r = law + ',' + flight + ',' + scenario + ',' + std::to_string(seed) + ',' + to_string(status) + ',';
+  std::string r = law + ',' + flight + ',' + scenario + ',' + std::to_string(seed) + ',';
+  r += std::string(to_string(status)) + ',';
   r += success ? "1," : "0,";
   r += met_target ? "1," : "0,";
   r += num(time_to_target) + ',' + num(final_distance) + ',' + num(peak_effort) + ',';

@@ -58,7 +58,8 @@ Config compare_base(const CompareOptions& o) {
 
 std::string compare_warning(const CompareOptions& o) {
   const Config c = compare_base(o);
-  if (!rotors_act(o.plant) || c.vehicle.motor_tau <= 0.0 || c.vehicle.rotor_spin != RotorSpin::paper) return "";
+  if (!rotors_act(o.plant) || c.vehicle.motor_tau <= 0.0 || c.vehicle.rotor_spin != RotorSpin::paper)
+    return "";
   return "rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s spin signs make yaw unstable "
          "at hover for every law (README \"Plants and control laws\"); --vehicle.rotor_spin=physical is the "
          "physical convention";
@@ -68,7 +69,8 @@ void check_compare_options(const CompareOptions& o) {
   const std::string laws = text::join(law_names());
   if (o.laws.empty()) throw ConfigError("--laws: no law given (valid: " + laws + ")");
   for (const auto& l : o.laws)
-    if (!contains(law_names(), l)) throw ConfigError("--laws: unknown control law '" + l + "' (valid: " + laws + ")");
+    if (!contains(law_names(), l))
+      throw ConfigError("--laws: unknown control law '" + l + "' (valid: " + laws + ")");
   if (!contains(plant_names(), o.plant))
     throw ConfigError("--plant: unknown plant '" + o.plant + "' (valid: " + text::join(plant_names()) + ")");
   if (o.montecarlo > kMaxRandomFlights) throw ConfigError("--montecarlo: at most 1000000 flights");
@@ -101,8 +103,10 @@ void validate_compare(const CompareOptions& o, const std::vector<CompareFlight>&
 
 std::string compare_fingerprint(const CompareOptions& o, const std::vector<CompareFlight>& flights) {
   std::string fp = "varp compare 1\nlaws = " + text::join(o.laws, ",") + "\nplant = " + o.plant +
-                   "\nscenarios = " + text::join(o.scenarios, ",") + "\nmontecarlo = " + std::to_string(o.montecarlo) +
-                   "\nmontecarlo_scenario = " + o.montecarlo_scenario + "\nseed = " + std::to_string(o.seed) + "\n";
+                   "\nscenarios = " + text::join(o.scenarios, ",") +
+                   "\nmontecarlo = " + std::to_string(o.montecarlo) +
+                   "\nmontecarlo_scenario = " + o.montecarlo_scenario +
+                   "\nseed = " + std::to_string(o.seed) + "\n";
   for (const auto& f : flights)
     if (!f.random) fp += "[flight " + f.name + "]\n" + to_ini(f.cfg);
   if (o.montecarlo > 0) fp += "[montecarlo]\n" + to_ini(flights.back().cfg);

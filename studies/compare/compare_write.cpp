@@ -68,7 +68,8 @@ std::string time_table(const CompareResult& r) {
   return md;
 }
 
-void write_trajectories(const CompareResult& r, const engine::RunRecord& run, const std::filesystem::path& dir) {
+void write_trajectories(const CompareResult& r, const engine::RunRecord& run,
+                        const std::filesystem::path& dir) {
   const engine::RunRecord flight_run{run.command, run.argv, ""};
   for (const auto& law : r.options.laws)
     for (const auto& f : r.flights) {
@@ -94,8 +95,8 @@ std::string compare_markdown(const CompareResult& r) {
         std::to_string(F - n_mc) + " catalog scenarios" +
         (n_mc ? ", " + std::to_string(n_mc) + " random-initial-condition flights" : std::string()) + ").\n";
   md += "Success: status ok and settled within sim.arrive_tol of the final target";
-  md += compare_success_rule(r.options.plant) == Success::met_target_within_limits ? ", with realizable rotor speeds.\n"
-                                                                                     : ".\n";
+  const bool within_limits = compare_success_rule(r.options.plant) == Success::met_target_within_limits;
+  md += within_limits ? ", with realizable rotor speeds.\n" : ".\n";
   md += "Medians over every flight of the law, except time to target: over the settled flights.\n\n";
   md += summary_table(r);
   md += "\n## Time to target (s) per flight\n\n\"-\": not settled by sim.tf; a stopped flight shows "
