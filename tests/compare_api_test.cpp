@@ -164,6 +164,11 @@ TEST(CompareOptionsCheck, RefusesUnknownLawsPlantsAndScenariosNamingTheOption) {
   EXPECT_EQ(error_of(check).rfind("--laws: unknown control law 'pid' (valid: ", 0), 0u);
   o.laws.clear();
   EXPECT_EQ(error_of(check).rfind("--laws: no law given", 0), 0u);
+  o.laws = {law_names()[0], law_names()[1], law_names()[0]};  // each law's rows are found by name
+  EXPECT_EQ(error_of(check), "--laws: '" + law_names()[0] + "' given twice");
+  o = CompareOptions{};
+  o.scenarios = {"vertical", "above", "vertical"};
+  EXPECT_EQ(error_of(check), "--scenarios: 'vertical' given twice");
   o = CompareOptions{};
   o.plant = "wind";
   EXPECT_EQ(error_of(check), "--plant: unknown plant 'wind' (valid: ideal, rotors)");

@@ -140,7 +140,8 @@ Config compare_base(const CompareOptions& o);
 std::string compare_warning(const CompareOptions& o);
 
 /// Refuse options that name nothing to fly: ConfigError("--laws: unknown control law 'x' (valid:
-/// ...)"), "--laws: no law given", "--plant: unknown plant ...", "--montecarlo: at most 1000000".
+/// ...)"), "--laws: no law given", "--laws: 'x' given twice" (also --scenarios), "--plant: unknown
+/// plant ...", "--montecarlo: at most 1000000".
 void check_compare_options(const CompareOptions& o);
 /// The flights of o (not validated). Throws ConfigError("--scenarios: unknown scenario ...") or
 /// "--montecarlo-scenario: ..." for a name not in the catalog, "--scenarios: no flight to fly".

@@ -19,6 +19,13 @@ bool contains(const std::vector<std::string>& v, const std::string& x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
+/// Refuse a name listed twice under `option` (the command line keeps the first of each; a C++
+/// caller could repeat one, and rows are told apart by their law and flight names).
+void check_unique(const std::vector<std::string>& names, const std::string& option) {
+  for (auto it = names.begin(); it != names.end(); ++it)
+    if (std::find(names.begin(), it, *it) != it) throw ConfigError(option + ": '" + *it + "' given twice");
+}
+
 /// Catalog scenario `name`, the overrides and the plant; an unknown name reported under `option`.
 Config scenario_config(const CompareOptions& o, const std::string& name, const std::string& option) {
   Config c;
@@ -71,6 +78,8 @@ void check_compare_options(const CompareOptions& o) {
   for (const auto& l : o.laws)
     if (!contains(law_names(), l))
       throw ConfigError("--laws: unknown control law '" + l + "' (valid: " + laws + ")");
+  check_unique(o.laws, "--laws");
+  check_unique(o.scenarios, "--scenarios");
   if (!contains(plant_names(), o.plant))
     throw ConfigError("--plant: unknown plant '" + o.plant + "' (valid: " + text::join(plant_names()) + ")");
   if (o.montecarlo > kMaxRandomFlights) throw ConfigError("--montecarlo: at most 1000000 flights");
