@@ -88,22 +88,6 @@ double hover_residual(const Config& cfg) {
       .lpNorm<Eigen::Infinity>();
 }
 
-const std::vector<ControllerVariant>& controller_variants() {
-  static const std::vector<ControllerVariant> v{
-      // eq. (67) as printed: the paper's law
-      {"double-varp/world", "double-varp", Tau2Frame::world, true},
-      // frame-consistent tau_2 (NOTES.md)
-      {"double-varp/body", "double-varp", Tau2Frame::body, true},
-      // the R^3-VARP with a velocity term (laws.hpp VarpLaw, gains.kv): hover without drag
-      {"double-varp-damped", "double-varp-damped", Tau2Frame::world, false},
-      // eq. (36): the full dynamics replacement with its reference system (gains.kappa)
-      {"so3-varp-full", "so3-varp-full", Tau2Frame::world, false},
-      // Lee, Leok, McClamroch (2010) (tau2_frame does not enter)
-      {"geometric-se3", "geometric-se3", Tau2Frame::world, false},
-  };
-  return v;
-}
-
 const char* tau2_frame_text(Tau2Frame f) { return f == Tau2Frame::world ? "world" : "body"; }
 
 }  // namespace varp

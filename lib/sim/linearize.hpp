@@ -112,25 +112,6 @@ Eigen::MatrixXd hover_jacobian(const Config& cfg, double h = kJacobianStep);
 /// round-off for every law on the ideal plant and on the rotors plant without model mismatch).
 double hover_residual(const Config& cfg);
 
-/// A controller variant compared by the stability study: a name and how it changes a Config
-/// (law and options). The first entry is the paper's law (eq. 67 as printed).
-struct ControllerVariant {
-  std::string name;          // e.g. "double-varp/world"
-  std::string law;           // controller.law
-  Tau2Frame tau2_frame = Tau2Frame::world;
-  bool by_default = false;   // in the stability study's default list (--variants unset)
-  void apply(Config& c) const {
-    c.controller.law = law;
-    c.controller.tau2_frame = tau2_frame;
-  }
-};
-
-/// Every variant available, paper's law first: double-varp/world, double-varp/body (the default
-/// list of `varp stability`), then double-varp-damped, so3-varp-full, geometric-se3 (with
-/// `--variants all` or by name). To add one, append it here (hover_jacobian handles every law
-/// the law registry knows).
-const std::vector<ControllerVariant>& controller_variants();
-
 /// "world" | "body".
 const char* tau2_frame_text(Tau2Frame f);
 

@@ -1,0 +1,136 @@
+// `varp stability`: flags -> StabilityOptions, run_stability, write_stability, the summary lines.
+#include <iostream>
+
+#include "command.hpp"
+#include "commands.hpp"
+#include "study_options.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/studies/stability/stability.hpp"
+
+namespace varp::cli {
+
+namespace {
+
+constexpr const char* kAbout =
+    "Stability of the double-VARP closed loop. Analyses (--analyses, default hover,drag,dt), each\n"
+    "writing its files into --out DIR (with config.ini and manifest.json):\n"
+    "  hover  closed-loop Jacobian at the hover equilibrium (R = I, W = 0, q = q_t, v = 0) by central\n"
+    "         finite differences in local coordinates delta = (dtheta, dW, dq, dv), R = Exp(dtheta),\n"
+    "         for every controller variant; eigenvalues, modes, spectral abscissa: hover.json\n"
+    "  drag   spectral abscissa for isotropic drag Gamma = gamma I over --drag-sweep, plus the\n"
+    "         configured vehicle.drag; the zero crossing bisected to 1e-6: drag_sweep.csv,\n"
+    "         drag_crossing.json\n"
+    "  dt     largest stable step of every fixed-step scheme (--schemes): a step passes if the flight\n"
+    "         ends with status ok, settled (time_to_target set), and its final position is within\n"
+    "         --dt-tol of a reference flight (rkmk4 at sim.dt/16); from sim.dt, doubled until it fails\n"
+    "         (at most --dt-cap), then bisected to a relative bracket width --dt-rel: max_dt.csv\n"
+    "         (adaptive schemes: n/a). Impulses last disturbance.duration, or sim.dt of the base\n"
+    "  gains  grid over two numeric parameters --x, --y, per variant: gain_map.csv\n"
+    "  basin  grid of initial tilt (deg, about the world x axis) x angular speed (rad/s, about body\n"
+    "         x, the tilt axis) x yaw (deg): R0 = Exp(yaw e_z) Exp(tilt e_x), W0 = omega e_x;\n"
+    "         success = status ok, settled and realizable: basin.csv\n"
+    "Variants (--variants): the paper's law (double-varp/world, the default with double-varp/body),\n"
+    "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
+    "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"
+    "system's 6 states). A spectral abscissa within 1e-6 of 0 counts as marginal (no crossing).\n"
+    "Without --scenario and --config the base configuration is the scenario 'horizontal' (a flight\n"
+    "4 m sideways), so that the flights of dt, gains and basin go somewhere.\n"
+    "Results do not depend on --jobs or the MPI rank count; an interrupted run resumes.";
+
+void add_stability_options(po::options_description& o) {
+  o.add_options()
+      ("analyses", po::value<std::string>()->default_value("hover,drag,dt")->value_name("LIST"),
+       "analyses to run: hover, drag, dt, gains, basin (comma-separated)")
+      ("variants", po::value<std::string>()->default_value("")->value_name("LIST"),
+       "controller variants for hover, drag, gains and basin, comma-separated: double-varp/world, "
+       "double-varp/body, double-varp-damped, so3-varp-full, geometric-se3, or all (default: "
+       "double-varp/world,double-varp/body)")
+      ("fd-step", po::value<double>()->default_value(kJacobianStep, "1e-05")->value_name("H"),
+       "hover, drag: finite-difference step of the Jacobian")
+      ("drag-sweep", po::value<std::string>()->default_value("0:0.2:41")->value_name("LO:HI:N"),
+       "drag: isotropic drag values gamma (kg/s), N points")
+      ("schemes", po::value<std::string>()->default_value("")->value_name("LIST"),
+       "dt: schemes to study (default: every scheme)")
+      ("dt-tol", po::value<double>()->default_value(0.05, "0.05")->value_name("M"),
+       "dt: largest distance (m) of the final position from the reference flight's")
+      ("dt-cap", po::value<double>()->default_value(0.0)->value_name("S"),
+       "dt: largest step tried (s); 0 = min(2 s, sim.tf/10)")
+      ("dt-rel", po::value<double>()->default_value(0.01)->value_name("R"),
+       "dt: bisect until (dt_unstable - dt_stable) <= R dt_stable")
+      ("x", po::value<std::string>()->default_value("gains.C1=1:8:8")->value_name("PARAM=LO:HI:N"),
+       "gains: first grid axis, a numeric parameter; 'PARAM=log:LO:HI:N' for geometric spacing")
+      ("y", po::value<std::string>()->default_value("gains.C2=0.005:0.05:10")->value_name("PARAM=LO:HI:N"),
+       "gains: second grid axis")
+      ("x-log", po::bool_switch()->default_value(false), "gains: geometric spacing along --x")
+      ("y-log", po::bool_switch()->default_value(false), "gains: geometric spacing along --y")
+      ("tilt", po::value<std::string>()->default_value("0:80:9")->value_name("LO:HI:N"),
+       "basin: initial tilt about the world x axis (deg)")
+      ("omega", po::value<std::string>()->default_value("0:2:9")->value_name("LO:HI:N"),
+       "basin: initial angular speed about body x, the tilt axis (rad/s)")
+      ("yaw", po::value<std::string>()->default_value("0")->value_name("LIST"),
+       "basin: initial yaw angles (deg), comma-separated");
+  add_common_options(o);
+}
+
+/// The options as typed; the checks beyond their syntax are validate_stability's.
+studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
+  const auto text = [&](const char* name) { return vm[name].as<std::string>(); };
+  studies::StabilityOptions o;
+  const CommonStudyOptions common = read_common_options(vm);
+  o.seed = common.seed;
+  o.analyses = studies::parse_analyses("--analyses", text("analyses"));
+  o.variants = studies::parse_variants("--variants", text("variants"));
+  o.fd_step = vm["fd-step"].as<double>();
+  o.drag = studies::parse_sweep_range("--drag-sweep", text("drag-sweep"), false, false);
+  o.schemes = studies::parse_schemes("--schemes", text("schemes"));
+  o.dt_tol = vm["dt-tol"].as<double>();
+  o.dt_cap = vm["dt-cap"].as<double>();
+  o.dt_rel = vm["dt-rel"].as<double>();
+  o.x = studies::parse_grid_axis("--x", text("x"), vm["x-log"].as<bool>());
+  o.y = studies::parse_grid_axis("--y", text("y"), vm["y-log"].as<bool>());
+  o.tilt = studies::parse_sweep_range("--tilt", text("tilt"), false, false);
+  o.omega = studies::parse_sweep_range("--omega", text("omega"), false, false);
+  o.yaw = studies::parse_number_list("--yaw", text("yaw"));
+  return o;
+}
+
+}  // namespace
+
+int stability_command(const Args& args) {
+  return guarded("stability", [&]() -> int {
+    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kAbout);
+    add_stability_options(cmd.own_options());
+    if (!cmd.parse(args)) return exit_ok;
+    if (!cmd.vm().count("scenario") && !cmd.vm().count("config")) {
+      // The default base: a flight that goes somewhere (see kAbout).
+      Config c;
+      apply_scenario(c, "horizontal");
+      apply_overrides(c, cmd.vm());
+      cmd.config() = c;
+    }
+    const Config& base = cmd.config();
+    validate(base);
+    const std::filesystem::path out = cmd.require_out();
+    const studies::StabilityOptions o = read_stability_options(cmd.vm());
+    studies::validate_stability(o, base);
+    OutputDir::check(out);  // refuse a bad --out before any flight
+
+    engine::Context ctx(read_common_options(cmd.vm()).jobs, !cmd.quiet());
+    ctx.resume_in(out);
+    const studies::StabilityResult r = studies::run_stability(o, base, ctx);
+    if (ctx.is_root()) {
+      studies::write_stability(r, cmd.run_record(), out);
+      if (!cmd.quiet()) {
+        for (const auto& line : studies::stability_summary(r)) std::cout << line << "\n";
+        // The directory as OutputDir names it ("DIR/" is DIR).
+        std::cout << "wrote " << (out.has_filename() ? out : out.parent_path()).string() << "\n";
+      }
+    }
+    ctx.finish();
+    return exit_ok;
+  });
+}
+
+}  // namespace varp::cli

@@ -1,0 +1,397 @@
+// Stability: where the double-VARP closed loop (and the other laws of controller.law) is stable, in
+// five analyses (StabilityOptions::analyses, `--analyses`), each with its own library function:
+//   hover  hover_analysis: the closed-loop Jacobian at the hover equilibrium of every controller
+//          variant (ControllerVariant: the paper's law in both tau2 frames by default) on
+//          controller.plant, its eigenvalues, modes and spectral abscissa (hover.json);
+//   drag   drag_analysis: the spectral abscissa against an isotropic drag Gamma = g I, and at the
+//          configured drag, with the zero crossing bisected (drag_sweep.csv, drag_crossing.json);
+//   dt     max_dt_analysis: the largest stable step of every fixed-step scheme, by doubling then
+//          bisection (bracket_max_dt) on a pass/fail criterion against a fine reference flight
+//          (max_dt.csv);
+//   gains  gain_map_analysis: a grid over two numeric parameters, per variant (gain_map.csv);
+//   basin  basin_analysis: a grid of initial tilt x angular speed x yaw, per variant (basin.csv).
+// run_stability runs the selected ones (always in that order); write_stability writes their files
+// with config.ini and manifest.json. Every list of evaluations goes through Context::map with typed
+// rows, so the results do not depend on the thread or rank count and an interrupted run resumes.
+//
+//   StabilityOptions o;  o.analyses = {StabilityAnalysis::hover, StabilityAnalysis::drag};
+//   engine::Context ctx(2);
+//   write_stability(run_stability(o, base, ctx), record, "stability");  // hover.json, drag_*.{csv,json}
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "varp/sim/config.hpp"
+#include "varp/sim/linearize.hpp"
+#include "varp/sim/summary.hpp"
+#include "varp/studies/engine/context.hpp"
+#include "varp/studies/engine/run_record.hpp"
+
+namespace varp::studies {
+
+// ---------------------------------------------------------------------------------------------
+// Options
+// ---------------------------------------------------------------------------------------------
+
+enum class StabilityAnalysis { hover, drag, dt, gains, basin };
+const char* to_string(StabilityAnalysis a);
+/// "hover", "drag", "dt", "gains", "basin": the order in which run_stability runs them.
+const std::vector<std::string>& stability_analysis_names();
+
+/// A controller variant compared by the study: a name and how it changes a Config (law and
+/// options).
+struct ControllerVariant {
+  std::string name;  // e.g. "double-varp/world"
+  std::string law;   // controller.law
+  Tau2Frame tau2_frame = Tau2Frame::world;
+  bool by_default = false;  // in the default list (--variants unset)
+  void apply(Config& c) const {
+    c.controller.law = law;
+    c.controller.tau2_frame = tau2_frame;
+  }
+  bool operator==(const ControllerVariant&) const = default;
+};
+
+/// Every variant available, the paper's law first: double-varp/world, double-varp/body (the
+/// default list), then double-varp-damped, so3-varp-full, geometric-se3 (by name or with `all`).
+/// To add one, append it here (hover_jacobian handles every law the law registry knows).
+const std::vector<ControllerVariant>& controller_variants();
+/// The variants with by_default set, in order.
+std::vector<ControllerVariant> default_variants();
+/// base with the variant's law and options.
+Config with_variant(const Config& base, const ControllerVariant& v);
+
+/// "LO:HI:N": N points from LO to HI, both ends included, evenly spaced, or geometrically with
+/// `log` ("log:LO:HI:N").
+struct SweepRange {
+  double lo = 0.0, hi = 0.0;
+  int n = 1;
+  bool log = false;
+  /// The n points, each rounded to 12 significant digits (0.03, not 0.030000000000000006, so that
+  /// the values read back from a CSV are the values flown); the ends exactly as given.
+  std::vector<double> values() const;
+  /// "LO:HI:N" or "log:LO:HI:N" (format_number).
+  std::string text() const;
+};
+
+/// A grid axis of the gains analysis: a numeric registry parameter ("gains.C1") over a range.
+struct GridAxis {
+  std::string param;
+  SweepRange range;
+  std::string text() const { return param + "=" + range.text(); }
+};
+
+struct StabilityOptions {
+  std::vector<StabilityAnalysis> analyses{StabilityAnalysis::hover, StabilityAnalysis::drag,
+                                          StabilityAnalysis::dt};
+  std::vector<ControllerVariant> variants = default_variants();  // hover, drag, gains, basin
+  double fd_step = kJacobianStep;                                // hover, drag
+  SweepRange drag{0.0, 0.2, 41, false};                          // drag: gamma (kg/s)
+  // dt
+  std::vector<std::string> schemes;  // empty: default_study_schemes()
+  double dt_tol = 0.05;              // |q(tf) - q_ref(tf)| bound (m)
+  double dt_cap = 0.0;               // largest step tried (s); 0: min(2 s, sim.tf / 10)
+  double dt_rel = 0.01;              // bisect to (dt_unstable - dt_stable) <= dt_rel dt_stable
+  std::string ref_scheme = "rkmk4";  // the reference flight: ref_scheme at sim.dt / ref_divisor
+  int ref_divisor = 16;
+  // gains
+  GridAxis x{"gains.C1", {1.0, 8.0, 8, false}};
+  GridAxis y{"gains.C2", {0.005, 0.05, 10, false}};
+  // basin
+  SweepRange tilt{0.0, 80.0, 9, false};  // initial tilt about the world x axis (deg)
+  SweepRange omega{0.0, 2.0, 9, false};  // initial angular speed about body x (rad/s)
+  std::vector<double> yaw{0.0};          // initial yaw (deg)
+  std::uint64_t seed = 1;                // the study seed (--seed; nothing here is random)
+
+  bool has(StabilityAnalysis a) const;
+  /// schemes, or default_study_schemes() if empty.
+  std::vector<std::string> dt_schemes() const;
+};
+
+// The option texts of the command line, parsed with messages naming the option (ConfigError).
+/// "LO:HI:N" (and "log:LO:HI:N" if allow_log; log_flag: geometric without the prefix).
+SweepRange parse_sweep_range(const std::string& opt, std::string_view text, bool log_flag, bool allow_log);
+/// "section.key=RANGE" over a numeric registry parameter.
+GridAxis parse_grid_axis(const std::string& opt, const std::string& text, bool log_flag);
+/// Comma-separated finite numbers.
+std::vector<double> parse_number_list(const std::string& opt, const std::string& text);
+/// Comma-separated analysis names (duplicates dropped, order kept).
+std::vector<StabilityAnalysis> parse_analyses(const std::string& opt, const std::string& text);
+/// Comma-separated variant names or `all` (every variant); "" gives default_variants(). Each once,
+/// in the order of first mention.
+std::vector<ControllerVariant> parse_variants(const std::string& opt, const std::string& text);
+/// Comma-separated scheme names; "" gives default_study_schemes().
+std::vector<std::string> parse_schemes(const std::string& opt, const std::string& text);
+
+/// dt_cap, or min(2 s, sim.tf / 10) if it is 0.
+double effective_dt_cap(const StabilityOptions& o, const Config& base);
+
+/// Refuse options that run_stability cannot use, with a ConfigError naming the option
+/// (--fd-step, --drag-sweep, --dt-tol, --dt-cap, --dt-rel, --x, --y, --variants, ...): ranges,
+/// distinct grid axes, a grid value or variant that makes base invalid. base is validated by the
+/// caller.
+void validate_stability(const StabilityOptions& o, const Config& base);
+
+/// Everything that changes the results of run_stability (for Context::begin).
+std::string stability_fingerprint(const StabilityOptions& o, const Config& base);
+
+// ---------------------------------------------------------------------------------------------
+// hover
+// ---------------------------------------------------------------------------------------------
+
+/// The channel of a hover eigenvector: at hover every law's closed loop decouples into horizontal
+/// channels (roll/pitch with horizontal position), yaw and vertical.
+enum class HoverMode { horizontal, yaw, vertical };
+const char* to_string(HoverMode m);
+/// The channel carrying most of v (coordinates of `layout`). Throws std::invalid_argument if v's
+/// size is not layout.dim().
+HoverMode mode_of(const Eigen::VectorXcd& v, const HoverLayout& layout);
+
+/// A spectral abscissa within this of 0 is marginal: eigenvalues on the imaginary axis to the
+/// accuracy of the finite-difference Jacobian. Neither stable nor unstable, and no drag crossing
+/// is claimed through such a point.
+inline constexpr double kMarginalTol = 1e-6;
+/// -1 stable, 0 marginal, +1 unstable.
+int stability_sign(double abscissa);
+
+/// One variant linearised at hover.
+struct HoverVariant {
+  ControllerVariant variant;
+  std::string plant;  // controller.plant
+  HoverLayout layout;
+  Eigen::MatrixXd jacobian;    // hover_jacobian at fd_step
+  Spectrum spectrum;           // with eigenvectors
+  std::vector<HoverMode> modes;  // of the eigenvectors, in spectrum order
+  double residual = 0.0;         // hover_residual
+  int sign() const { return stability_sign(spectrum.abscissa); }
+};
+
+struct HoverResult {
+  State equilibrium;  // hover_equilibrium(base)
+  std::vector<HoverVariant> variants;  // options order
+};
+
+HoverResult hover_analysis(const StabilityOptions& o, const Config& base);
+
+// ---------------------------------------------------------------------------------------------
+// drag
+// ---------------------------------------------------------------------------------------------
+
+/// Bisection width of the drag crossing (kg/s).
+inline constexpr double kCrossingTol = 1e-6;
+
+/// A drag_sweep.csv row: one variant at one drag.
+struct DragRow {
+  std::string variant;
+  bool configured = false;  // vehicle.drag as configured (else isotropic gamma I)
+  double gamma = 0.0;       // isotropic only
+  Vec3 drag = Vec3::Zero();
+  double abscissa = 0.0, lead_re = 0.0, lead_im = 0.0;  // the leading eigenvalue
+  HoverMode lead_mode = HoverMode::horizontal;
+  std::string to_text() const;  // the CSV row; exact
+  static DragRow from_text(std::string_view row);
+  bool operator==(const DragRow&) const = default;
+};
+std::string drag_sweep_header();
+
+/// The drag crossing of one variant: the first sign change of the abscissa between neighbouring
+/// sweep points, both off the marginal band, bisected to kCrossingTol; or, without one, the range
+/// of the abscissa over the sweep and its marginal points.
+struct DragCrossing {
+  bool found = false;
+  double lo = 0.0, hi = 0.0;              // the final bracket (found)
+  double abscissa_lo = 0.0, abscissa_hi = 0.0;
+  double sweep_lo = 0.0, sweep_hi = 0.0;  // the neighbouring sweep points it lies between
+  int sign_changes = 0;                   // in the sweep
+  double min_abscissa = 0.0, max_abscissa = 0.0;  // over the sweep (not found)
+  int marginal = 0;                               // sweep points in the marginal band
+  double crossing() const { return 0.5 * (lo + hi); }
+  std::string to_text() const;  // exact
+  static DragCrossing from_text(std::string_view row);
+  bool operator==(const DragCrossing&) const = default;
+};
+
+/// The crossing of abscissa(gamma) over the sweep points `gammas` (increasing), bisected to tol.
+DragCrossing locate_crossing(const std::vector<double>& gammas, const std::function<double(double)>& abscissa,
+                             double tol = kCrossingTol);
+
+struct DragResult {
+  std::vector<DragRow> sweep;            // per variant: the sweep points, then the configured drag
+  std::vector<DragCrossing> crossings;   // per variant
+};
+
+DragResult drag_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+// ---------------------------------------------------------------------------------------------
+// dt
+// ---------------------------------------------------------------------------------------------
+
+/// One step tried: whether it meets the criterion, the final position's distance from the
+/// reference's, and why not.
+struct StepTrial {
+  bool pass = false;
+  double deviation = 0.0;
+  std::string why;
+};
+
+/// The search of bracket_max_dt: from dt0, doubled while it passes (at most to cap), or halved
+/// while it fails (at most max_halvings times), then bisected until hi - lo <= rel lo.
+struct StepSearch {
+  double dt0 = 0.0, cap = 0.0, rel = 0.01;
+  int max_halvings = 10;
+};
+
+/// The largest passing step found (stable) and the smallest failing one above it (unstable).
+struct StepBracket {
+  std::optional<double> stable, unstable;
+  StepTrial at_stable, at_unstable;
+  int trials = 0;
+};
+
+/// Bracket the largest step that passes `trial` (StepSearch). Without a failure up to the cap,
+/// `unstable` is empty; without a pass down to dt0 / 2^max_halvings, `stable` is.
+StepBracket bracket_max_dt(const StepSearch& s, const std::function<StepTrial(double)>& trial);
+
+/// The reference of the step criterion: the base with impulse durations pinned to the base step
+/// (disturbance.duration = 0 means one step, which would change the forcing with dt), flown with
+/// ref_scheme at sim.dt / ref_divisor.
+struct DtReference {
+  Config base;  // the base of every trial
+  double dt = 0.0;
+  Vec3 q_final = Vec3::Zero();
+};
+/// Fly the reference. Throws std::runtime_error if it does not settle (the criterion needs a
+/// configuration whose flight settles).
+DtReference dt_reference(const StabilityOptions& o, const Config& base);
+/// The step criterion in words (max_dt.csv).
+std::string dt_criterion(const StabilityOptions& o, const DtReference& ref);
+/// Fly ref.base with `scheme` at step dt and judge it: status ok, settled, and the final position
+/// within tol of the reference's.
+StepTrial dt_trial(const DtReference& ref, const std::string& scheme, double dt, double tol);
+
+/// A max_dt.csv row: one scheme. Text fields hold no commas or line breaks.
+struct MaxDtRow {
+  std::string scheme;
+  bool adaptive = false;  // no step-size limit: every other field but criterion empty
+  std::optional<double> stable, unstable;
+  std::string criterion;
+  std::optional<double> deviation_stable;
+  std::string failure_unstable;
+  int trials = 0;
+  std::string note;
+  std::string to_text() const;  // the CSV row; exact
+  static MaxDtRow from_text(std::string_view row);
+  bool operator==(const MaxDtRow&) const = default;
+};
+std::string max_dt_header();
+
+struct MaxDtResult {
+  std::string criterion;
+  std::vector<MaxDtRow> rows;  // dt_schemes() order
+};
+
+MaxDtResult max_dt_analysis(const StabilityOptions& o, const DtReference& ref, engine::Context& ctx);
+
+// ---------------------------------------------------------------------------------------------
+// gains, basin
+// ---------------------------------------------------------------------------------------------
+
+/// The flight columns of gain_map.csv and basin.csv, with the success rules evaluated on the
+/// flight's Summary.
+struct GridFlight {
+  FlightStatus status = FlightStatus::ok;
+  std::optional<double> time_to_target;
+  double final_distance = 0.0, peak_effort = 0.0;
+  bool realizable = false;
+  double max_tilt_deg = 0.0, t_end = 0.0;
+  bool met_target = false, met_target_within_limits = false;  // succeeded(summary, Success::...)
+  static GridFlight of(const Summary& s);
+  std::string csv() const;       // the CSV columns (grid_flight_header)
+  std::string to_text() const;   // csv() and the success flags; exact
+  static GridFlight from_text(std::string_view text);
+  bool operator==(const GridFlight&) const = default;
+};
+std::string grid_flight_header();
+
+/// A gain_map.csv row.
+struct GainRow {
+  std::string law;
+  Tau2Frame tau2_frame = Tau2Frame::world;
+  double x = 0.0, y = 0.0;
+  GridFlight flight;
+  std::string csv() const;
+  std::string to_text() const;  // exact
+  static GainRow from_text(std::string_view text);
+  bool operator==(const GainRow&) const = default;
+};
+
+struct GainMapResult {
+  std::string x_param, y_param;
+  std::vector<GainRow> rows;  // variant, then x, then y
+  std::size_t settled = 0;    // rows meeting Success::met_target
+};
+
+GainMapResult gain_map_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+/// base with the variant and the basin's initial condition: R0 = Exp(yaw e_z) Exp(tilt e_x) (tilt
+/// about the world x axis, then yaw; angles in degrees), W0 = omega e_x (body x, the tilt axis:
+/// omega > 0 increases the tilt).
+Config basin_config(const Config& base, const ControllerVariant& v, double yaw_deg, double tilt_deg, double omega);
+
+/// A basin.csv row; success = flight.met_target_within_limits.
+struct BasinRow {
+  std::string law;
+  Tau2Frame tau2_frame = Tau2Frame::world;
+  double yaw_deg = 0.0, tilt_deg = 0.0, omega = 0.0;
+  GridFlight flight;
+  std::string csv() const;
+  std::string to_text() const;  // exact
+  static BasinRow from_text(std::string_view text);
+  bool operator==(const BasinRow&) const = default;
+};
+
+struct BasinResult {
+  std::vector<BasinRow> rows;  // variant, then yaw, then tilt, then omega
+  std::size_t successes = 0;   // rows meeting Success::met_target_within_limits
+};
+
+BasinResult basin_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+// ---------------------------------------------------------------------------------------------
+// The study
+// ---------------------------------------------------------------------------------------------
+
+struct StabilityResult {
+  StabilityOptions options;
+  Config base;
+  std::optional<HoverResult> hover;
+  std::optional<DragResult> drag;
+  std::optional<MaxDtResult> dt;
+  std::optional<GainMapResult> gains;
+  std::optional<BasinResult> basin;
+};
+
+/// Validate the options (validate_stability; base is validated by the caller), fly the dt
+/// reference before anything is evaluated (a reference that does not settle is refused before a
+/// partial run exists), then run the selected analyses in the order of stability_analysis_names().
+StabilityResult run_stability(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+/// The files of r, in order: those of its analyses, then config.ini and manifest.json.
+std::vector<std::string> stability_files(const StabilityResult& r);
+
+/// Write them into out (a results directory, replaced as a whole; rank 0 only).
+void write_stability(const StabilityResult& r, const engine::RunRecord& run, const std::filesystem::path& out);
+
+/// The summary lines of `varp stability` (hover abscissae, drag crossings, step brackets, grid
+/// counts), in analysis order.
+std::vector<std::string> stability_summary(const StabilityResult& r);
+
+}  // namespace varp::studies

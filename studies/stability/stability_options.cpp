@@ -1,0 +1,316 @@
+// The options of the stability study (stability.hpp): analyses, controller variants, ranges and
+// axes, their parsers, validate_stability and the fingerprint.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+#include "varp/integrators/registry.hpp"
+#include "varp/sim/ini.hpp"
+#include "varp/sim/number_text.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/studies/stability/stability.hpp"
+#include "varp/version.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+std::string squote(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+/// Strict: the whole text is one finite number.
+bool to_number(std::string_view s, double& x) {
+  s = text::trim(s);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (s.empty()) return false;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  return ec == std::errc() && p == s.data() + s.size() && std::isfinite(x);
+}
+
+bool to_int(std::string_view s, int& n) {
+  s = text::trim(s);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (s.empty()) return false;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), n);
+  return ec == std::errc() && p == s.data() + s.size();
+}
+
+/// Comma-separated names out of `valid` (duplicates dropped, order kept).
+std::vector<std::string> parse_names(const std::string& opt, const std::string& list,
+                                     const std::vector<std::string>& valid, const char* what) {
+  std::vector<std::string> out;
+  for (const auto& item : text::split_fields(list, ',')) {
+    if (std::find(valid.begin(), valid.end(), item) == valid.end())
+      throw ConfigError(opt + ": unknown " + what + " " + squote(item) + " (valid: " + text::join(valid) + ")");
+    if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
+  }
+  if (out.empty()) throw ConfigError(opt + ": empty list (valid: " + text::join(valid) + ")");
+  return out;
+}
+
+/// The checks of a range that parse_sweep_range reads (text: the range as given, for messages).
+void check_range(const std::string& opt, const SweepRange& r, const std::string& text) {
+  if (r.lo > r.hi) throw ConfigError(opt + ": reversed range " + squote(text) + ": LO must not exceed HI");
+  if (r.n < 1) throw ConfigError(opt + ": N must be at least 1, got " + std::to_string(r.n));
+  if (r.n == 1 && r.lo != r.hi) throw ConfigError(opt + ": N = 1 needs LO = HI, got " + squote(text));
+  if (r.n > 1 && r.lo == r.hi) throw ConfigError(opt + ": LO = HI needs N = 1, got " + squote(text));
+  if (r.log && !(r.lo > 0.0)) throw ConfigError(opt + ": log spacing needs LO > 0, got " + squote(text));
+}
+
+/// The numeric registry parameter `name` of a grid axis.
+const ParamSpec& axis_param(const std::string& opt, const std::string& name) {
+  const ParamSpec* p = find_param(name);
+  if (!p)
+    throw ConfigError(opt + ": unknown parameter " + squote(name) +
+                      " (a numeric parameter section.key, e.g. gains.C1; see 'varp stability --help')");
+  if (!p->number) throw ConfigError(opt + ": " + squote(name) + " is not a numeric parameter");
+  return *p;
+}
+
+std::vector<std::string> variant_names() {
+  std::vector<std::string> v;
+  for (const auto& c : controller_variants()) v.push_back(c.name);
+  return v;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Analyses, variants, ranges
+// ---------------------------------------------------------------------------------------------
+
+const std::vector<std::string>& stability_analysis_names() {
+  static const std::vector<std::string> names{"hover", "drag", "dt", "gains", "basin"};
+  return names;
+}
+
+const char* to_string(StabilityAnalysis a) {
+  return stability_analysis_names()[static_cast<std::size_t>(a)].c_str();
+}
+
+bool StabilityOptions::has(StabilityAnalysis a) const {
+  return std::find(analyses.begin(), analyses.end(), a) != analyses.end();
+}
+
+std::vector<std::string> StabilityOptions::dt_schemes() const {
+  return schemes.empty() ? default_study_schemes() : schemes;
+}
+
+const std::vector<ControllerVariant>& controller_variants() {
+  static const std::vector<ControllerVariant> v{
+      // eq. (67) as printed: the paper's law
+      {"double-varp/world", "double-varp", Tau2Frame::world, true},
+      // the frame-consistent tau_2 (the body-frame form of the world-frame vector eq. 67 adds)
+      {"double-varp/body", "double-varp", Tau2Frame::body, true},
+      // the R^3-VARP with a velocity term (VarpLaw, gains.kv): hover without drag
+      {"double-varp-damped", "double-varp-damped", Tau2Frame::world, false},
+      // eq. (36): the full dynamics replacement with its reference system (gains.kappa)
+      {"so3-varp-full", "so3-varp-full", Tau2Frame::world, false},
+      // Lee, Leok, McClamroch (2010) (tau2_frame does not enter)
+      {"geometric-se3", "geometric-se3", Tau2Frame::world, false},
+  };
+  return v;
+}
+
+std::vector<ControllerVariant> default_variants() {
+  std::vector<ControllerVariant> v;
+  for (const auto& c : controller_variants())
+    if (c.by_default) v.push_back(c);
+  return v;
+}
+
+Config with_variant(const Config& base, const ControllerVariant& v) {
+  Config c = base;
+  v.apply(c);
+  return c;
+}
+
+std::vector<double> SweepRange::values() const {
+  std::vector<double> v(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double f = n == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(n - 1);
+    const double x = log ? std::exp(std::log(lo) + f * (std::log(hi) - std::log(lo))) : lo + f * (hi - lo);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", x);
+    v[static_cast<std::size_t>(i)] = std::strtod(buf, nullptr);
+  }
+  v.front() = lo;
+  v.back() = hi;
+  return v;
+}
+
+std::string SweepRange::text() const {
+  return std::string(log ? "log:" : "") + format_number(lo) + ":" + format_number(hi) + ":" + std::to_string(n);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsers
+// ---------------------------------------------------------------------------------------------
+
+SweepRange parse_sweep_range(const std::string& opt, std::string_view text, bool log_flag, bool allow_log) {
+  const std::string form = allow_log ? "'LO:HI:N' or 'log:LO:HI:N'" : "'LO:HI:N'";
+  std::vector<std::string> parts = text::split_fields(text, ':');
+  SweepRange r;
+  r.log = log_flag;
+  if (!parts.empty() && parts.front() == "log") {
+    if (!allow_log) throw ConfigError(opt + ": log spacing is not available here, expected " + form);
+    r.log = true;
+    parts.erase(parts.begin());
+  }
+  if (parts.size() != 3 || !to_number(parts[0], r.lo) || !to_number(parts[1], r.hi) || !to_int(parts[2], r.n))
+    throw ConfigError(opt + ": expected " + form + " (N points, ends included), got " + squote(text));
+  check_range(opt, r, std::string(text));
+  return r;
+}
+
+GridAxis parse_grid_axis(const std::string& opt, const std::string& text, bool log_flag) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos)
+    throw ConfigError(opt + ": expected PARAM=LO:HI:N (e.g. gains.C1=1:8:8), got " + squote(text));
+  GridAxis a;
+  a.param = axis_param(opt, std::string(text::trim(std::string_view(text).substr(0, eq)))).name;
+  a.range = parse_sweep_range(opt, std::string_view(text).substr(eq + 1), log_flag, true);
+  return a;
+}
+
+std::vector<double> parse_number_list(const std::string& opt, const std::string& list) {
+  std::vector<double> v;
+  for (const auto& item : text::split_fields(list, ',')) {
+    double x = 0.0;
+    if (!to_number(item, x)) throw ConfigError(opt + ": expected comma-separated numbers, got " + squote(list));
+    v.push_back(x);
+  }
+  return v;
+}
+
+std::vector<StabilityAnalysis> parse_analyses(const std::string& opt, const std::string& list) {
+  const auto& all = stability_analysis_names();
+  std::vector<StabilityAnalysis> out;
+  for (const auto& n : parse_names(opt, list, all, "analysis"))
+    out.push_back(static_cast<StabilityAnalysis>(std::find(all.begin(), all.end(), n) - all.begin()));
+  return out;
+}
+
+std::vector<ControllerVariant> parse_variants(const std::string& opt, const std::string& list) {
+  if (list.empty()) return default_variants();
+  const std::vector<std::string> names = variant_names();
+  std::vector<std::string> valid = names;
+  valid.push_back("all");
+  std::vector<std::string> chosen;
+  for (const auto& n : parse_names(opt, list, valid, "variant"))
+    for (const auto& m : n == "all" ? names : std::vector<std::string>{n})
+      if (std::find(chosen.begin(), chosen.end(), m) == chosen.end()) chosen.push_back(m);
+  std::vector<ControllerVariant> out;
+  for (const auto& n : chosen)
+    out.push_back(controller_variants()[static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin())]);
+  return out;
+}
+
+std::vector<std::string> parse_schemes(const std::string& opt, const std::string& list) {
+  return parse_names(opt, list.empty() ? text::join(default_study_schemes(), ",") : list, scheme_names(), "scheme");
+}
+
+// ---------------------------------------------------------------------------------------------
+// validate_stability, fingerprint
+// ---------------------------------------------------------------------------------------------
+
+double effective_dt_cap(const StabilityOptions& o, const Config& base) {
+  return o.dt_cap > 0.0 ? o.dt_cap : std::min(2.0, base.sim.tf / 10.0);
+}
+
+namespace {
+
+/// What run_stability indexes by: non-empty lists of known names, well-formed ranges.
+void check_lists(const StabilityOptions& o) {
+  if (o.analyses.empty()) throw ConfigError("--analyses: empty list (valid: " + text::join(stability_analysis_names()) + ")");
+  if (o.variants.empty()) throw ConfigError("--variants: empty list");
+  const auto& all = scheme_names();
+  for (const auto& s : o.schemes)
+    if (std::find(all.begin(), all.end(), s) == all.end())
+      throw ConfigError("--schemes: unknown scheme " + squote(s) + " (valid: " + text::join(all) + ")");
+  if (o.yaw.empty()) throw ConfigError("--yaw: expected comma-separated numbers, got ''");
+  check_range("--drag-sweep", o.drag, o.drag.text());
+  check_range("--tilt", o.tilt, o.tilt.text());
+  check_range("--omega", o.omega, o.omega.text());
+}
+
+void check_dt(const StabilityOptions& o, const Config& base) {
+  if (!(o.dt_tol > 0.0) || !std::isfinite(o.dt_tol))
+    throw ConfigError("--dt-tol: must be positive, got " + format_number(o.dt_tol));
+  if (!(o.dt_cap >= 0.0) || !std::isfinite(o.dt_cap))
+    throw ConfigError("--dt-cap: must be 0 (min(2 s, sim.tf/10)) or positive, got " + format_number(o.dt_cap));
+  if (o.has(StabilityAnalysis::dt)) {
+    const double cap = effective_dt_cap(o, base);
+    if (!(cap >= base.sim.dt) || cap > base.sim.tf)
+      throw ConfigError("--dt-cap: the cap " + format_number(cap) + " s must lie in [sim.dt, sim.tf] = [" +
+                        format_number(base.sim.dt) + ", " + format_number(base.sim.tf) + "]");
+    const auto& all = scheme_names();
+    if (std::find(all.begin(), all.end(), o.ref_scheme) == all.end())
+      throw std::runtime_error("the reference scheme " + o.ref_scheme + " is not available");
+    if (o.ref_divisor < 1) throw std::runtime_error("the reference step divisor must be at least 1");
+  }
+  if (!(o.dt_rel > 0.0 && o.dt_rel <= 1.0))
+    throw ConfigError("--dt-rel: must be in (0, 1], got " + format_number(o.dt_rel));
+}
+
+/// The axes: numeric parameters, distinct, and (for gains) every grid value a valid configuration.
+void check_axes(const StabilityOptions& o, const Config& base) {
+  const ParamSpec& px = axis_param("--x", o.x.param);
+  const ParamSpec& py = axis_param("--y", o.y.param);
+  check_range("--x", o.x.range, o.x.range.text());
+  check_range("--y", o.y.range, o.y.range.text());
+  if (&px == &py) throw ConfigError("--y: the same parameter as --x (" + px.name + ")");
+  if (!o.has(StabilityAnalysis::gains)) return;
+  for (const auto& [axis, p, opt] : {std::tuple{&o.x, &px, "--x"}, std::tuple{&o.y, &py, "--y"}})
+    for (const double val : axis->range.values()) {
+      Config c = base;
+      *p->number(c) = val;
+      try {
+        validate(c);
+      } catch (const ConfigError& e) {
+        throw ConfigError(std::string(opt) + ": " + p->name + " = " + format_number(val) + ": " + e.what());
+      }
+    }
+}
+
+}  // namespace
+
+void validate_stability(const StabilityOptions& o, const Config& base) {
+  check_lists(o);
+  if (!(o.fd_step > 0.0 && o.fd_step < 0.1))
+    throw ConfigError("--fd-step: must be in (0, 0.1), got " + format_number(o.fd_step));
+  if (!(o.drag.lo >= 0.0)) throw ConfigError("--drag-sweep: drag must be non-negative, got " + o.drag.text());
+  check_dt(o, base);
+  check_axes(o, base);
+  for (const auto& v : o.variants) validate(with_variant(base, v));
+}
+
+std::string stability_fingerprint(const StabilityOptions& o, const Config& base) {
+  std::vector<std::string> analyses;
+  for (const auto a : o.analyses) analyses.emplace_back(to_string(a));
+  std::ostringstream f;
+  // The row format of the partial logs (drag crossings and grid flights with their success
+  // flags): a partial run of an older format is refused as another configuration.
+  f << "varp stability " << VARP_VERSION << " rows 2\n";
+  f << "analyses=" << text::join(analyses, ",") << "\n";
+  f << "variants=";
+  for (const auto& v : o.variants) f << v.name << ";";
+  f << "\nfd_step=" << format_number(o.fd_step) << "\ndrag_sweep=" << o.drag.text() << "\n";
+  f << "schemes=" << text::join(o.dt_schemes(), ",") << "\ndt_tol=" << format_number(o.dt_tol)
+    << "\ndt_cap=" << format_number(o.dt_cap) << "\ndt_rel=" << format_number(o.dt_rel)
+    << "\nref=" << o.ref_scheme << "/" << o.ref_divisor << "\n";
+  f << "x=" << o.x.text() << "\ny=" << o.y.text() << "\n";
+  f << "tilt=" << o.tilt.text() << "\nomega=" << o.omega.text() << "\nyaw=";
+  for (const double y : o.yaw) f << format_number(y) << ",";
+  f << "\nseed=" << o.seed << "\n";
+  f << "all_schemes=" << text::join(scheme_names(), ",") << "\n";
+  f << to_ini(base);
+  return f.str();
+}
+
+}  // namespace varp::studies

@@ -1,0 +1,245 @@
+// write_stability and the summary lines (stability.hpp): hover.json, drag_sweep.csv,
+// drag_crossing.json, max_dt.csv, gain_map.csv, basin.csv, config.ini, manifest.json.
+#include <cmath>
+
+#include "varp/sim/files.hpp"
+#include "varp/sim/json_writer.hpp"
+#include "varp/sim/number_text.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/system_model.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/studies/stability/stability.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// hover.json
+// ---------------------------------------------------------------------------------------------
+
+void write_hover_header(JsonWriter& j, const StabilityResult& r) {
+  const State& eq = r.hover->equilibrium;
+  j.key("equilibrium").begin_object();
+  j.key("R").value("I");
+  j.key("W").numbers(W(eq).data(), 3);
+  const Vec3 qe = q(eq);
+  j.key("q").numbers(qe.data(), 3);
+  j.key("v").numbers(v(eq).data(), 3);
+  j.end_object();
+  j.key("coordinates")
+      .value("delta = (dtheta, dW, dq, dv) in R^12, R = Exp(dtheta), dtheta' = dexp^-1(dtheta) W; "
+             "jacobian[i][j] = dF_i/ddelta_j");
+  j.key("method").value("central finite differences");
+  j.key("fd_step").value(r.options.fd_step);
+  j.key("drag").numbers(r.base.vehicle.drag.data(), 3);
+  j.key("gains").begin_object();
+  Config tmp = r.base;
+  for (const auto& p : param_table())
+    if (p.section() == "gains" && p.number) j.key(p.key()).value(*p.number(tmp));
+  j.end_object();
+}
+
+void write_hover_variant(JsonWriter& j, const HoverVariant& h) {
+  j.begin_object();
+  j.key("name").value(h.variant.name);
+  j.key("law").value(h.variant.law);
+  j.key("tau2_frame").value(tau2_frame_text(h.variant.tau2_frame));
+  // The header's coordinates are the 12 of the quadcopter on the ideal plant; a system with more
+  // states (reference system, motors) or another plant says which.
+  if (h.layout.dim() != 12 || h.plant != IdealPlant::name) {
+    j.key("plant").value(h.plant);
+    j.key("coordinates").value(h.layout.coordinates());
+  }
+  j.key("residual").value(h.residual);
+  j.key("spectral_abscissa").value(h.spectrum.abscissa);
+  j.key("stable").value(h.sign() < 0);
+  if (h.sign() == 0) j.key("marginal").value(true);  // |abscissa| <= kMarginalTol
+  j.key("eigenvalues").begin_array();
+  for (const auto& e : h.spectrum.eigenvalues) {
+    const double re_im[2] = {e.real(), e.imag()};
+    j.numbers(re_im, 2);
+  }
+  j.end_array();
+  j.key("modes").begin_array(true);
+  for (const HoverMode m : h.modes) j.value(to_string(m));
+  j.end_array();
+  j.key("jacobian").begin_array();
+  for (Eigen::Index row = 0; row < h.jacobian.rows(); ++row) {
+    const Eigen::VectorXd x = h.jacobian.row(row).transpose();
+    j.numbers(x.data(), static_cast<std::size_t>(x.size()));
+  }
+  j.end_array();
+  j.end_object();
+}
+
+std::string hover_json(const StabilityResult& r) {
+  JsonWriter j;
+  j.begin_object();
+  write_hover_header(j, r);
+  j.key("variants").begin_array();
+  for (const auto& h : r.hover->variants) write_hover_variant(j, h);
+  j.end_array();
+  j.end_object();
+  return j.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// drag_crossing.json
+// ---------------------------------------------------------------------------------------------
+
+/// What a variant is over the whole sweep when it has no crossing.
+std::string no_crossing_text(const DragCrossing& c, const SweepRange& sweep) {
+  if (c.marginal > 0)
+    return std::to_string(c.marginal) + " of " + std::to_string(sweep.n) + " points marginal (|abscissa| <= " +
+           format_number(kMarginalTol) +
+           ": eigenvalues on the imaginary axis to finite-difference accuracy), no sign change between the others";
+  return c.max_abscissa < 0.0 ? "stable over the whole sweep" : "unstable over the whole sweep";
+}
+
+void write_crossing(JsonWriter& j, const DragCrossing& c, const SweepRange& sweep) {
+  j.key("found").value(c.found);
+  if (c.found) {
+    j.key("crossing").value(c.crossing());
+    const double br[2] = {c.lo, c.hi}, ab[2] = {c.abscissa_lo, c.abscissa_hi}, sw[2] = {c.sweep_lo, c.sweep_hi};
+    j.key("bracket").numbers(br, 2);
+    j.key("abscissa_at_bracket").numbers(ab, 2);
+    j.key("sweep_bracket").numbers(sw, 2);
+    j.key("direction").value(ab[0] > 0.0 ? "stabilising (unstable below, stable above)"
+                                          : "destabilising (stable below, unstable above)");
+    j.key("sign_changes_in_sweep").value(c.sign_changes);
+    return;
+  }
+  const double range[2] = {c.min_abscissa, c.max_abscissa};
+  j.key("crossing").null();
+  j.key("note").value("no crossing in the sweep: " + no_crossing_text(c, sweep));
+  j.key("stable_throughout").value(c.marginal == 0 && c.max_abscissa < 0.0);
+  j.key("marginal_points").value(c.marginal);
+  j.key("abscissa_range").numbers(range, 2);
+  j.key("sign_changes_in_sweep").value(0);
+}
+
+std::string crossing_json(const StabilityResult& r) {
+  const StabilityOptions& o = r.options;
+  JsonWriter j;
+  j.begin_object();
+  j.key("family").value("isotropic drag Gamma = gamma I (kg/s), everything else as configured");
+  j.key("sweep").value(o.drag.text());
+  j.key("tolerance").value(kCrossingTol);
+  j.key("fd_step").value(o.fd_step);
+  j.key("variants").begin_array();
+  for (std::size_t i = 0; i < r.drag->crossings.size(); ++i) {
+    j.begin_object();
+    j.key("variant").value(o.variants[i].name);
+    write_crossing(j, r.drag->crossings[i], o.drag);
+    j.end_object();
+  }
+  j.end_array();
+  j.end_object();
+  return j.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The CSV files
+// ---------------------------------------------------------------------------------------------
+
+template <class Rows, class F>
+std::string csv_document(const std::string& header, const Rows& rows, F&& line) {
+  std::string s = header + "\n";
+  for (const auto& row : rows) s += line(row) + "\n";
+  return s;
+}
+
+std::string drag_sweep_csv(const DragResult& d) {
+  return csv_document(drag_sweep_header(), d.sweep, [](const DragRow& row) { return row.to_text(); });
+}
+
+std::string max_dt_csv(const MaxDtResult& d) {
+  return csv_document(max_dt_header(), d.rows, [](const MaxDtRow& row) { return row.to_text(); });
+}
+
+std::string gain_map_csv(const GainMapResult& g) {
+  return csv_document("law,tau2_frame," + g.x_param + "," + g.y_param + "," + grid_flight_header(), g.rows,
+                      [](const GainRow& row) { return row.csv(); });
+}
+
+std::string basin_csv(const BasinResult& b) {
+  return csv_document("law,tau2_frame,yaw_deg,tilt_deg,omega,success," + grid_flight_header(), b.rows,
+                      [](const BasinRow& row) { return row.csv(); });
+}
+
+/// The files of r's analyses with their contents, in order.
+std::vector<std::pair<std::string, std::string>> analysis_files(const StabilityResult& r) {
+  std::vector<std::pair<std::string, std::string>> f;
+  if (r.hover) f.emplace_back("hover.json", hover_json(r));
+  if (r.drag) {
+    f.emplace_back("drag_sweep.csv", drag_sweep_csv(*r.drag));
+    f.emplace_back("drag_crossing.json", crossing_json(r));
+  }
+  if (r.dt) f.emplace_back("max_dt.csv", max_dt_csv(*r.dt));
+  if (r.gains) f.emplace_back("gain_map.csv", gain_map_csv(*r.gains));
+  if (r.basin) f.emplace_back("basin.csv", basin_csv(*r.basin));
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Summary lines
+// ---------------------------------------------------------------------------------------------
+
+std::string hover_line(const HoverVariant& h) {
+  return "hover " + h.variant.name + ": spectral abscissa " + text_number(h.spectrum.abscissa) + " (" +
+         (h.modes.empty() ? "" : to_string(h.modes.front())) + " mode" + (h.sign() == 0 ? ", marginal" : "") + ")";
+}
+
+std::string crossing_line(const std::string& variant, const DragCrossing& c, const SweepRange& sweep) {
+  if (c.found) return "drag crossing " + variant + ": gamma = " + text_number(c.crossing()) + " kg/s";
+  return "drag crossing " + variant + ": none in the sweep " + sweep.text() + " (" + no_crossing_text(c, sweep) +
+         "; spectral abscissa in [" + text_number(c.min_abscissa) + ", " + text_number(c.max_abscissa) + "])";
+}
+
+std::string max_dt_line(const MaxDtRow& row) {
+  const auto cell = [&](const std::optional<double>& x) {
+    return row.adaptive ? std::string("n/a (adaptive)") : x ? format_number(*x) : std::string();
+  };
+  return "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "]" + (row.adaptive ? "" : " s");
+}
+
+}  // namespace
+
+std::vector<std::string> stability_files(const StabilityResult& r) {
+  std::vector<std::string> names;
+  if (r.hover) names.push_back("hover.json");
+  if (r.drag) names.insert(names.end(), {"drag_sweep.csv", "drag_crossing.json"});
+  if (r.dt) names.push_back("max_dt.csv");
+  if (r.gains) names.push_back("gain_map.csv");
+  if (r.basin) names.push_back("basin.csv");
+  names.insert(names.end(), {"config.ini", "manifest.json"});
+  return names;
+}
+
+void write_stability(const StabilityResult& r, const engine::RunRecord& run, const std::filesystem::path& out) {
+  OutputDir dir(out);
+  for (const auto& [name, text] : analysis_files(r)) write_file_atomic(dir.path() / name, text);
+  engine::write_run_files(dir.path(), run, r.base, stability_files(r));
+  dir.commit();
+}
+
+std::vector<std::string> stability_summary(const StabilityResult& r) {
+  std::vector<std::string> lines;
+  if (r.hover)
+    for (const auto& h : r.hover->variants) lines.push_back(hover_line(h));
+  if (r.drag)
+    for (std::size_t i = 0; i < r.drag->crossings.size(); ++i)
+      lines.push_back(crossing_line(r.options.variants[i].name, r.drag->crossings[i], r.options.drag));
+  if (r.dt)
+    for (const auto& row : r.dt->rows) lines.push_back(max_dt_line(row));
+  if (r.gains)
+    lines.push_back("gains: " + std::to_string(r.gains->settled) + "/" + std::to_string(r.gains->rows.size()) +
+                    " grid points settle");
+  if (r.basin)
+    lines.push_back("basin: " + std::to_string(r.basin->successes) + "/" + std::to_string(r.basin->rows.size()) +
+                    " initial conditions succeed");
+  return lines;
+}
+
+}  // namespace varp::studies
