@@ -506,6 +506,43 @@ TEST(run_stability, ARefusedReferenceFlightLeavesNoPartialRun) {
   EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
 
+TEST(run_stability, AResumedRunReadsEveryRowBackFromThePartialLogsUnchanged) {
+  // A first run that is not finished leaves its rows in <out>.partial; a second run of the same
+  // options evaluates nothing and decodes the logged rows into the same results.
+  const fs::path out = fs::temp_directory_path() / ("varp_stability_resume-" + std::to_string(::getpid()));
+  fs::remove_all(out.string() + ".partial");
+  StabilityOptions o;
+  o.analyses = {StabilityAnalysis::drag, StabilityAnalysis::dt, StabilityAnalysis::gains,
+                StabilityAnalysis::basin};
+  o.drag = SweepRange{0.0, 0.2, 3, false};
+  o.schemes = {"lie-euler", "rkmk45"};
+  o.dt_rel = 0.1;
+  o.x = GridAxis{"gains.C1", {1.0, 8.0, 2, false}};
+  o.y = GridAxis{"gains.C2", {0.005, 0.05, 2, false}};
+  o.tilt = SweepRange{0.0, 60.0, 2, false};
+  o.omega = SweepRange{0.0, 1.0, 2, false};
+  const Config base = horizontal();
+  engine::Context first(2);
+  first.resume_in(out);
+  const StabilityResult a = run_stability(o, base, first);
+  const std::size_t items = a.drag->sweep.size() + a.drag->crossings.size() + a.dt->rows.size() +
+                            a.gains->rows.size() + a.basin->rows.size();
+  EXPECT_EQ(first.evaluated(), items);
+  engine::Context again(1);
+  again.resume_in(out);
+  const StabilityResult b = run_stability(o, base, again);
+  EXPECT_EQ(again.evaluated(), 0u);
+  EXPECT_EQ(again.resumed(), items);
+  EXPECT_TRUE(b.drag->sweep == a.drag->sweep);
+  EXPECT_TRUE(b.drag->crossings == a.drag->crossings);
+  EXPECT_TRUE(b.dt->rows == a.dt->rows);
+  EXPECT_TRUE(b.gains->rows == a.gains->rows);
+  EXPECT_TRUE(b.basin->rows == a.basin->rows);
+  EXPECT_EQ(b.basin->successes, a.basin->successes);
+  again.finish();
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
 /// The library's defaults are the command's: a run through the API with StabilityOptions{} writes
 /// the files `varp stability` writes with its defaults.
 class stability_api_command : public testing_support::VarpCommandTest {};
