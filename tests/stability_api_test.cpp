@@ -163,7 +163,8 @@ TEST(locate_crossing, BisectsALinearAbscissaToItsRootWithinTheTolerance) {
 
 TEST(locate_crossing, LocatesTheFirstOfSeveralSignChangesAndCountsThemAll) {
   // Roots at 0.055 and 0.155 (between sweep points): stable between them.
-  const DragCrossing c = locate_crossing(sweep(0.0, 0.2, 21), [](double g) { return (g - 0.055) * (g - 0.155); });
+  const DragCrossing c =
+      locate_crossing(sweep(0.0, 0.2, 21), [](double g) { return (g - 0.055) * (g - 0.155); });
   ASSERT_TRUE(c.found);
   EXPECT_NEAR(c.crossing(), 0.055, kCrossingTol);
   EXPECT_EQ(c.sign_changes, 2);
@@ -174,7 +175,8 @@ TEST(locate_crossing, ClaimsNoCrossingThroughTheMarginalBand) {
   // with opposite signs.
   const std::vector<double> gs{0.0, 0.1, 0.2};
   const std::vector<double> as{1e-3, 1e-7, -1e-3};
-  const DragCrossing c = locate_crossing(gs, [&](double g) { return as[static_cast<std::size_t>(std::lround(g * 10))]; });
+  const DragCrossing c =
+      locate_crossing(gs, [&](double g) { return as[static_cast<std::size_t>(std::lround(g * 10))]; });
   EXPECT_FALSE(c.found);
   EXPECT_EQ(c.marginal, 1);
   EXPECT_EQ(c.sign_changes, 0);
@@ -400,7 +402,8 @@ TEST(grid_analyses, CountsAreTheRowsMeetingTheirSuccessRulesAndDoNotDependOnJobs
   const GainMapResult g = gain_map_analysis(o, base, one);
   ASSERT_EQ(g.rows.size(), 6u);
   std::size_t settled = 0;
-  for (const auto& r : g.rows) settled += r.flight.status == FlightStatus::ok && r.flight.time_to_target.has_value();
+  for (const auto& r : g.rows)
+    settled += r.flight.status == FlightStatus::ok && r.flight.time_to_target.has_value();
   EXPECT_EQ(g.settled, settled);
   EXPECT_EQ(g.rows[1].x, 1.0);  // x outer, y inner
   EXPECT_EQ(g.rows[1].y, 0.05);
@@ -483,8 +486,9 @@ TEST(run_stability, RunsOnlyTheSelectedAnalysesAndListsTheirFiles) {
   const StabilityResult r = run_stability(o, horizontal(), ctx);
   EXPECT_TRUE(r.hover && r.drag);
   EXPECT_FALSE(r.dt || r.gains || r.basin);
-  EXPECT_EQ(stability_files(r), (std::vector<std::string>{"hover.json", "drag_sweep.csv", "drag_crossing.json",
-                                                          "config.ini", "manifest.json"}));
+  EXPECT_EQ(stability_files(r),
+            (std::vector<std::string>{"hover.json", "drag_sweep.csv", "drag_crossing.json", "config.ini",
+                                      "manifest.json"}));
   EXPECT_EQ(stability_summary(r).size(), 2 * o.variants.size());
 }
 

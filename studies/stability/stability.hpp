@@ -344,7 +344,8 @@ GainMapResult gain_map_analysis(const StabilityOptions& o, const Config& base, e
 /// base with the variant and the basin's initial condition: R0 = Exp(yaw e_z) Exp(tilt e_x) (tilt
 /// about the world x axis, then yaw; angles in degrees), W0 = omega e_x (body x, the tilt axis:
 /// omega > 0 increases the tilt).
-Config basin_config(const Config& base, const ControllerVariant& v, double yaw_deg, double tilt_deg, double omega);
+Config basin_config(const Config& base, const ControllerVariant& v, double yaw_deg, double tilt_deg,
+                    double omega);
 
 /// A basin.csv row; success = flight.met_target_within_limits.
 struct BasinRow {
@@ -388,7 +389,8 @@ StabilityResult run_stability(const StabilityOptions& o, const Config& base, eng
 std::vector<std::string> stability_files(const StabilityResult& r);
 
 /// Write them into out (a results directory, replaced as a whole; rank 0 only).
-void write_stability(const StabilityResult& r, const engine::RunRecord& run, const std::filesystem::path& out);
+void write_stability(const StabilityResult& r, const engine::RunRecord& run,
+                     const std::filesystem::path& out);
 
 /// The summary lines of `varp stability` (hover abscissae, drag crossings, step brackets, grid
 /// counts), in analysis order.

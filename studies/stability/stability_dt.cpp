@@ -70,8 +70,8 @@ DtReference dt_reference(const StabilityOptions& o, const Config& base) {
   LastPosition last;
   const Summary s = run_flight(rc, &last);
   if (!succeeded(s, Success::met_target))
-    throw std::runtime_error("dt: the reference flight (" + o.ref_scheme + " at dt = " + format_number(rc.sim.dt) +
-                             " s) does not settle (status " + to_string(s.status) +
+    throw std::runtime_error("dt: the reference flight (" + o.ref_scheme + " at dt = " +
+                             format_number(rc.sim.dt) + " s) does not settle (status " + to_string(s.status) +
                              "): the step criterion needs a configuration whose flight settles");
   ref.q_final = last.q_final;
   return ref;
@@ -122,7 +122,8 @@ MaxDtRow max_dt_row(const StabilityOptions& o, const DtReference& ref, const std
   if (b.unstable) r.failure_unstable = csv_text(b.at_unstable.why);
   r.trials = b.trials;
   if (!b.unstable) r.note = csv_text("no failure up to the cap " + format_number(s.cap) + " s");
-  if (!b.stable) r.note = csv_text("fails at every step down to sim.dt/" + std::to_string(1 << s.max_halvings));
+  if (!b.stable)
+    r.note = csv_text("fails at every step down to sim.dt/" + std::to_string(1 << s.max_halvings));
   return r;
 }
 
@@ -132,7 +133,8 @@ MaxDtResult max_dt_analysis(const StabilityOptions& o, const DtReference& ref, e
   MaxDtResult r;
   r.criterion = dt_criterion(o, ref);
   const std::vector<std::string> schemes = o.dt_schemes();
-  r.rows = ctx.map<MaxDtRow>("dt", schemes.size(), [&](std::size_t i) { return max_dt_row(o, ref, schemes[i]); });
+  r.rows =
+      ctx.map<MaxDtRow>("dt", schemes.size(), [&](std::size_t i) { return max_dt_row(o, ref, schemes[i]); });
   return r;
 }
 

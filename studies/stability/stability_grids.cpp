@@ -49,16 +49,19 @@ GainMapResult gain_map_analysis(const StabilityOptions& o, const Config& base, e
   GainMapResult r;
   r.x_param = o.x.param;
   r.y_param = o.y.param;
-  const std::size_t n = o.variants.size() * static_cast<std::size_t>(o.x.range.n) * static_cast<std::size_t>(o.y.range.n);
+  const std::size_t n =
+      o.variants.size() * static_cast<std::size_t>(o.x.range.n) * static_cast<std::size_t>(o.y.range.n);
   r.rows = ctx.map<GainRow>("gains", n, [&](std::size_t i) { return gain_row(o, base, i); });
   for (const auto& row : r.rows) r.settled += row.flight.met_target;
   return r;
 }
 
-Config basin_config(const Config& base, const ControllerVariant& v, double yaw_deg, double tilt_deg, double omega) {
+Config basin_config(const Config& base, const ControllerVariant& v, double yaw_deg, double tilt_deg,
+                    double omega) {
   Config c = with_variant(base, v);
   c.init.random = false;
-  c.init.rotvec = so3::Log(so3::Exp(yaw_deg * kDeg * Vec3::UnitZ()) * so3::Exp(tilt_deg * kDeg * Vec3::UnitX()));
+  c.init.rotvec =
+      so3::Log(so3::Exp(yaw_deg * kDeg * Vec3::UnitZ()) * so3::Exp(tilt_deg * kDeg * Vec3::UnitX()));
   c.init.omega = omega * Vec3::UnitX();
   return c;
 }

@@ -26,8 +26,8 @@ const char* to_string(HoverMode m) {
 /// horizontal), (-w1 + w2 - w3 + w4)/2 (yaw), (w1 + w2 + w3 + w4)/2 (collective: vertical).
 HoverMode mode_of(const Eigen::VectorXcd& v, const HoverLayout& l) {
   if (v.size() != l.dim())
-    throw std::invalid_argument("mode_of: an eigenvector of size " + std::to_string(v.size()) + " for coordinates of " +
-                                std::to_string(l.dim()));
+    throw std::invalid_argument("mode_of: an eigenvector of size " + std::to_string(v.size()) +
+                                " for coordinates of " + std::to_string(l.dim()));
   const auto w = [&](std::initializer_list<int> idx) {
     double s = 0.0;
     for (const int i : idx) s += std::norm(v[i]);
@@ -130,7 +130,8 @@ void bisect_sign_change(const std::function<double(double)>& f, double tol, Drag
 
 }  // namespace
 
-DragCrossing locate_crossing(const std::vector<double>& gs, const std::function<double(double)>& abscissa, double tol) {
+DragCrossing locate_crossing(const std::vector<double>& gs, const std::function<double(double)>& abscissa,
+                             double tol) {
   std::vector<double> as;
   for (const double g : gs) as.push_back(abscissa(g));
   DragCrossing c;

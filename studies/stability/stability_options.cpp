@@ -46,7 +46,8 @@ std::vector<std::string> parse_names(const std::string& opt, const std::string& 
   std::vector<std::string> out;
   for (const auto& item : text::split_fields(list, ',')) {
     if (std::find(valid.begin(), valid.end(), item) == valid.end())
-      throw ConfigError(opt + ": unknown " + what + " " + squote(item) + " (valid: " + text::join(valid) + ")");
+      throw ConfigError(opt + ": unknown " + what + " " + squote(item) + " (valid: " + text::join(valid) +
+                        ")");
     if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
   }
   if (out.empty()) throw ConfigError(opt + ": empty list (valid: " + text::join(valid) + ")");
@@ -145,7 +146,8 @@ std::vector<double> SweepRange::values() const {
 }
 
 std::string SweepRange::text() const {
-  return std::string(log ? "log:" : "") + format_number(lo) + ":" + format_number(hi) + ":" + std::to_string(n);
+  return std::string(log ? "log:" : "") + format_number(lo) + ":" + format_number(hi) + ":" +
+         std::to_string(n);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -182,7 +184,8 @@ std::vector<double> parse_number_list(const std::string& opt, const std::string&
   std::vector<double> v;
   for (const auto& item : text::split_fields(list, ',')) {
     double x = 0.0;
-    if (!to_number(item, x)) throw ConfigError(opt + ": expected comma-separated numbers, got " + squote(list));
+    if (!to_number(item, x))
+      throw ConfigError(opt + ": expected comma-separated numbers, got " + squote(list));
     v.push_back(x);
   }
   return v;
@@ -201,18 +204,19 @@ std::vector<ControllerVariant> parse_variants(const std::string& opt, const std:
   const std::vector<std::string> names = variant_names();
   std::vector<std::string> valid = names;
   valid.push_back("all");
-  std::vector<std::string> chosen;
-  for (const auto& n : parse_names(opt, list, valid, "variant"))
-    for (const auto& m : n == "all" ? names : std::vector<std::string>{n})
-      if (std::find(chosen.begin(), chosen.end(), m) == chosen.end()) chosen.push_back(m);
   std::vector<ControllerVariant> out;
-  for (const auto& n : chosen)
-    out.push_back(controller_variants()[static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin())]);
+  const auto add = [&](const ControllerVariant& v) {
+    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+  };
+  for (const auto& n : parse_names(opt, list, valid, "variant"))
+    for (const auto& v : controller_variants())
+      if (n == "all" || v.name == n) add(v);
   return out;
 }
 
 std::vector<std::string> parse_schemes(const std::string& opt, const std::string& list) {
-  return parse_names(opt, list.empty() ? text::join(default_study_schemes(), ",") : list, scheme_names(), "scheme");
+  return parse_names(opt, list.empty() ? text::join(default_study_schemes(), ",") : list, scheme_names(),
+                     "scheme");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -227,7 +231,8 @@ namespace {
 
 /// What run_stability indexes by: non-empty lists of known names, well-formed ranges.
 void check_lists(const StabilityOptions& o) {
-  if (o.analyses.empty()) throw ConfigError("--analyses: empty list (valid: " + text::join(stability_analysis_names()) + ")");
+  if (o.analyses.empty())
+    throw ConfigError("--analyses: empty list (valid: " + text::join(stability_analysis_names()) + ")");
   if (o.variants.empty()) throw ConfigError("--variants: empty list");
   const auto& all = scheme_names();
   for (const auto& s : o.schemes)
@@ -243,7 +248,8 @@ void check_dt(const StabilityOptions& o, const Config& base) {
   if (!(o.dt_tol > 0.0) || !std::isfinite(o.dt_tol))
     throw ConfigError("--dt-tol: must be positive, got " + format_number(o.dt_tol));
   if (!(o.dt_cap >= 0.0) || !std::isfinite(o.dt_cap))
-    throw ConfigError("--dt-cap: must be 0 (min(2 s, sim.tf/10)) or positive, got " + format_number(o.dt_cap));
+    throw ConfigError("--dt-cap: must be 0 (min(2 s, sim.tf/10)) or positive, got " +
+                      format_number(o.dt_cap));
   if (o.has(StabilityAnalysis::dt)) {
     const double cap = effective_dt_cap(o, base);
     if (!(cap >= base.sim.dt) || cap > base.sim.tf)

@@ -76,9 +76,10 @@ std::string drag_sweep_header() {
 }
 
 std::string DragRow::to_text() const {
-  return text::join({variant, configured ? "configured" : "isotropic", configured ? "" : num(gamma), num(drag.x()),
-                     num(drag.y()), num(drag.z()), num(abscissa), num(lead_re), num(lead_im), to_string(lead_mode)},
-                    ",");
+  return text::join(
+      {variant, configured ? "configured" : "isotropic", configured ? "" : num(gamma), num(drag.x()),
+       num(drag.y()), num(drag.z()), num(abscissa), num(lead_re), num(lead_im), to_string(lead_mode)},
+      ",");
 }
 
 DragRow DragRow::from_text(std::string_view row) {
@@ -96,9 +97,10 @@ DragRow DragRow::from_text(std::string_view row) {
 }
 
 std::string DragCrossing::to_text() const {
-  return text::join({flag(found), num(lo), num(hi), num(abscissa_lo), num(abscissa_hi), num(sweep_lo), num(sweep_hi),
-                     std::to_string(sign_changes), num(min_abscissa), num(max_abscissa), std::to_string(marginal)},
-                    ",");
+  return text::join(
+      {flag(found), num(lo), num(hi), num(abscissa_lo), num(abscissa_hi), num(sweep_lo), num(sweep_hi),
+       std::to_string(sign_changes), num(min_abscissa), num(max_abscissa), std::to_string(marginal)},
+      ",");
 }
 
 DragCrossing DragCrossing::from_text(std::string_view row) {
@@ -172,8 +174,8 @@ GridFlight GridFlight::of(const Summary& s) {
 }
 
 std::string GridFlight::csv() const {
-  return text::join({to_string(status), num(time_to_target), num(final_distance), num(peak_effort), flag(realizable),
-                     num(max_tilt_deg), num(t_end)},
+  return text::join({to_string(status), num(time_to_target), num(final_distance), num(peak_effort),
+                     flag(realizable), num(max_tilt_deg), num(t_end)},
                     ",");
 }
 
@@ -198,12 +200,14 @@ GridFlight GridFlight::from_text(std::string_view text) {
 
 namespace {
 /// The first n fields of a grid row (its point) and the rest (its GridFlight).
-std::pair<std::vector<std::string>, std::string_view> split_point(std::string_view row, std::size_t n, const char* what) {
+std::pair<std::vector<std::string>, std::string_view> split_point(std::string_view row, std::size_t n,
+                                                                  const char* what) {
   std::size_t pos = 0;
   for (std::size_t i = 0; i < n; ++i) {
     pos = row.find(',', pos);
     if (pos == std::string_view::npos)
-      throw std::runtime_error(std::string("stability: malformed ") + what + " row '" + std::string(row) + "'");
+      throw std::runtime_error(std::string("stability: malformed ") + what + " row '" + std::string(row) +
+                               "'");
     ++pos;
   }
   return {fields(row.substr(0, pos - 1), n, what), row.substr(pos)};
@@ -236,7 +240,8 @@ std::string BasinRow::csv() const {
 }
 
 std::string BasinRow::to_text() const {
-  return text::join({law, tau2_frame_text(tau2_frame), num(yaw_deg), num(tilt_deg), num(omega), flight.to_text()}, ",");
+  return text::join(
+      {law, tau2_frame_text(tau2_frame), num(yaw_deg), num(tilt_deg), num(omega), flight.to_text()}, ",");
 }
 
 BasinRow BasinRow::from_text(std::string_view text) {

@@ -91,9 +91,10 @@ std::string hover_json(const StabilityResult& r) {
 /// What a variant is over the whole sweep when it has no crossing.
 std::string no_crossing_text(const DragCrossing& c, const SweepRange& sweep) {
   if (c.marginal > 0)
-    return std::to_string(c.marginal) + " of " + std::to_string(sweep.n) + " points marginal (|abscissa| <= " +
-           format_number(kMarginalTol) +
-           ": eigenvalues on the imaginary axis to finite-difference accuracy), no sign change between the others";
+    return std::to_string(c.marginal) + " of " + std::to_string(sweep.n) +
+           " points marginal (|abscissa| <= " + format_number(kMarginalTol) +
+           ": eigenvalues on the imaginary axis to finite-difference accuracy), "
+           "no sign change between the others";
   return c.max_abscissa < 0.0 ? "stable over the whole sweep" : "unstable over the whole sweep";
 }
 
@@ -101,7 +102,8 @@ void write_crossing(JsonWriter& j, const DragCrossing& c, const SweepRange& swee
   j.key("found").value(c.found);
   if (c.found) {
     j.key("crossing").value(c.crossing());
-    const double br[2] = {c.lo, c.hi}, ab[2] = {c.abscissa_lo, c.abscissa_hi}, sw[2] = {c.sweep_lo, c.sweep_hi};
+    const double br[2] = {c.lo, c.hi}, ab[2] = {c.abscissa_lo, c.abscissa_hi},
+                 sw[2] = {c.sweep_lo, c.sweep_hi};
     j.key("bracket").numbers(br, 2);
     j.key("abscissa_at_bracket").numbers(ab, 2);
     j.key("sweep_bracket").numbers(sw, 2);
@@ -188,20 +190,23 @@ std::vector<std::pair<std::string, std::string>> analysis_files(const StabilityR
 
 std::string hover_line(const HoverVariant& h) {
   return "hover " + h.variant.name + ": spectral abscissa " + text_number(h.spectrum.abscissa) + " (" +
-         (h.modes.empty() ? "" : to_string(h.modes.front())) + " mode" + (h.sign() == 0 ? ", marginal" : "") + ")";
+         (h.modes.empty() ? "" : to_string(h.modes.front())) + " mode" + (h.sign() == 0 ? ", marginal" : "") +
+         ")";
 }
 
 std::string crossing_line(const std::string& variant, const DragCrossing& c, const SweepRange& sweep) {
   if (c.found) return "drag crossing " + variant + ": gamma = " + text_number(c.crossing()) + " kg/s";
-  return "drag crossing " + variant + ": none in the sweep " + sweep.text() + " (" + no_crossing_text(c, sweep) +
-         "; spectral abscissa in [" + text_number(c.min_abscissa) + ", " + text_number(c.max_abscissa) + "])";
+  return "drag crossing " + variant + ": none in the sweep " + sweep.text() + " (" +
+         no_crossing_text(c, sweep) + "; spectral abscissa in [" + text_number(c.min_abscissa) + ", " +
+         text_number(c.max_abscissa) + "])";
 }
 
 std::string max_dt_line(const MaxDtRow& row) {
   const auto cell = [&](const std::optional<double>& x) {
     return row.adaptive ? std::string("n/a (adaptive)") : x ? format_number(*x) : std::string();
   };
-  return "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "]" + (row.adaptive ? "" : " s");
+  return "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "]" +
+         (row.adaptive ? "" : " s");
 }
 
 }  // namespace
@@ -217,7 +222,8 @@ std::vector<std::string> stability_files(const StabilityResult& r) {
   return names;
 }
 
-void write_stability(const StabilityResult& r, const engine::RunRecord& run, const std::filesystem::path& out) {
+void write_stability(const StabilityResult& r, const engine::RunRecord& run,
+                     const std::filesystem::path& out) {
   OutputDir dir(out);
   for (const auto& [name, text] : analysis_files(r)) write_file_atomic(dir.path() / name, text);
   engine::write_run_files(dir.path(), run, r.base, stability_files(r));
@@ -234,11 +240,11 @@ std::vector<std::string> stability_summary(const StabilityResult& r) {
   if (r.dt)
     for (const auto& row : r.dt->rows) lines.push_back(max_dt_line(row));
   if (r.gains)
-    lines.push_back("gains: " + std::to_string(r.gains->settled) + "/" + std::to_string(r.gains->rows.size()) +
-                    " grid points settle");
+    lines.push_back("gains: " + std::to_string(r.gains->settled) + "/" +
+                    std::to_string(r.gains->rows.size()) + " grid points settle");
   if (r.basin)
-    lines.push_back("basin: " + std::to_string(r.basin->successes) + "/" + std::to_string(r.basin->rows.size()) +
-                    " initial conditions succeed");
+    lines.push_back("basin: " + std::to_string(r.basin->successes) + "/" +
+                    std::to_string(r.basin->rows.size()) + " initial conditions succeed");
   return lines;
 }
 
