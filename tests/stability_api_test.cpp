@@ -6,6 +6,7 @@
 // library's defaults against the command's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -18,6 +19,7 @@
 #include "varp/integrators/registry.hpp"
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
+#include "varp/sim/laws.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/stability/stability.hpp"
 
@@ -454,6 +456,18 @@ TEST(validate_stability, RefusesBadOptionsNamingTheOption) {
   EXPECT_EQ(refusal(o, base).rfind("--x: gains.C1 = -1: ", 0), 0u);
   o.analyses = {StabilityAnalysis::hover};  // the grid is checked only where it is flown
   EXPECT_EQ(refusal(o, base), "");
+}
+
+TEST(controller_variants, EachIsARegisteredLawUnderItsOwnNameWithThePapersLawFirstByDefault) {
+  std::vector<std::string> names;
+  for (const auto& v : controller_variants()) {
+    EXPECT_NE(find_law(v.law), nullptr) << v.name << ": " << v.law << " is not in the law registry";
+    EXPECT_EQ(v.name.rfind(v.law, 0), 0u) << v.name;  // "law" or "law/frame"
+    EXPECT_EQ(std::count(names.begin(), names.end(), v.name), 0) << v.name;
+    names.push_back(v.name);
+  }
+  ASSERT_FALSE(default_variants().empty());
+  EXPECT_EQ(default_variants().front().law, law_names().front());  // the paper's law
 }
 
 TEST(parse_variants, AllListsEveryVariantOnceAfterThoseNamedFirst) {
