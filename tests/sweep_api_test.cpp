@@ -54,7 +54,7 @@ TEST(SweepPoint, RoundTripsEveryFieldExactly) {
     const SweepPoint back = SweepPoint::from_text(q.to_text());
     EXPECT_EQ(back, q) << q.to_text();
     EXPECT_EQ(back.to_text(), q.to_text());
-    EXPECT_EQ(q.to_text().substr(0, q.csv_row().size()), q.csv_row()) << "the log row starts with the csv row";
+    EXPECT_EQ(q.to_text().substr(0, q.csv_row().size()), q.csv_row()) << "the log row begins with it";
   }
   EXPECT_EQ(none.csv_row(), "0,undefined_state");
   EXPECT_EQ(one_missing.csv_row(), "0,undefined_state,");
@@ -63,13 +63,16 @@ TEST(SweepPoint, RoundTripsEveryFieldExactly) {
 }
 
 TEST(SweepPoint, RefusesARowThatIsNotOne) {
-  for (const char* bad : {"", "0,2,ok", "0,2,ok;1", "0,2,ok;2;1", "0,2,maybe;1;0", "0,x,ok;1;0", "0,2,ok,y;1;0",
-                          "0,2,ok;1;2", "a,2,ok;1;0"})
+  for (const char* bad : {"", "0,2,ok", "0,2,ok;1", "0,2,ok;2;1", "0,2,maybe;1;0", "0,x,ok;1;0",
+                          "0,2,ok,y;1;0", "0,2,ok;1;2", "a,2,ok;1;0",
+                          "0,2,ok;18446744073709551615;0"})
     EXPECT_THROW(SweepPoint::from_text(bad), std::runtime_error) << bad;
 }
 
 TEST(SweepDesigns, GridIsTheFullTensorOfNPlusOneValuesPerAxisWithTheFirstFastest) {
-  SweepBounds b{{param("gains.C1"), param("gains.C2"), param("gains.mu")}, {2.0, 0.01, 0.3}, {6.0, 0.04, 2.0}};
+  const SweepBounds b{{param("gains.C1"), param("gains.C2"), param("gains.mu")},
+                     {2.0, 0.01, 0.3},
+                     {6.0, 0.04, 2.0}};
   const std::vector<int> n{3, 1, 2};
   const SweepDesign d = grid_design(b, n);
   ASSERT_EQ(d.points.size(), 4u * 2u * 3u);
@@ -92,7 +95,8 @@ TEST(SweepDesigns, VectorAndCenteredHaveTheirClosedForms) {
   ASSERT_EQ(v.points.size(), 8u);
   EXPECT_EQ(v.points.front(), (std::vector<double>{2.0, 0.01}));
   EXPECT_EQ(v.points.back(), (std::vector<double>{4.1, 0.03}));
-  for (std::size_t k = 0; k < 8; ++k) EXPECT_NEAR(v.points[k][0], 2.0 + 2.1 * static_cast<double>(k) / 7.0, 1e-14);
+  for (std::size_t k = 0; k < 8; ++k)
+    EXPECT_NEAR(v.points[k][0], 2.0 + 2.1 * static_cast<double>(k) / 7.0, 1e-14);
 
   const SweepDesign c = centered_design(ps, {4.0, 0.02}, {0.5, 0.005}, 2);
   ASSERT_EQ(c.points.size(), 2u * 2u * 2u + 1u);
@@ -180,7 +184,8 @@ TEST(PlanSweep, RefusesExactlyThePointsValidateRefusesWithItsMessage) {
     } catch (const ConfigError& e) {
       got = e.what();
     }
-    EXPECT_EQ(got, expected.empty() ? "" : "sweep point 1 (" + sweep_point_text(d, 1) + "): " + expected) << pt;
+    const std::string prefix = "sweep point 1 (" + sweep_point_text(d, 1) + "): ";
+    EXPECT_EQ(got, expected.empty() ? "" : prefix + expected) << pt;
     refused += !expected.empty();
   }
   EXPECT_EQ(refused, 3u);
@@ -194,6 +199,18 @@ TEST(PlanSweep, RefusesExactlyThePointsValidateRefusesWithItsMessage) {
 TEST(PlanSweep, RefusesASweepWhosePointsAllMeasureNothing) {
   EXPECT_THROW(plan_sweep(grid_options("C1=1:2", "1"), Config{}), ConfigError);
   EXPECT_NO_THROW(plan_sweep(grid_options("C1=1:2", "1"), horizontal()));
+}
+
+TEST(PlanSweep, ChecksADesignMadeInCppLikeOneFromTheOptions) {
+  const SweepOptions o = grid_options("C1=2:6", "2");
+  const SweepPlan from_text = plan_sweep(o, horizontal());
+  const SweepPlan typed = plan_sweep(o, grid_design({{param("gains.C1")}, {2.0}, {6.0}}, {2}), horizontal());
+  EXPECT_EQ(typed.design.points, from_text.design.points);
+  EXPECT_EQ(sweep_fingerprint(typed), sweep_fingerprint(from_text));
+  const std::vector<const ParamSpec*> c1{param("gains.C1")};
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {}}, horizontal()), ConfigError) << "no points";
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{2.0, 3.0}}}, horizontal()), ConfigError) << "2 values, 1 parameter";
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{-2.0}}}, horizontal()), ConfigError) << "gains.C1 >= 0";
 }
 
 TEST(RunSweep, RecordsTheResponsesAndSuccessOfDirectFlights) {

@@ -123,6 +123,9 @@ struct SweepPlan {
 /// rows' own checks of the swept parameters, then the cross checks) and a sweep whose every point
 /// measures nothing (trivial_flight_reason).
 SweepPlan plan_sweep(const SweepOptions& o, const Config& base);
+/// The same checks for a design made in C++ (o.method only names it in summary.json; o's method
+/// option texts are not read).
+SweepPlan plan_sweep(const SweepOptions& o, SweepDesign design, const Config& base);
 
 /// One point of the sweep: a sweep.csv row, and whether its flight succeeded.
 struct SweepPoint {
@@ -167,6 +170,7 @@ const std::vector<std::string>& sweep_files();
 
 /// Write them into out (a results directory, replaced as a whole; rank 0 only). Returns the
 /// directory written (out without a trailing separator).
-std::filesystem::path write_sweep(const SweepResult& r, const engine::RunRecord& run, const std::filesystem::path& out);
+std::filesystem::path write_sweep(const SweepResult& r, const engine::RunRecord& run,
+                                  const std::filesystem::path& out);
 
 }  // namespace varp::studies

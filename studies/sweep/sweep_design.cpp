@@ -66,7 +66,8 @@ int parse_count(const std::string& opt, std::string_view text, int min) {
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   if (text.empty() || ec != std::errc() || ptr != text.data() + text.size())
     throw ConfigError(opt + ": expected an integer, got " + squote(text));
-  if (n < min) throw ConfigError(opt + ": must be at least " + std::to_string(min) + ", got " + std::to_string(n));
+  if (n < min)
+    throw ConfigError(opt + ": must be at least " + std::to_string(min) + ", got " + std::to_string(n));
   return n;
 }
 
@@ -83,8 +84,8 @@ std::vector<const ParamSpec*> params_of(const Values& v) {
 }
 
 /// `b` names the same parameters as `a` (in any order); returns b's values in a's order.
-std::vector<double> align(const std::string& opt_a, const std::vector<const ParamSpec*>& a, const std::string& opt_b,
-                          const Values& b) {
+std::vector<double> align(const std::string& opt_a, const std::vector<const ParamSpec*>& a,
+                          const std::string& opt_b, const Values& b) {
   std::vector<double> out;
   bool same = a.size() == b.size();
   for (const auto* p : a) {
@@ -132,7 +133,8 @@ std::vector<const ParamSpec*> file_header(const std::string& where, const std::v
 SweepDesign list_from_file(const fs::path& file) {
   std::error_code ec;
   std::ifstream in(file, std::ios::binary);
-  if (!in || fs::is_directory(file, ec)) throw ConfigError("--points-file: cannot open " + squote(file.string()));
+  if (!in || fs::is_directory(file, ec))
+    throw ConfigError("--points-file: cannot open " + squote(file.string()));
   SweepDesign d;
   std::string line;
   int lineno = 0;
@@ -149,8 +151,8 @@ SweepDesign list_from_file(const fs::path& file) {
       continue;
     }
     if (fields.size() != d.params.size())
-      throw ConfigError(where + ": expected " + std::to_string(d.params.size()) + " values (" + names_of(d.params) +
-                        "), got " + std::to_string(fields.size()));
+      throw ConfigError(where + ": expected " + std::to_string(d.params.size()) + " values (" +
+                        names_of(d.params) + "), got " + std::to_string(fields.size()));
     std::vector<double> pt;
     for (std::size_t i = 0; i < fields.size(); ++i) pt.push_back(parse_value(where, *d.params[i], fields[i]));
     d.points.push_back(std::move(pt));
@@ -230,7 +232,8 @@ const std::vector<std::string>& sweep_methods() {
 
 void check_sweep_method(const std::string& method) {
   if (!contains(sweep_methods(), method))
-    throw ConfigError("--method: unknown method " + squote(method) + " (valid: " + text::join(sweep_methods()) + ")");
+    throw ConfigError("--method: unknown method " + squote(method) + " (valid: " + text::join(sweep_methods()) +
+                      ")");
 }
 
 std::string sweep_usage_problem(const SweepOptions& o) {
@@ -260,7 +263,8 @@ const ParamSpec& sweep_parameter(const std::string& opt, std::string_view name) 
       throw ConfigError(opt + ": ambiguous parameter " + squote(name) + " (" + text::join(matches) + ")");
   }
   if (!p)
-    throw ConfigError(opt + ": unknown parameter " + squote(name) + " (a section.key name, see 'varp sweep --help')");
+    throw ConfigError(opt + ": unknown parameter " + squote(name) +
+                      " (a section.key name, see 'varp sweep --help')");
   if (p->type != ParamType::number || !p->number)
     throw ConfigError(opt + ": " + squote(p->name) + " is not a numeric parameter (" + value_hint(p->type) +
                       "); a sweep varies real-valued parameters only");
@@ -276,8 +280,8 @@ SweepBounds parse_sweep_bounds(const std::string& text) {
     const double lo = parse_value("--bounds", *p, std::string_view(v).substr(0, colon));
     const double hi = parse_value("--bounds", *p, std::string_view(v).substr(colon + 1));
     if (lo > hi)
-      throw ConfigError("--bounds: lower bound " + format_number(lo) + " above upper bound " + format_number(hi) +
-                        " for " + p->name);
+      throw ConfigError("--bounds: lower bound " + format_number(lo) + " above upper bound " +
+                        format_number(hi) + " for " + p->name);
     b.params.push_back(p);
     b.lo.push_back(lo);
     b.hi.push_back(hi);
@@ -329,7 +333,8 @@ SweepDesign grid_design(const SweepBounds& b, const std::vector<int>& n) {
   std::vector<int> k(n.size(), 0);
   for (std::size_t m = 0; m < total; ++m) {
     std::vector<double> pt;
-    for (std::size_t i = 0; i < n.size(); ++i) pt.push_back(lerp(b.lo[i], b.hi[i], static_cast<double>(k[i]) / n[i]));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      pt.push_back(lerp(b.lo[i], b.hi[i], static_cast<double>(k[i]) / n[i]));
     d.points.push_back(std::move(pt));
     for (std::size_t i = 0; i < n.size(); ++i) {  // first parameter fastest
       if (++k[i] <= n[i]) break;
@@ -370,7 +375,8 @@ SweepDesign make_sweep_design(const SweepOptions& o) {
     const Values from = parse_values("--from", text("from")), to = parse_values("--to", text("to"));
     const int steps = parse_count("--steps", text("steps"), 1);
     const auto params = params_of(from);
-    return vector_design(params, align("--from", params, "--from", from), align("--from", params, "--to", to), steps);
+    return vector_design(params, align("--from", params, "--from", from), align("--from", params, "--to", to),
+                         steps);
   }
   if (o.method == "centered") {
     const Values center = parse_values("--center", text("center"));

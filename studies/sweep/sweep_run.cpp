@@ -3,6 +3,7 @@
 #include <array>
 #include <charconv>
 #include <stdexcept>
+#include <utility>
 
 #include "varp/sim/flight.hpp"
 #include "varp/sim/ini.hpp"
@@ -14,8 +15,8 @@ namespace varp::studies {
 
 namespace {
 
-constexpr std::array<FlightStatus, 4> kStatuses{FlightStatus::ok, FlightStatus::diverged,
-                                                FlightStatus::undefined_state, FlightStatus::integrator_failure};
+constexpr std::array<FlightStatus, 4> kStatuses{
+    FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state, FlightStatus::integrator_failure};
 
 [[noreturn]] void malformed(std::string_view text) {
   throw std::runtime_error("sweep: malformed point row '" + std::string(text) + "'");
@@ -78,8 +79,16 @@ Config SweepPlan::point_config(std::size_t k) const {
 
 SweepPlan plan_sweep(const SweepOptions& o, const Config& base) {
   check_sweep_method(o.method);
+  check_sweep_responses(o.responses);  // before the design, as the command line reports them
+  return plan_sweep(o, make_sweep_design(o), base);
+}
+
+SweepPlan plan_sweep(const SweepOptions& o, SweepDesign design, const Config& base) {
   check_sweep_responses(o.responses);
-  SweepPlan plan{o, make_sweep_design(o), base};
+  if (design.points.empty()) throw ConfigError("sweep: the design has no points");
+  for (const auto& pt : design.points)
+    if (pt.size() != design.params.size()) throw ConfigError("sweep: a point without one value per parameter");
+  SweepPlan plan{o, std::move(design), base};
   // Every point must be a valid configuration: refused now rather than failing mid-study.
   const auto swept = in_table_order(plan.design.params);
   bool all_trivial = true;
@@ -88,7 +97,8 @@ SweepPlan plan_sweep(const SweepOptions& o, const Config& base) {
     try {
       check_point(c, swept);
     } catch (const ConfigError& e) {
-      throw ConfigError("sweep point " + std::to_string(k) + " (" + sweep_point_text(plan.design, k) + "): " + e.what());
+      throw ConfigError("sweep point " + std::to_string(k) + " (" + sweep_point_text(plan.design, k) +
+                        "): " + e.what());
     }
     all_trivial = all_trivial && !trivial_flight_reason(c).empty();
   }
@@ -123,12 +133,13 @@ std::string SweepPoint::to_text() const {
 
 SweepPoint SweepPoint::from_text(std::string_view text) {
   const std::size_t b = text.rfind(';');
-  const std::size_t a = b == std::string_view::npos || b == 0 ? std::string_view::npos : text.rfind(';', b - 1);
-  if (a == std::string_view::npos) malformed(text);
+  const std::size_t npos = std::string_view::npos;
+  const std::size_t a = b == npos || b == 0 ? npos : text.rfind(';', b - 1);
+  if (a == npos) malformed(text);
   const std::size_t nvalues = count(text.substr(a + 1, b - a - 1), text);
   const std::string_view flag = text.substr(b + 1);
   const auto f = text::split_fields(text.substr(0, a), ',');
-  if (f.size() < nvalues + 2 || (flag != "0" && flag != "1")) malformed(text);
+  if (nvalues > f.size() || f.size() - nvalues < 2 || (flag != "0" && flag != "1")) malformed(text);
   SweepPoint p;
   p.index = count(f[0], text);
   for (std::size_t i = 1; i <= nvalues; ++i) p.values.push_back(number(f[i], text));

@@ -57,7 +57,8 @@ const std::vector<std::string>& sweep_files() {
   return f;
 }
 
-std::filesystem::path write_sweep(const SweepResult& r, const engine::RunRecord& run, const std::filesystem::path& out) {
+std::filesystem::path write_sweep(const SweepResult& r, const engine::RunRecord& run,
+                                  const std::filesystem::path& out) {
   OutputDir dir(out);
   write_file_atomic(dir.path() / "sweep.csv", sweep_csv(r));
   write_file_atomic(dir.path() / "summary.json", summary_json(r));
