@@ -1,0 +1,194 @@
+// `varp optimize`: flags -> OptimizeOptions, run_optimize, write_optimize, one line.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "command.hpp"
+#include "commands.hpp"
+#include "study_options.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/studies/optimize/optimize.hpp"
+
+namespace varp::cli {
+
+namespace {
+
+constexpr const char* kAbout =
+    "Search controller parameters (default: the VARP gains of controller.law) with NLopt for the\n"
+    "least w_t * time + w_e * integrated effort over a scenario set (catalog scenarios and random-\n"
+    "initial-condition flights with fixed seeds), subject to every allocated rotor speed staying in\n"
+    "[vehicle.w_min, vehicle.w_max], w^2 >= 0, R33 > 0, no stopped flight and optionally a tilt\n"
+    "bound. The start is the base configuration (defaults, --config, parameter flags). Writes\n"
+    "DIR/history.csv, best.ini, best_flights.csv, validation.csv, validation.md, optimize.md,\n"
+    "summary.json, config.ini, manifest.json (and pareto.csv with --pareto K). README \"Optimisation\".";
+
+void add_search_options(po::options_description& d) {
+  d.add_options()
+      ("params", po::value<std::string>()->value_name("P[=LO:HI],..."),
+       "decision variables (numeric parameters) with optional bounds; default: the gains of "
+       "controller.law with the bounds of README \"Optimisation\"")
+      ("linear", po::value<std::string>()->default_value("")->value_name("P,..."),
+       "variables searched on a linear scale (default: log scale where LO > 0)")
+      ("scenarios", po::value<std::string>()->default_value("all")->value_name("S,..."),
+       "catalog scenarios of the set: a comma-separated list, 'all' or 'none'")
+      ("random", po::value<std::size_t>()->default_value(0)->value_name("N"),
+       "also N random-initial-condition flights (seeds derive_seed(--seed, i))")
+      ("random-scenario", po::value<std::string>()->default_value("horizontal")->value_name("S"),
+       "catalog scenario the random flights (search and validation) start from")
+      ("validate", po::value<std::size_t>()->default_value(20)->value_name("N"),
+       "held-out random flights to validate start and best on (seeds derive_seed(--seed, 1000000 + i))")
+      ("algorithm", po::value<std::string>()->default_value("GN_ISRES+LN_COBYLA")->value_name("A"),
+       ("NLopt algorithm: " + studies::algorithm_list()).c_str())
+      ("budget", po::value<long long>()->default_value(300)->value_name("N"),
+       "evaluations of the scenario set (search and polish)")
+      ("max-time", po::value<double>()->default_value(0.0)->value_name("S"),
+       "wall-clock limit of the search in seconds (0 = none; a run stopped by it is not reproducible)")
+      ("population", po::value<std::size_t>()->default_value(0)->value_name("N"),
+       "GN_ISRES population (0 = NLopt's default, 20 (n + 1))");
+}
+
+void add_objective_options(po::options_description& d) {
+  d.add_options()
+      ("w-time", po::value<double>()->default_value(1.0)->value_name("W"), "weight w_t of the time measure (1/s)")
+      ("w-effort", po::value<double>()->default_value(10.0)->value_name("W"),
+       "weight w_e of the integrated effort (s/rad)")
+      ("aggregate", po::value<std::string>()->default_value("mean")->value_name("A"),
+       "mean | worst: how flights combine into the objective")
+      ("time-measure", po::value<std::string>()->default_value("settling")->value_name("M"),
+       "settling (time to target, with the miss penalty) | itae (int t |q_t - q| dt, smooth)")
+      ("max-tilt", po::value<double>()->value_name("DEG"), "also constrain the tilt to at most DEG degrees")
+      ("pareto", po::value<std::size_t>()->default_value(0)->value_name("K"),
+       "K epsilon-constraint levels of the effort (time against effort) into pareto.csv")
+      ("pareto-range", po::value<std::string>()->default_value("0.5:1.5")->value_name("LO:HI"),
+       "effort bounds of the levels, as multiples of the best point's effort")
+      ("pareto-budget", po::value<long long>()->default_value(60)->value_name("N"),
+       "evaluations per Pareto level (LN_COBYLA from the best point)");
+}
+
+std::string trimmed(const po::variables_map& vm, const char* name) {
+  return std::string(text::trim(vm[name].as<std::string>()));
+}
+
+/// --budget: a negative count is refused here (0 by check_optimize_options, with the same words).
+std::size_t read_budget(const po::variables_map& vm) {
+  const long long n = vm["budget"].as<long long>();
+  if (n < 0) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(n));
+  return static_cast<std::size_t>(n);
+}
+
+studies::ObjectiveSpec read_objective(const po::variables_map& vm) {
+  studies::ObjectiveSpec o;
+  o.w_t = vm["w-time"].as<double>();
+  o.w_e = vm["w-effort"].as<double>();
+  const std::string aggregate = trimmed(vm, "aggregate");
+  if (aggregate != "mean" && aggregate != "worst")
+    throw ConfigError("--aggregate: expected mean or worst, got '" + aggregate + "'");
+  o.aggregate = aggregate == "worst" ? studies::Aggregate::worst : studies::Aggregate::mean;
+  const std::string measure = trimmed(vm, "time-measure");
+  if (measure != "settling" && measure != "itae")
+    throw ConfigError("--time-measure: expected settling or itae, got '" + measure + "'");
+  o.measure = measure == "itae" ? studies::TimeMeasure::itae : studies::TimeMeasure::settling;
+  if (vm.count("max-tilt")) o.max_tilt = vm["max-tilt"].as<double>();
+  return o;
+}
+
+studies::ParetoOptions read_pareto(const po::variables_map& vm) {
+  studies::ParetoOptions o;
+  o.levels = vm["pareto"].as<std::size_t>();
+  // Below 1 (refused by check_optimize_options with Pareto levels; unused without them).
+  o.budget = static_cast<std::size_t>(std::max(0LL, vm["pareto-budget"].as<long long>()));
+  const std::string r = vm["pareto-range"].as<std::string>();
+  const std::size_t colon = r.find(':');
+  if (colon == std::string::npos) throw ConfigError("--pareto-range: expected LO:HI, got '" + r + "'");
+  o.lo = studies::parse_option_number(r.substr(0, colon), "--pareto-range");
+  o.hi = studies::parse_option_number(r.substr(colon + 1), "--pareto-range");
+  return o;
+}
+
+/// --scenarios: a list, 'all' or 'none'.
+std::vector<std::string> read_scenarios(const po::variables_map& vm) {
+  const std::string s = trimmed(vm, "scenarios");
+  if (s == "all") return studies::catalog_scenario_names();
+  if (s == "none") return {};
+  return text::split_list(s, ',');
+}
+
+/// The options that need no configuration, checked (check_optimize_options).
+studies::OptimizeOptions read_options(const po::variables_map& vm, const CommonStudyOptions& common) {
+  studies::OptimizeOptions o;
+  o.seed = common.seed;
+  o.search.algorithm = trimmed(vm, "algorithm");
+  o.search.budget = read_budget(vm);
+  o.search.max_time = vm["max-time"].as<double>();
+  o.search.population = vm["population"].as<std::size_t>();
+  o.objective = read_objective(vm);
+  o.pareto = read_pareto(vm);
+  o.set.random = vm["random"].as<std::size_t>();
+  o.set.validate = vm["validate"].as<std::size_t>();
+  o.set.random_scenario = vm["random-scenario"].as<std::string>();
+  studies::check_optimize_options(o);
+  return o;
+}
+
+void warn_about_the_plant(const Config& base) {
+  if (base.controller.plant == "rotors" && base.vehicle.motor_tau > 0.0 && base.vehicle.rotor_spin == RotorSpin::paper)
+    std::cerr << "varp optimize: warning: rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s spin "
+                 "signs make yaw unstable at hover for every law (README \"Plants and control laws\"); "
+                 "--vehicle.rotor_spin=physical is the physical convention\n";
+}
+
+std::string g4(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+void report(const studies::OptimizeResult& r, const std::filesystem::path& written, bool quiet) {
+  const studies::Evaluation& start = r.start();
+  const studies::Evaluation& best = r.best_evaluation();
+  if (!best.feasible())
+    std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
+              << " evaluations; best.ini holds the least violation (" << g4(best.violation()) << ")\n";
+  if (!quiet)
+    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << g4(start.objective) << " -> "
+              << g4(best.objective) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
+              << g4(r.timing.evaluations_per_s()) << " evaluations/s; wrote " << written.string() << "\n";
+}
+
+}  // namespace
+
+int optimize_command(const Args& args) {
+  return guarded("optimize", [&]() -> int {
+    RunCommand cmd("optimize",
+                   "--out DIR [--params P[=LO:HI],...] [--scenarios S,...] [--algorithm A] [--budget N] [options]",
+                   kAbout);
+    add_search_options(cmd.own_options());
+    add_objective_options(cmd.own_options());
+    add_common_options(cmd.own_options());
+    if (!cmd.parse(args)) return exit_ok;
+    const po::variables_map& vm = cmd.vm();
+    if (vm.count("scenario"))
+      throw ConfigError("--scenario: not used by optimize (use --scenarios and --random-scenario)");
+    const CommonStudyOptions common = read_common_options(vm);
+    const std::filesystem::path out = cmd.require_out();
+    studies::OptimizeOptions o = read_options(vm, common);
+    const Config& base = cmd.config();
+    validate(base);
+    if (vm.count("params")) o.params = studies::parse_variable_requests(vm["params"].as<std::string>());
+    o.linear = text::split_list(vm["linear"].as<std::string>(), ',');
+    o.set.scenarios = read_scenarios(vm);
+    o.set.overrides = [&vm](Config& c) { apply_overrides(c, vm); };
+    studies::check_optimize(o, base);
+    OutputDir::check(out);  // refuse a bad --out before any flight
+    if (!cmd.quiet()) warn_about_the_plant(base);
+
+    engine::Context ctx(common.jobs, !cmd.quiet());
+    const studies::OptimizeResult r = studies::run_optimize(o, base, ctx);
+    if (ctx.is_root()) report(r, studies::write_optimize(r, cmd.run_record(), out), cmd.quiet());
+    return exit_ok;
+  });
+}
+
+}  // namespace varp::cli

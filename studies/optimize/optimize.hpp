@@ -1,0 +1,109 @@
+// `varp optimize`: NLopt searches controller parameters (by default the gains of controller.law)
+// for the least w_t T + w_e E over a scenario set, under the rotor-speed limits, as a reproducible
+// computation (README "Optimisation").
+//
+// The pieces, one file each: variables.hpp (the decision variables and their unit-cube mapping),
+// objective.hpp (per-flight objective, aggregate() to an Evaluation with its constraints),
+// scenario_set.hpp (catalog, random and held-out flights), phase.hpp (one NLopt run: callbacks,
+// budget, cache), search.hpp (the default GN_ISRES+LN_COBYLA, single algorithms, best_row, the
+// Pareto levels), validation.hpp (held-out flights) and optimize_write.cpp (the files).
+//
+// --budget counts distinct evaluations of the scenario set, the start point (evaluation 1: the
+// base configuration) included. nlopt::srand(seed) makes the stochastic algorithms repeat; a time
+// limit makes a run time-dependent. The evaluations of a set run on the Context's threads and MPI
+// ranks; the results do not depend on either. The study is not resumable: it never calls
+// Context::begin, so the flights of an evaluation are never logged (a resume_in is ignored).
+//
+// Outputs (write_optimize): history.csv (every evaluation), best.ini (the best feasible values, a
+// config for varp simulate/reproduce --config), best_flights.csv (the set at the best point),
+// validation.csv / validation.md (start and best on the held-out flights), pareto.csv (Pareto
+// levels), optimize.md, summary.json, config.ini, manifest.json.
+//
+//   OptimizeOptions o;  o.set.scenarios = {"horizontal"};  o.search.budget = 20;
+//   engine::Context ctx(2);
+//   const OptimizeResult r = run_optimize(o, base, ctx);   // r.history, r.best_evaluation()
+//   write_optimize(r, record, "opt");                       // history.csv, best.ini, ...
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "varp/sim/config.hpp"
+#include "varp/studies/engine/context.hpp"
+#include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/optimize/objective.hpp"
+#include "varp/studies/optimize/phase.hpp"
+#include "varp/studies/optimize/scenario_set.hpp"
+#include "varp/studies/optimize/search.hpp"
+#include "varp/studies/optimize/validation.hpp"
+#include "varp/studies/optimize/variables.hpp"
+
+namespace varp::studies {
+
+struct OptimizeOptions {
+  std::vector<VariableRequest> params;  // --params (empty: default_params(controller.law))
+  std::vector<std::string> linear;      // --linear
+  ScenarioSetOptions set;               // --scenarios, --random, --random-scenario, --validate
+  SearchOptions search;                 // --algorithm, --budget, --max-time, --population
+  ObjectiveSpec objective;              // --w-time, --w-effort, --aggregate, --time-measure, --max-tilt
+  ParetoOptions pareto;                 // --pareto, --pareto-range, --pareto-budget
+  std::uint64_t seed = 1;               // --seed: the random flights' seeds and nlopt::srand
+};
+
+/// Refuse options out of range: ConfigError naming the option (--algorithm, --budget, --max-time,
+/// --w-time, --w-effort, --max-tilt, --pareto, --pareto-budget, --pareto-range, --random,
+/// --validate).
+void check_optimize_options(const OptimizeOptions& o);
+
+/// Every check run_optimize makes before the first flight: the options, base (validate), the
+/// variables and the flights. For callers that refuse bad input before preparing their outputs.
+void check_optimize(const OptimizeOptions& o, const Config& base);
+
+/// Measurements (machine-dependent; not part of the reproducible results).
+struct OptimizeTiming {
+  double wall_s = 0.0;        // the search and the Pareto levels
+  double evaluation_s = 0.0;  // of which evaluating the set
+  std::size_t evaluations = 0;
+  int jobs = 1, ranks = 1;
+  double evaluations_per_s() const { return evaluation_s > 0.0 ? static_cast<double>(evaluations) / evaluation_s : 0.0; }
+};
+
+struct OptimizeResult {
+  OptimizeOptions options;
+  Config base;
+  std::vector<Variable> variables;
+  ScenarioSet set;
+  std::vector<std::string> constraint_names;  // history.csv's constraint columns
+  std::vector<HistoryRow> history;            // every evaluation, in order
+  std::size_t search_evaluations = 0;         // rows of the start and the search (before the Pareto levels)
+  std::size_t best = 0;                       // into history: best_row of the start and the search
+  std::vector<PhaseResult> nlopt_results;     // per phase
+  ParetoFront pareto;
+  Validation validation;
+  OptimizeTiming timing;
+
+  const Evaluation& start() const { return history.front().e; }
+  const Evaluation& best_evaluation() const { return history[best].e; }
+};
+
+/// Search from base: the start values of the variables, the vehicle's w_min (c_w2) and the law and
+/// plant named in the outputs; each flight is its catalog scenario with o.set.overrides applied
+/// (the command line: base = defaults + --config + flags, the same overrides), then the start
+/// values. base is validated here. Throws ConfigError for bad options (check_optimize_options),
+/// variables (make_variables) or flights (make_scenario_set) before any flight is flown, and
+/// rethrows an exception of a flight.
+OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine::Context& ctx);
+
+/// The files write_optimize writes, in order (validation.* with held-out flights, pareto.csv with
+/// Pareto levels).
+std::vector<std::string> optimize_files(const OptimizeResult& r);
+
+/// Write them into out (a results directory, replaced as a whole; rank 0 only). Returns the
+/// directory written (out without a trailing separator).
+std::filesystem::path write_optimize(const OptimizeResult& r, const engine::RunRecord& run,
+                                     const std::filesystem::path& out);
+
+}  // namespace varp::studies

@@ -1,0 +1,87 @@
+// run_optimize (optimize.hpp): the options, the variables, the set, the search, the Pareto levels
+// and the validation.
+#include <nlopt.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <unistd.h>
+
+#include "varp/sim/parameters.hpp"
+#include "varp/studies/optimize/optimize.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+void check_search_options(const SearchOptions& o) {
+  check_algorithm(o.algorithm);
+  if (o.budget < 1) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(o.budget));
+  if (!(o.max_time >= 0.0) || !std::isfinite(o.max_time))
+    throw ConfigError("--max-time: must be 0 (none) or a positive number of seconds");
+}
+
+void check_objective(const ObjectiveSpec& o) {
+  if (!(o.w_t >= 0.0) || !std::isfinite(o.w_t)) throw ConfigError("--w-time: must be finite and >= 0");
+  if (!(o.w_e >= 0.0) || !std::isfinite(o.w_e)) throw ConfigError("--w-effort: must be finite and >= 0");
+  if (o.w_t == 0.0 && o.w_e == 0.0) throw ConfigError("--w-time, --w-effort: both weights are 0");
+  if (o.max_tilt && !(*o.max_tilt > 0.0 && *o.max_tilt < 180.0))
+    throw ConfigError("--max-tilt: must be in (0, 180) degrees");
+}
+
+void check_pareto(const ParetoOptions& o) {
+  if (o.levels > 100) throw ConfigError("--pareto: at most 100 levels");
+  if (o.levels > 0 && o.budget < 1) throw ConfigError("--pareto-budget: must be at least 1 evaluation");
+  if (!(o.lo > 0.0 && o.lo <= o.hi))
+    throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + format_number(o.lo) + ":" + format_number(o.hi) +
+                      "'");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void check_optimize_options(const OptimizeOptions& o) {
+  check_search_options(o.search);
+  check_objective(o.objective);
+  check_pareto(o.pareto);
+  check_scenario_options(o.set);
+}
+
+void check_optimize(const OptimizeOptions& o, const Config& base) {
+  check_optimize_options(o);
+  validate(base);
+  make_scenario_set(o.set, o.seed, make_variables(o.params, base, o.linear));
+}
+
+OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine::Context& ctx) {
+  check_optimize_options(o);
+  validate(base);
+  OptimizeResult r;
+  r.options = o;
+  r.base = base;
+  r.variables = make_variables(o.params, base, o.linear);
+  r.set = make_scenario_set(o.set, o.seed, r.variables);
+  r.constraint_names = constraint_names(o.objective, o.pareto.levels > 0);
+
+  const bool progress = ctx.progress() && ctx.is_root() && ::isatty(2);
+  nlopt::srand(static_cast<unsigned long>(o.seed));
+  SetEvaluator ev(ctx, r.set.flights, r.variables, o.objective, base.vehicle.w_min);
+  const auto t0 = std::chrono::steady_clock::now();
+  r.nlopt_results = search(ev, r.history, o.search, progress);
+  r.search_evaluations = r.history.size();
+  r.best = best_row(r.history);
+  // A copy: the Pareto levels append to the history.
+  const Evaluation best = r.best_evaluation();
+  if (o.pareto.levels > 0) r.pareto = pareto_front(ev, r.history, o.pareto, best, r.nlopt_results, progress);
+  r.timing.wall_s = seconds_since(t0);
+  r.validation = validate_points(ev, r.set.held_out, r.start(), best, base.vehicle.w_min);
+  r.timing.evaluation_s = ev.seconds();
+  r.timing.evaluations = ev.count();
+  r.timing.jobs = ctx.threads();
+  r.timing.ranks = ctx.ranks();
+  return r;
+}
+
+}  // namespace varp::studies

@@ -1,0 +1,283 @@
+// write_optimize (optimize.hpp): history.csv, best.ini, best_flights.csv, validation.csv,
+// validation.md, pareto.csv, optimize.md, summary.json, config.ini, manifest.json.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include "varp/sim/files.hpp"
+#include "varp/sim/json_writer.hpp"
+#include "varp/sim/number_text.hpp"
+#include "varp/sim/text.hpp"
+#include "varp/studies/engine/output_dir.hpp"
+#include "varp/studies/optimize/optimize.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+std::string num(double x) { return format_number(x); }
+
+std::string g4(double x) {
+  if (!std::isfinite(x)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+/// Append ",text" (appending in place: `"," + num(x)` trips a false -Wrestrict of g++ 12).
+void field(std::string& out, const std::string& text) {
+  out += ',';
+  out += text;
+}
+
+std::string history_header(const OptimizeResult& r) {
+  std::string h = "eval,phase";
+  for (const auto& v : r.variables) h += "," + v.name;
+  h += ",objective,time_term,effort_term,time,effort,settled,flights";
+  for (const auto& c : r.constraint_names) h += "," + c;
+  h += ",feasible,best_objective\n";
+  return h;
+}
+
+/// Every evaluation; best_objective is the running best feasible objective of the search (the
+/// Pareto levels minimise the time and do not enter it).
+std::string history_csv(const OptimizeResult& r) {
+  std::string out = history_header(r);
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& h : r.history) {
+    const Evaluation& e = h.e;
+    const bool pareto = h.phase.rfind("pareto", 0) == 0;
+    if (e.feasible() && !pareto) best = std::min(best, e.objective);
+    out += std::to_string(h.index);
+    field(out, h.phase);
+    for (const double x : e.x) field(out, num(x));
+    for (const double v : {e.objective, e.time_term, e.effort_term, e.time_agg, e.effort_agg}) field(out, num(v));
+    field(out, std::to_string(e.settled));
+    field(out, std::to_string(e.flights.size()));
+    for (std::size_t k = 0; k < r.constraint_names.size(); ++k) field(out, k < e.c.size() ? num(e.c[k]) : "");
+    field(out, e.feasible() ? "1" : "0");
+    field(out, std::isfinite(best) ? num(best) : "");
+    out += '\n';
+  }
+  return out;
+}
+
+std::string flights_csv_header() {
+  return "flight,scenario,seed,status,met_target,time_to_target,time,effort,objective,band_violation,min_w2,"
+         "min_r33,max_tilt_deg\n";
+}
+
+std::string flight_csv_row(const Flight& f, const FlightResult& r, const ObjectiveSpec& o) {
+  return f.name + "," + f.scenario + "," + std::to_string(f.cfg.sim.seed) + "," + to_string(r.status) + "," +
+         (r.met ? "1" : "0") + "," + (r.time_to_target ? num(*r.time_to_target) : std::string()) + "," +
+         num(r.time) + "," + num(r.effort) + "," + num(r.objective(o)) + "," + num(r.band) + "," + num(r.min_w2) +
+         "," + num(r.min_r33) + "," + num(r.max_tilt) + "\n";
+}
+
+std::string best_flights_csv(const OptimizeResult& r) {
+  std::string csv = flights_csv_header();
+  const auto& flights = r.set.flights;
+  for (std::size_t i = 0; i < flights.size(); ++i)
+    csv += flight_csv_row(flights[i], r.best_evaluation().flights[i], r.options.objective);
+  return csv;
+}
+
+/// best.ini: the decision variables at the best point, grouped by section, with comments saying
+/// where they come from; `varp simulate --config best.ini` and `varp reproduce --config best.ini`
+/// apply them on top of each scenario.
+std::string best_ini(const OptimizeResult& r) {
+  const Evaluation& e = r.best_evaluation();
+  std::string s = "# varp optimize: the best " + std::string(e.feasible() ? "feasible " : "(INFEASIBLE) ") +
+                  "point, evaluation " + std::to_string(r.history[r.best].index) + " of history.csv, objective " +
+                  num(e.objective) + "\n# algorithm " + r.options.search.algorithm + ", controller.law = " +
+                  r.base.controller.law + ", controller.plant = " + r.base.controller.plant +
+                  "\n# (apply with --config; the law and plant are not set here)\n";
+  const auto& vars = r.variables;
+  std::map<std::string, std::vector<std::size_t>> by_section;
+  std::vector<std::string> order;
+  for (std::size_t j = 0; j < vars.size(); ++j) {
+    const std::string sec = vars[j].spec->section();
+    if (!by_section.count(sec)) order.push_back(sec);
+    by_section[sec].push_back(j);
+  }
+  for (const auto& sec : order) {
+    s += "\n[" + sec + "]\n";
+    for (const std::size_t j : by_section[sec])
+      s += "# " + vars[j].spec->doc + "; start " + num(vars[j].start) + "\n" + vars[j].spec->key() + " = " +
+           num(e.x[j]) + "\n";
+  }
+  return s;
+}
+
+std::string validation_csv(const OptimizeResult& r) {
+  const auto& held_out = r.set.held_out;
+  const auto& o = r.options.objective;
+  std::string csv = "gains," + flights_csv_header();
+  for (std::size_t i = 0; i < held_out.size(); ++i) csv += "start," + flight_csv_row(held_out[i], r.validation.start[i], o);
+  for (std::size_t i = 0; i < held_out.size(); ++i) csv += "best," + flight_csv_row(held_out[i], r.validation.best[i], o);
+  return csv;
+}
+
+std::string validation_md(const OptimizeResult& r) {
+  const auto& o = r.options;
+  std::string md = "Held-out flights: " + std::to_string(r.set.held_out.size()) +
+                   " random-initial-condition flights of " + r.set.random_scenario + " (seeds derive_seed(" +
+                   std::to_string(o.seed) + ", " + std::to_string(kValidationOffset) +
+                   " + i), not used in the search).\n\n"
+                   "| gains | objective (" + to_string(o.objective.aggregate) + ") | settled | mean time (" +
+                   to_string(o.objective.measure) +
+                   ") | mean effort (rad/s) | worst band violation (rad/s) | flights within limits |\n"
+                   "|---|---|---|---|---|---|---|\n";
+  const auto line = [&](const char* name, const SetSummary& a) {
+    return std::string("| ") + name + " | " + g4(a.objective) + " | " + std::to_string(a.settled) + "/" +
+           std::to_string(a.n) + " | " + g4(a.time) + " | " + g4(a.effort) + " | " + g4(a.worst_band) + " | " +
+           std::to_string(a.within_limits) + "/" + std::to_string(a.n) + " |\n";
+  };
+  return md + line("start", r.validation.start_summary) + line("best", r.validation.best_summary);
+}
+
+std::string pareto_csv(const OptimizeResult& r) {
+  std::string csv = "level,effort_bound,time,effort,objective,eval";
+  for (const auto& v : r.variables) csv += "," + v.name;
+  csv += "\n";
+  for (const auto& p : r.pareto.points) {
+    const Evaluation& e = r.history[p.row].e;
+    csv += std::to_string(p.level) + "," + num(p.bound) + "," + num(e.time_agg) + "," + num(e.effort_agg) + "," +
+           num(e.objective) + "," + std::to_string(r.history[p.row].index);
+    for (const double x : e.x) field(csv, num(x));
+    csv += "\n";
+  }
+  return csv;
+}
+
+/// optimize.md's first paragraph: the problem and the run.
+std::string md_problem(const OptimizeResult& r) {
+  const auto& o = r.options;
+  const auto& sc = r.set.scenarios;
+  const std::string random =
+      r.set.random ? (sc.empty() ? "" : ", ") + std::to_string(r.set.random) + " random" : std::string();
+  return "Law " + r.base.controller.law + " on the " + r.base.controller.plant + " plant; " +
+         std::to_string(r.set.flights.size()) + " flights per evaluation (" + text::join(sc) + random +
+         "). Objective: " + to_string(o.objective.aggregate) + " of " + g4(o.objective.w_t) + " x " +
+         to_string(o.objective.measure) + " + " + g4(o.objective.w_e) + " x integrated effort. Algorithm " +
+         o.search.algorithm + ", " + std::to_string(r.search_evaluations) + " evaluations (budget " +
+         std::to_string(o.search.budget) + ", an upper bound: NLopt may stop earlier), seed " +
+         std::to_string(o.seed) + ".\n\n";
+}
+
+/// optimize.md's tables of the variables and of the start and best points.
+std::string md_points(const OptimizeResult& r) {
+  const Evaluation& start = r.start();
+  const Evaluation& best = r.best_evaluation();
+  std::string md = std::string("Best point: evaluation ") + std::to_string(r.history[r.best].index) + ", " +
+                   (best.feasible() ? "feasible" : "**infeasible** (no feasible point found)") + ".\n\n";
+  md += "| parameter | bounds | scale | start | best |\n|---|---|---|---|---|\n";
+  for (std::size_t j = 0; j < r.variables.size(); ++j) {
+    const Variable& v = r.variables[j];
+    md += "| " + v.name + " | [" + g4(v.lo) + ", " + g4(v.hi) + "] | " + (v.log ? "log" : "linear") + " | " +
+          g4(start.x[j]) + " | " + g4(best.x[j]) + " |\n";
+  }
+  md += "\n| point | objective | time term | effort term | settled | worst band violation (rad/s) | feasible |\n"
+        "|---|---|---|---|---|---|---|\n";
+  const auto line = [&](const char* name, const Evaluation& e) {
+    return std::string("| ") + name + " | " + g4(e.objective) + " | " + g4(e.time_term) + " | " +
+           g4(e.effort_term) + " | " + std::to_string(e.settled) + "/" + std::to_string(e.flights.size()) + " | " +
+           g4(e.c[0]) + " | " + (e.feasible() ? "yes" : "no") + " |\n";
+  };
+  return md + line("start", start) + line("best", best) + "\n";
+}
+
+std::string optimize_md(const OptimizeResult& r) {
+  std::string md = "# varp optimize\n\n" + md_problem(r) + md_points(r);
+  if (!r.set.held_out.empty()) md += "## Validation\n\n" + validation_md(r) + "\n";
+  if (r.options.pareto.levels > 0)
+    md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
+          std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
+  md += "Throughput: " + g4(r.timing.evaluations_per_s()) + " evaluations per second (" +
+        std::to_string(r.set.flights.size()) + " flights each, --jobs " + std::to_string(r.timing.jobs) + ", " +
+        std::to_string(r.timing.ranks) + " rank(s)).\n";
+  return md;
+}
+
+void json_points(JsonWriter& j, const OptimizeResult& r) {
+  const Evaluation& start = r.start();
+  const Evaluation& best = r.best_evaluation();
+  j.key("feasible").value(best.feasible()).key("best_eval").value(r.history[r.best].index);
+  j.key("start_objective").value(start.objective).key("best_objective").value(best.objective);
+  j.key("start_feasible").value(start.feasible());
+  j.key("start_time_term").value(start.time_term).key("best_time_term").value(best.time_term);
+  j.key("start_effort_term").value(start.effort_term).key("best_effort_term").value(best.effort_term);
+  j.key("best").begin_object();
+  for (std::size_t k = 0; k < r.variables.size(); ++k) j.key(r.variables[k].name).value(best.x[k]);
+  j.end_object();
+  j.key("constraints").begin_object();
+  for (std::size_t k = 0; k < best.c.size(); ++k) j.key(r.constraint_names[k]).value(best.c[k]);
+  j.end_object();
+}
+
+void json_validation_and_timing(JsonWriter& j, const OptimizeResult& r) {
+  if (!r.set.held_out.empty()) {
+    const SetSummary& vs = r.validation.start_summary;
+    const SetSummary& vb = r.validation.best_summary;
+    j.key("validation").begin_object();
+    j.key("flights").value(r.set.held_out.size());
+    j.key("start_objective").value(vs.objective).key("best_objective").value(vb.objective);
+    j.key("start_settled").value(vs.settled).key("best_settled").value(vb.settled);
+    j.end_object();
+  }
+  if (r.options.pareto.levels > 0)
+    j.key("pareto_points").value(r.pareto.points.size()).key("pareto_levels_without_feasible").value(r.pareto.missing);
+  // Measurements (machine-dependent; not part of the reproducible results).
+  j.key("timing").begin_object();
+  j.key("wall_s").value(r.timing.wall_s).key("evaluation_s").value(r.timing.evaluation_s);
+  j.key("evaluations_per_s").value(r.timing.evaluations_per_s()).key("jobs").value(r.timing.jobs);
+  j.key("ranks").value(r.timing.ranks);
+  j.end_object();
+}
+
+std::string summary_json(const OptimizeResult& r) {
+  JsonWriter j;
+  j.begin_object();
+  j.key("algorithm").value(r.options.search.algorithm).key("budget").value(r.options.search.budget);
+  j.key("seed").value(r.options.seed);
+  j.key("evaluations").value(r.search_evaluations).key("evaluations_total").value(r.history.size());
+  j.key("flights").value(r.set.flights.size());
+  j.key("nlopt_results").begin_object();
+  for (const auto& p : r.nlopt_results) j.key(p.phase).value(p.result);
+  j.end_object();
+  json_points(j, r);
+  json_validation_and_timing(j, r);
+  j.end_object();
+  return j.str();
+}
+
+}  // namespace
+
+std::vector<std::string> optimize_files(const OptimizeResult& r) {
+  std::vector<std::string> files{"history.csv", "best.ini", "best_flights.csv", "optimize.md", "summary.json"};
+  if (!r.set.held_out.empty()) files.insert(files.end(), {"validation.csv", "validation.md"});
+  if (r.options.pareto.levels > 0) files.push_back("pareto.csv");
+  files.insert(files.end(), {"config.ini", "manifest.json"});
+  return files;
+}
+
+std::filesystem::path write_optimize(const OptimizeResult& r, const engine::RunRecord& run,
+                                     const std::filesystem::path& out) {
+  OutputDir dir(out);
+  write_file_atomic(dir.path() / "history.csv", history_csv(r));
+  write_file_atomic(dir.path() / "best.ini", best_ini(r));
+  write_file_atomic(dir.path() / "best_flights.csv", best_flights_csv(r));
+  if (!r.set.held_out.empty()) {
+    write_file_atomic(dir.path() / "validation.csv", validation_csv(r));
+    write_file_atomic(dir.path() / "validation.md", validation_md(r));
+  }
+  if (r.options.pareto.levels > 0) write_file_atomic(dir.path() / "pareto.csv", pareto_csv(r));
+  write_file_atomic(dir.path() / "optimize.md", optimize_md(r));
+  write_file_atomic(dir.path() / "summary.json", summary_json(r));
+  engine::write_run_files(dir.path(), run, r.base, optimize_files(r));
+  dir.commit();
+  return dir.final_path();
+}
+
+}  // namespace varp::studies

@@ -1,0 +1,89 @@
+// The scenario set and the held-out flights (scenario_set.hpp).
+#include "varp/studies/optimize/scenario_set.hpp"
+
+#include <algorithm>
+
+#include "varp/model/random.hpp"
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/parameters.hpp"
+
+namespace varp::studies {
+
+namespace {
+
+/// The catalog scenario `name` with the overrides and the start point of vars; an unknown name is
+/// reported under `option`.
+Config scenario_config(const ScenarioSetOptions& o, const std::vector<Variable>& vars, const std::string& name,
+                       const std::string& option) {
+  Config c;
+  try {
+    apply_scenario(c, name);
+  } catch (const ConfigError& e) {
+    std::string what = e.what();
+    const std::string prefix = "--scenario: ";
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    throw ConfigError(option + ": " + what);
+  }
+  if (o.overrides) o.overrides(c);
+  for (const auto& v : vars) v.set(c, v.start);  // the start point everywhere
+  return c;
+}
+
+/// `count` random-initial-condition flights of the random scenario, flight i with seed
+/// derive_seed(seed, offset + i), named "<scenario>/<tag><i>".
+std::vector<Flight> random_flights(const ScenarioSetOptions& o, const std::vector<Variable>& vars,
+                                   std::uint64_t seed, std::size_t count, std::uint64_t offset, const char* tag) {
+  std::vector<Flight> flights;
+  if (count == 0) return flights;
+  const Config rc = scenario_config(o, vars, o.random_scenario, "--random-scenario");
+  for (std::size_t i = 0; i < count; ++i) {
+    Flight f{o.random_scenario + "/" + tag + std::to_string(i), o.random_scenario, rc};
+    f.cfg.init.random = true;
+    f.cfg.sim.seed = derive_seed(seed, offset + i);
+    flights.push_back(std::move(f));
+  }
+  return flights;
+}
+
+}  // namespace
+
+std::vector<std::string> catalog_scenario_names() {
+  std::vector<std::string> names;
+  for (const auto& s : scenario_catalog()) names.push_back(s.name);
+  return names;
+}
+
+void check_scenario_options(const ScenarioSetOptions& o) {
+  if (o.random > kMaxRandom) throw ConfigError("--random: at most " + std::to_string(kMaxRandom) + " flights");
+  if (o.validate > kMaxRandom) throw ConfigError("--validate: at most " + std::to_string(kMaxRandom) + " flights");
+}
+
+ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, const std::vector<Variable>& vars) {
+  check_scenario_options(o);
+  ScenarioSet set;
+  for (const auto& s : o.scenarios)
+    if (std::find(set.scenarios.begin(), set.scenarios.end(), s) == set.scenarios.end()) set.scenarios.push_back(s);
+  set.random = o.random;
+  set.random_scenario = o.random_scenario;
+  for (const auto& s : set.scenarios) set.flights.push_back({s, s, scenario_config(o, vars, s, "--scenarios")});
+  for (auto& f : random_flights(o, vars, seed, o.random, 0, "rand")) set.flights.push_back(std::move(f));
+  if (set.flights.empty())
+    throw ConfigError("--scenarios: the scenario set is empty (no catalog scenario and --random 0)");
+  set.held_out = random_flights(o, vars, seed, o.validate, kValidationOffset, "val");
+  for (const auto& f : set.flights) validate(f.cfg);
+  for (const auto& f : set.held_out) validate(f.cfg);
+  return set;
+}
+
+std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& flights,
+                              const std::vector<Variable>& vars, const std::vector<double>& x,
+                              const ObjectiveSpec& o) {
+  return ctx.map<FlightResult>("flights", flights.size(), [&](std::size_t i) {
+    Config c = flights[i].cfg;
+    for (std::size_t j = 0; j < vars.size(); ++j) vars[j].set(c, x[j]);
+    return FlightResult::of(run_flight(c), c, o);
+  });
+}
+
+}  // namespace varp::studies

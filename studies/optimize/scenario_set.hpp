@@ -1,0 +1,63 @@
+// The flights of `varp optimize`: the scenario set flown at every evaluation (catalog scenarios,
+// then random-initial-condition flights of one scenario with sim.seed = derive_seed(seed, i)) and
+// the held-out flights of the validation (seeds derive_seed(seed, kValidationOffset + i)). The
+// set is the same at every evaluation: common random numbers.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "varp/sim/config.hpp"
+#include "varp/studies/engine/context.hpp"
+#include "varp/studies/optimize/objective.hpp"
+#include "varp/studies/optimize/variables.hpp"
+
+namespace varp::studies {
+
+constexpr std::uint64_t kValidationOffset = 1000000;  // held-out seeds: derive_seed(seed, offset + i)
+constexpr std::size_t kMaxRandom = 100000;            // random and held-out flights: at most this many
+
+/// Every catalog scenario name, in catalog order.
+std::vector<std::string> catalog_scenario_names();
+
+struct ScenarioSetOptions {
+  std::vector<std::string> scenarios = catalog_scenario_names();  // --scenarios (repeats kept once)
+  std::size_t random = 0;                                         // --random
+  std::string random_scenario = "horizontal";                     // --random-scenario
+  std::size_t validate = 20;                                      // --validate (held-out flights)
+  /// Applied on top of each catalog scenario (the command line: the --config file, then the
+  /// parameter flags); nothing by default.
+  std::function<void(Config&)> overrides;
+};
+
+struct Flight {
+  std::string name;      // scenario, or "<scenario>/rand<i>", "<scenario>/val<i>"
+  std::string scenario;  // the catalog entry it starts from
+  Config cfg;            // with the start values (the decision variables are set per evaluation)
+};
+
+struct ScenarioSet {
+  std::vector<std::string> scenarios;  // the catalog scenarios of the set, in order
+  std::size_t random = 0;              // random flights after them
+  std::string random_scenario;
+  std::vector<Flight> flights;   // the set: the scenarios, then the random flights
+  std::vector<Flight> held_out;  // the validation flights
+};
+
+/// Check the counts (ConfigError naming --random or --validate above kMaxRandom).
+void check_scenario_options(const ScenarioSetOptions& o);
+
+/// The flights (random flight i: sim.seed = derive_seed(seed, i)), each with the start values of vars and validated. Throws ConfigError naming
+/// --scenarios or --random-scenario (an unknown scenario), --scenarios (an empty set) or the
+/// parameter a flight's configuration breaks.
+ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, const std::vector<Variable>& vars);
+
+/// Fly `flights` at physical point x of vars, on ctx's threads and ranks; the rows in order.
+std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& flights,
+                              const std::vector<Variable>& vars, const std::vector<double>& x,
+                              const ObjectiveSpec& o);
+
+}  // namespace varp::studies
