@@ -183,15 +183,21 @@ TEST(optimize_api, BadVariablesAreRefusedNamingTheOption) {
     return std::string("no error");
   };
   const Config base;
-  EXPECT_EQ(message([] { parse_variable_requests("gains.C1=3"); }),
+  EXPECT_EQ(message([&] { parse_variable_requests("gains.C1=3", base, {}); }),
             "--params: gains.C1: expected bounds LO:HI after '=', got '3'");
-  EXPECT_EQ(message([] { parse_variable_requests(" , "); }), "--params: no parameter given");
+  EXPECT_EQ(message([&] { parse_variable_requests(" , ", base, {}); }), "--params: no parameter given");
+  // Item by item: the first item's bad bounds before the second item's unknown name, and a bad
+  // --linear name before an empty list.
+  EXPECT_EQ(message([&] { parse_variable_requests("gains.C1=5:3,gains.zz", base, {}); }),
+            "--params: gains.C1: the lower bound 5 exceeds the upper bound 3");
+  EXPECT_EQ(message([&] { parse_variable_requests("", base, {"gains.mu"}); }),
+            "--linear: 'gains.mu' is not one of --params");
   EXPECT_EQ(message([&] { make_variables({{"gains.C1", std::make_pair(0.5, 3.0)}}, base, {}); }),
             "--params: gains.C1: the start value 4 (the base configuration's; set it with --gains.C1=...) is "
             "outside the bounds [0.5, 3]");
   EXPECT_EQ(message([&] { make_variables({{"gains.C1", std::nullopt}}, base, {"gains.C2"}); }),
             "--linear: 'gains.C2' is not one of --params");
-  const auto r = parse_variable_requests("gains.C1 = 1 : 9, gains.C2");
+  const auto r = parse_variable_requests("gains.C1 = 1 : 9, gains.C2", base, {"gains.C2"});
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r[0].bounds, std::make_pair(1.0, 9.0));
   EXPECT_FALSE(r[1].bounds);
@@ -201,7 +207,7 @@ TEST(optimize_api, BadVariablesAreRefusedNamingTheOption) {
 
 OptimizeOptions small_options() {
   OptimizeOptions o;
-  o.params = parse_variable_requests("gains.C1=1:9,gains.C2");
+  o.params = parse_variable_requests("gains.C1=1:9,gains.C2", Config{}, {});
   o.set.scenarios = {"horizontal", "horizontal"};  // kept once
   o.set.random = 1;
   o.set.validate = 2;

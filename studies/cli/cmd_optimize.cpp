@@ -71,17 +71,28 @@ std::string trimmed(const po::variables_map& vm, const char* name) {
   return std::string(text::trim(vm[name].as<std::string>()));
 }
 
-/// --budget: a negative count is refused here (0 by check_optimize_options, with the same words).
-std::size_t read_budget(const po::variables_map& vm) {
-  const long long n = vm["budget"].as<long long>();
-  if (n < 0) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(n));
-  return static_cast<std::size_t>(n);
+// The readers check each option as soon as it is read, in the order of the options' groups (the
+// search, the objective, the Pareto levels, the flights), with the library's checks: the first
+// error reported does not depend on how the checks are split between the parser and the library.
+
+studies::SearchOptions read_search(const po::variables_map& vm) {
+  studies::SearchOptions o;
+  o.algorithm = trimmed(vm, "algorithm");
+  studies::check_algorithm(o.algorithm);
+  const long long budget = vm["budget"].as<long long>();
+  if (budget < 1) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(budget));
+  o.budget = static_cast<std::size_t>(budget);
+  o.max_time = vm["max-time"].as<double>();
+  o.population = vm["population"].as<std::size_t>();
+  studies::check_search_options(o);
+  return o;
 }
 
 studies::ObjectiveSpec read_objective(const po::variables_map& vm) {
   studies::ObjectiveSpec o;
   o.w_t = vm["w-time"].as<double>();
   o.w_e = vm["w-effort"].as<double>();
+  studies::check_objective(o);  // the weights (no tilt bound yet)
   const std::string aggregate = trimmed(vm, "aggregate");
   if (aggregate != "mean" && aggregate != "worst")
     throw ConfigError("--aggregate: expected mean or worst, got '" + aggregate + "'");
@@ -91,19 +102,23 @@ studies::ObjectiveSpec read_objective(const po::variables_map& vm) {
     throw ConfigError("--time-measure: expected settling or itae, got '" + measure + "'");
   o.measure = measure == "itae" ? studies::TimeMeasure::itae : studies::TimeMeasure::settling;
   if (vm.count("max-tilt")) o.max_tilt = vm["max-tilt"].as<double>();
+  studies::check_objective(o);
   return o;
 }
 
 studies::ParetoOptions read_pareto(const po::variables_map& vm) {
   studies::ParetoOptions o;
   o.levels = vm["pareto"].as<std::size_t>();
-  // Below 1 (refused by check_optimize_options with Pareto levels; unused without them).
+  // Below 1: refused by check_pareto with Pareto levels, unused without them.
   o.budget = static_cast<std::size_t>(std::max(0LL, vm["pareto-budget"].as<long long>()));
+  studies::check_pareto(o);  // the levels and their budget (the default range)
   const std::string r = vm["pareto-range"].as<std::string>();
   const std::size_t colon = r.find(':');
   if (colon == std::string::npos) throw ConfigError("--pareto-range: expected LO:HI, got '" + r + "'");
   o.lo = studies::parse_option_number(r.substr(0, colon), "--pareto-range");
   o.hi = studies::parse_option_number(r.substr(colon + 1), "--pareto-range");
+  // The text as given (check_pareto would show the numbers in their shortest form).
+  if (!(o.lo > 0.0 && o.lo <= o.hi)) throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + r + "'");
   return o;
 }
 
@@ -119,10 +134,7 @@ std::vector<std::string> read_scenarios(const po::variables_map& vm) {
 studies::OptimizeOptions read_options(const po::variables_map& vm, const CommonStudyOptions& common) {
   studies::OptimizeOptions o;
   o.seed = common.seed;
-  o.search.algorithm = trimmed(vm, "algorithm");
-  o.search.budget = read_budget(vm);
-  o.search.max_time = vm["max-time"].as<double>();
-  o.search.population = vm["population"].as<std::size_t>();
+  o.search = read_search(vm);
   o.objective = read_objective(vm);
   o.pareto = read_pareto(vm);
   o.set.random = vm["random"].as<std::size_t>();
@@ -176,8 +188,9 @@ int optimize_command(const Args& args) {
     studies::OptimizeOptions o = read_options(vm, common);
     const Config& base = cmd.config();
     validate(base);
-    if (vm.count("params")) o.params = studies::parse_variable_requests(vm["params"].as<std::string>());
     o.linear = text::split_list(vm["linear"].as<std::string>(), ',');
+    if (vm.count("params"))
+      o.params = studies::parse_variable_requests(vm["params"].as<std::string>(), base, o.linear);
     o.set.scenarios = read_scenarios(vm);
     o.set.overrides = [&vm](Config& c) { apply_overrides(c, vm); };
     studies::check_optimize(o, base);

@@ -154,6 +154,14 @@ Evaluation aggregate(std::vector<double> x, std::vector<FlightResult> flights, c
   return e;
 }
 
+void check_objective(const ObjectiveSpec& o) {
+  if (!(o.w_t >= 0.0) || !std::isfinite(o.w_t)) throw ConfigError("--w-time: must be finite and >= 0");
+  if (!(o.w_e >= 0.0) || !std::isfinite(o.w_e)) throw ConfigError("--w-effort: must be finite and >= 0");
+  if (o.w_t == 0.0 && o.w_e == 0.0) throw ConfigError("--w-time, --w-effort: both weights are 0");
+  if (o.max_tilt && !(*o.max_tilt > 0.0 && *o.max_tilt < 180.0))
+    throw ConfigError("--max-tilt: must be in (0, 180) degrees");
+}
+
 SetSummary summarise(const std::vector<FlightResult>& flights, const ObjectiveSpec& o, double w_min) {
   const Evaluation e = aggregate({}, flights, o, w_min);
   SetSummary s{e.objective, e.time_agg, e.effort_agg, e.c[0], e.settled, 0, flights.size()};

@@ -44,6 +44,10 @@ struct ObjectiveSpec {
   std::optional<double> max_tilt;  // (deg)
 };
 
+/// Refuse weights and a tilt bound out of range: ConfigError naming --w-time, --w-effort (finite,
+/// >= 0, not both 0) or --max-tilt (in (0, 180) degrees), in that order.
+void check_objective(const ObjectiveSpec& o);
+
 /// One flight's contribution: the typed row of a flight of the set (Context::map).
 struct FlightResult {
   FlightStatus status = FlightStatus::ok;

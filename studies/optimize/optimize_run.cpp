@@ -13,29 +13,6 @@ namespace varp::studies {
 
 namespace {
 
-void check_search_options(const SearchOptions& o) {
-  check_algorithm(o.algorithm);
-  if (o.budget < 1) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(o.budget));
-  if (!(o.max_time >= 0.0) || !std::isfinite(o.max_time))
-    throw ConfigError("--max-time: must be 0 (none) or a positive number of seconds");
-}
-
-void check_objective(const ObjectiveSpec& o) {
-  if (!(o.w_t >= 0.0) || !std::isfinite(o.w_t)) throw ConfigError("--w-time: must be finite and >= 0");
-  if (!(o.w_e >= 0.0) || !std::isfinite(o.w_e)) throw ConfigError("--w-effort: must be finite and >= 0");
-  if (o.w_t == 0.0 && o.w_e == 0.0) throw ConfigError("--w-time, --w-effort: both weights are 0");
-  if (o.max_tilt && !(*o.max_tilt > 0.0 && *o.max_tilt < 180.0))
-    throw ConfigError("--max-tilt: must be in (0, 180) degrees");
-}
-
-void check_pareto(const ParetoOptions& o) {
-  if (o.levels > 100) throw ConfigError("--pareto: at most 100 levels");
-  if (o.levels > 0 && o.budget < 1) throw ConfigError("--pareto-budget: must be at least 1 evaluation");
-  if (!(o.lo > 0.0 && o.lo <= o.hi))
-    throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + format_number(o.lo) + ":" + format_number(o.hi) +
-                      "'");
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
+#include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
 
 namespace varp::studies {
@@ -61,6 +63,13 @@ void check_algorithm(const std::string& name) {
     throw ConfigError("--algorithm: unknown algorithm '" + name + "' (valid: " + algorithm_list() + ")");
 }
 
+void check_search_options(const SearchOptions& o) {
+  check_algorithm(o.algorithm);
+  if (o.budget < 1) throw ConfigError("--budget: must be at least 1 evaluation, got " + std::to_string(o.budget));
+  if (!(o.max_time >= 0.0) || !std::isfinite(o.max_time))
+    throw ConfigError("--max-time: must be 0 (none) or a positive number of seconds");
+}
+
 std::size_t best_row(const std::vector<HistoryRow>& history, const std::vector<std::string>& phases,
                      bool time_only) {
   std::optional<std::size_t> best;
@@ -109,6 +118,14 @@ std::vector<PhaseResult> search(SetEvaluator& ev, std::vector<HistoryRow>& histo
 double pareto_factor(const ParetoOptions& o, std::size_t k) {
   if (o.levels == 1) return o.lo;
   return o.lo + (o.hi - o.lo) * static_cast<double>(k) / static_cast<double>(o.levels - 1);
+}
+
+void check_pareto(const ParetoOptions& o) {
+  if (o.levels > 100) throw ConfigError("--pareto: at most 100 levels");
+  if (o.levels > 0 && o.budget < 1) throw ConfigError("--pareto-budget: must be at least 1 evaluation");
+  if (!(o.lo > 0.0 && o.lo <= o.hi))
+    throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + format_number(o.lo) + ":" + format_number(o.hi) +
+                      "'");
 }
 
 ParetoFront pareto_front(SetEvaluator& ev, std::vector<HistoryRow>& history, const ParetoOptions& o,

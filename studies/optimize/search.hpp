@@ -39,6 +39,10 @@ struct SearchOptions {
   std::size_t population = 0;  // GN_ISRES (0 = NLopt's default)
 };
 
+/// Refuse an unknown algorithm (--algorithm), a budget below 1 (--budget) or a negative or
+/// non-finite time limit (--max-time), in that order.
+void check_search_options(const SearchOptions& o);
+
 /// What NLopt returned in one phase.
 struct PhaseResult {
   std::string phase, result;
@@ -54,6 +58,10 @@ struct ParetoOptions {
   double lo = 0.5, hi = 1.5;   // --pareto-range: effort bounds as multiples of the best effort
   std::size_t budget = 60;     // --pareto-budget: evaluations per level
 };
+
+/// Refuse more than 100 levels (--pareto), a level budget below 1 with levels (--pareto-budget)
+/// and a range without 0 < lo <= hi (--pareto-range), in that order.
+void check_pareto(const ParetoOptions& o);
 
 /// The effort bound of level k (0-based) as a multiple of the best point's effort: lo for one
 /// level, else lo + (hi - lo) k / (K - 1).

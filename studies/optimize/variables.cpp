@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <tuple>
 #include <map>
+#include <tuple>
 
 #include "varp/sim/text.hpp"
 
@@ -28,6 +28,12 @@ const ParamSpec& number_param(const std::string& name) {
 void refuse_repeats(const std::vector<std::string>& seen, const std::string& name) {
   if (std::find(seen.begin(), seen.end(), name) != seen.end())
     throw ConfigError("--params: '" + name + "' is given twice");
+}
+
+void refuse_unknown_linear(const std::vector<std::string>& names, const std::vector<std::string>& linear) {
+  for (const auto& l : linear)
+    if (std::find(names.begin(), names.end(), l) == names.end())
+      throw ConfigError("--linear: '" + l + "' is not one of --params");
 }
 
 /// The bounds of `range` ("LO:HI", the text after '=').
@@ -102,7 +108,8 @@ std::vector<std::string> default_params(const std::string& law) {
   return p;
 }
 
-std::vector<VariableRequest> parse_variable_requests(const std::string& text) {
+std::vector<VariableRequest> parse_variable_requests(const std::string& text, const Config& base,
+                                                     const std::vector<std::string>& linear) {
   std::vector<VariableRequest> requests;
   std::vector<std::string> seen;
   for (const auto& item : text::split_list(text, ',')) {
@@ -113,8 +120,10 @@ std::vector<VariableRequest> parse_variable_requests(const std::string& text) {
     refuse_repeats(seen, r.name);
     seen.push_back(r.name);
     if (eq != std::string::npos) r.bounds = parse_bounds(r.name, item.substr(eq + 1));
+    make_variable(r, base, linear);  // its checks, before the next item's
     requests.push_back(std::move(r));
   }
+  refuse_unknown_linear(seen, linear);
   if (requests.empty()) throw ConfigError("--params: no parameter given");
   return requests;
 }
@@ -131,9 +140,7 @@ std::vector<Variable> make_variables(const std::vector<VariableRequest>& request
     seen.push_back(r.name);
     vars.push_back(make_variable(r, base, linear));
   }
-  for (const auto& l : linear)
-    if (std::find(seen.begin(), seen.end(), l) == seen.end())
-      throw ConfigError("--linear: '" + l + "' is not one of --params");
+  refuse_unknown_linear(seen, linear);
   return vars;
 }
 

@@ -46,9 +46,14 @@ std::vector<std::string> default_params(const std::string& law);
 /// got 'TEXT'").
 double parse_option_number(const std::string& text, const std::string& what);
 
-/// --params "a,b=lo:hi,..." as requests. Throws ConfigError("--params: ...") for an unknown,
-/// non-number or repeated parameter, bounds that are not `LO:HI` numbers, or an empty list.
-std::vector<VariableRequest> parse_variable_requests(const std::string& text);
+/// --params "a,b=lo:hi,..." as requests, each checked as make_variables checks it (against the
+/// start values of `base` and the --linear names), item by item, so that the first error reported
+/// is the one of the earliest item. Throws ConfigError("--params: ...") for an unknown, non-number
+/// or repeated parameter, bounds that are not `LO:HI` numbers, no default bounds, LO > HI or a
+/// start outside the bounds, then ConfigError("--linear: ...") for a name that is not one of them,
+/// then ConfigError("--params: no parameter given") for an empty list.
+std::vector<VariableRequest> parse_variable_requests(const std::string& text, const Config& base,
+                                                     const std::vector<std::string>& linear);
 
 /// The variables of the requests, with the start values of `base` and the --linear names (empty
 /// requests: default_params(base.controller.law) with their default bounds). Throws ConfigError
