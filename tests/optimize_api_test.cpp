@@ -1,8 +1,10 @@
 // `varp optimize` through its C++ API (varp/studies/optimize): the per-flight row's codec, the
 // aggregation of flights into an objective and constraints, best_row's choice, the unit-cube
-// mapping of the variables, and run_optimize against the command's own files.
+// mapping of the variables, one NLopt phase (budget, cache), the search's budget split, the Pareto
+// levels' bounds, and run_optimize against the command's own files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -201,6 +203,87 @@ TEST(optimize_api, BadVariablesAreRefusedNamingTheOption) {
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r[0].bounds, std::make_pair(1.0, 9.0));
   EXPECT_FALSE(r[1].bounds);
+}
+
+// ---------------------------------------------------------------- the phases
+
+/// One variable (gains.C1 in [1, 9]) and the horizontal scenario alone: a cheap set.
+struct OneGainSet {
+  Config base;
+  std::vector<Variable> vars = make_variables(parse_variable_requests("gains.C1=1:9", base, {}), base, {});
+  ScenarioSet set = make_scenario_set(one_scenario(), 1, vars);
+  engine::Context ctx{1};
+  SetEvaluator ev{ctx, set.flights, vars, ObjectiveSpec{}, base.vehicle.w_min};
+
+  static ScenarioSetOptions one_scenario() {
+    ScenarioSetOptions o;
+    o.scenarios = {"horizontal"};
+    o.validate = 0;
+    return o;
+  }
+};
+
+std::size_t rows_of(const std::vector<HistoryRow>& h, const std::string& phase) {
+  return static_cast<std::size_t>(
+      std::count_if(h.begin(), h.end(), [&](const HistoryRow& r) { return r.phase == phase; }));
+}
+
+TEST(optimize_api, APhaseFliesEachPointOnceAndStopsAtItsBudget) {
+  OneGainSet s;
+  std::vector<HistoryRow> history;
+  Phase::Cache cache;
+  const std::vector<double> u0 = to_unit(s.vars, start_point(s.vars));
+  Phase p(s.ev, history, cache, "search", 4, std::nullopt, false, false);
+  EXPECT_EQ(p.run("LN_COBYLA", u0, 0.0, 0), "MAXEVAL_REACHED");
+  EXPECT_EQ(p.evaluations(), 4u);
+  EXPECT_EQ(s.ev.count(), 4u);  // NLopt asks for the objective and the constraints: flown once
+  ASSERT_EQ(history.size(), 4u);
+  for (std::size_t i = 0; i < history.size(); ++i) {
+    EXPECT_EQ(history[i].index, i + 1);
+    EXPECT_EQ(history[i].phase, "search");
+  }
+  // The same run again with a budget of 6, sharing the cache: COBYLA proposes the same 4 points
+  // first, which are not flown again; 2 points are new.
+  Phase q(s.ev, history, cache, "again", 6, std::nullopt, false, false);
+  EXPECT_EQ(q.run("LN_COBYLA", u0, 0.0, 0), "MAXEVAL_REACHED");
+  EXPECT_EQ(q.evaluations(), 2u);
+  EXPECT_EQ(s.ev.count(), 6u);
+  ASSERT_EQ(history.size(), 6u);
+  EXPECT_EQ(rows_of(history, "again"), 2u);
+}
+
+TEST(optimize_api, TheDefaultPairGivesTheGlobalSearchSixTenthsOfTheBudgetAfterTheStart) {
+  OneGainSet s;
+  std::vector<HistoryRow> history;
+  SearchOptions o;
+  o.budget = 9;  // the start, then 8: ceil(0.6 * 8) = 5 global, the rest local
+  const std::vector<PhaseResult> results = search(s.ev, history, o, false);
+  ASSERT_FALSE(history.empty());
+  EXPECT_EQ(history[0].phase, "start");
+  EXPECT_EQ(history[0].e.x, start_point(s.vars));
+  // ISRES makes its 5 evaluations; at most one of them (the start) is answered by the cache.
+  const std::size_t global = rows_of(history, "global");
+  EXPECT_GE(global, 4u);
+  EXPECT_LE(global, 5u);
+  EXPECT_LE(rows_of(history, "local"), 8 - global);
+  EXPECT_LE(history.size(), o.budget);
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].phase, "global");
+  EXPECT_EQ(results[1].phase, "local");
+  o.budget = 1;  // the start only
+  history.clear();
+  EXPECT_TRUE(search(s.ev, history, o, false).empty());
+  EXPECT_EQ(history.size(), 1u);
+}
+
+TEST(optimize_api, ParetoLevelsSpreadTheirEffortBoundsEvenlyOverTheRange) {
+  ParetoOptions o;  // [0.5, 1.5]
+  o.levels = 3;
+  EXPECT_DOUBLE_EQ(pareto_factor(o, 0), 0.5);
+  EXPECT_DOUBLE_EQ(pareto_factor(o, 1), 1.0);
+  EXPECT_DOUBLE_EQ(pareto_factor(o, 2), 1.5);
+  o.levels = 1;
+  EXPECT_DOUBLE_EQ(pareto_factor(o, 0), 0.5);
 }
 
 // ---------------------------------------------------------------- run_optimize
