@@ -145,9 +145,10 @@ studies::OptimizeOptions read_options(const po::variables_map& vm, const CommonS
 }
 
 void warn_about_the_plant(const Config& base) {
-  if (base.controller.plant == "rotors" && base.vehicle.motor_tau > 0.0 && base.vehicle.rotor_spin == RotorSpin::paper)
-    std::cerr << "varp optimize: warning: rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s spin "
-                 "signs make yaw unstable at hover for every law (README \"Plants and control laws\"); "
+  const auto& v = base.vehicle;
+  if (base.controller.plant == "rotors" && v.motor_tau > 0.0 && v.rotor_spin == RotorSpin::paper)
+    std::cerr << "varp optimize: warning: rotors plant with motor lag and vehicle.rotor_spin=paper: eq. (26)'s "
+                 "spin signs make yaw unstable at hover for every law (README \"Plants and control laws\"); "
                  "--vehicle.rotor_spin=physical is the physical convention\n";
 }
 
@@ -164,8 +165,8 @@ void report(const studies::OptimizeResult& r, const std::filesystem::path& writt
     std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
               << " evaluations; best.ini holds the least violation (" << g4(best.violation()) << ")\n";
   if (!quiet)
-    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << g4(start.objective) << " -> "
-              << g4(best.objective) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
+    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << g4(start.objective)
+              << " -> " << g4(best.objective) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
               << g4(r.timing.evaluations_per_s()) << " evaluations/s; wrote " << written.string() << "\n";
 }
 

@@ -19,7 +19,8 @@ std::string num(double x) { return format_number(x); }
 double number_of(const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0') throw std::runtime_error("optimize: malformed number '" + s + "' in a flight row");
+  if (s.empty() || *end != '\0')
+    throw std::runtime_error("optimize: malformed number '" + s + "' in a flight row");
   return v;
 }
 

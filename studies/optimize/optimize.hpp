@@ -68,7 +68,9 @@ struct OptimizeTiming {
   double evaluation_s = 0.0;  // of which evaluating the set
   std::size_t evaluations = 0;
   int jobs = 1, ranks = 1;
-  double evaluations_per_s() const { return evaluation_s > 0.0 ? static_cast<double>(evaluations) / evaluation_s : 0.0; }
+  double evaluations_per_s() const {
+    return evaluation_s > 0.0 ? static_cast<double>(evaluations) / evaluation_s : 0.0;
+  }
 };
 
 struct OptimizeResult {

@@ -114,8 +114,10 @@ std::string validation_csv(const OptimizeResult& r) {
   const auto& held_out = r.set.held_out;
   const auto& o = r.options.objective;
   std::string csv = "gains," + flights_csv_header();
-  for (std::size_t i = 0; i < held_out.size(); ++i) csv += "start," + flight_csv_row(held_out[i], r.validation.start[i], o);
-  for (std::size_t i = 0; i < held_out.size(); ++i) csv += "best," + flight_csv_row(held_out[i], r.validation.best[i], o);
+  for (std::size_t i = 0; i < held_out.size(); ++i)
+    csv += "start," + flight_csv_row(held_out[i], r.validation.start[i], o);
+  for (std::size_t i = 0; i < held_out.size(); ++i)
+    csv += "best," + flight_csv_row(held_out[i], r.validation.best[i], o);
   return csv;
 }
 
@@ -226,8 +228,10 @@ void json_validation_and_timing(JsonWriter& j, const OptimizeResult& r) {
     j.key("start_settled").value(vs.settled).key("best_settled").value(vb.settled);
     j.end_object();
   }
-  if (r.options.pareto.levels > 0)
-    j.key("pareto_points").value(r.pareto.points.size()).key("pareto_levels_without_feasible").value(r.pareto.missing);
+  if (r.options.pareto.levels > 0) {
+    j.key("pareto_points").value(r.pareto.points.size());
+    j.key("pareto_levels_without_feasible").value(r.pareto.missing);
+  }
   // Measurements (machine-dependent; not part of the reproducible results).
   j.key("timing").begin_object();
   j.key("wall_s").value(r.timing.wall_s).key("evaluation_s").value(r.timing.evaluation_s);

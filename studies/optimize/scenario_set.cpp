@@ -63,7 +63,8 @@ ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, c
   check_scenario_options(o);
   ScenarioSet set;
   for (const auto& s : o.scenarios)
-    if (std::find(set.scenarios.begin(), set.scenarios.end(), s) == set.scenarios.end()) set.scenarios.push_back(s);
+    if (std::find(set.scenarios.begin(), set.scenarios.end(), s) == set.scenarios.end())
+      set.scenarios.push_back(s);
   set.random = o.random;
   set.random_scenario = o.random_scenario;
   for (const auto& s : set.scenarios) set.flights.push_back({s, s, scenario_config(o, vars, s, "--scenarios")});

@@ -50,7 +50,8 @@ struct ScenarioSet {
 /// Check the counts (ConfigError naming --random or --validate above kMaxRandom).
 void check_scenario_options(const ScenarioSetOptions& o);
 
-/// The flights (random flight i: sim.seed = derive_seed(seed, i)), each with the start values of vars and validated. Throws ConfigError naming
+/// The flights (random flight i: sim.seed = derive_seed(seed, i)), each with the start values of
+/// vars and validated. Throws ConfigError naming
 /// --scenarios or --random-scenario (an unknown scenario), --scenarios (an empty set) or the
 /// parameter a flight's configuration breaks.
 ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, const std::vector<Variable>& vars);

@@ -24,7 +24,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 /// with what is left, unless the time limit is spent.
 void global_then_local(SetEvaluator& ev, std::vector<HistoryRow>& history, Phase::Cache& cache,
                        const SearchOptions& o, std::size_t budget, const std::vector<double>& u0,
-                       std::chrono::steady_clock::time_point t0, bool progress, std::vector<PhaseResult>& results) {
+                       std::chrono::steady_clock::time_point t0, bool progress,
+                       std::vector<PhaseResult>& results) {
   const std::size_t global_budget = std::max<std::size_t>(1, (budget * 6 + 9) / 10);
   Phase g(ev, history, cache, "global", global_budget, std::nullopt, false, progress);
   results.push_back({"global", g.run("GN_ISRES", u0, o.max_time, o.population)});
@@ -59,7 +60,8 @@ std::string algorithm_list() {
 }
 
 void check_algorithm(const std::string& name) {
-  if (std::none_of(algorithms().begin(), algorithms().end(), [&](const AlgorithmSpec& a) { return a.name == name; }))
+  const auto& all = algorithms();
+  if (std::none_of(all.begin(), all.end(), [&](const AlgorithmSpec& a) { return a.name == name; }))
     throw ConfigError("--algorithm: unknown algorithm '" + name + "' (valid: " + algorithm_list() + ")");
 }
 
@@ -124,8 +126,8 @@ void check_pareto(const ParetoOptions& o) {
   if (o.levels > 100) throw ConfigError("--pareto: at most 100 levels");
   if (o.levels > 0 && o.budget < 1) throw ConfigError("--pareto-budget: must be at least 1 evaluation");
   if (!(o.lo > 0.0 && o.lo <= o.hi))
-    throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + format_number(o.lo) + ":" + format_number(o.hi) +
-                      "'");
+    throw ConfigError("--pareto-range: need 0 < LO <= HI, got '" + format_number(o.lo) + ":" +
+                      format_number(o.hi) + "'");
 }
 
 ParetoFront pareto_front(SetEvaluator& ev, std::vector<HistoryRow>& history, const ParetoOptions& o,
