@@ -175,6 +175,20 @@ TEST(optimize_api, DefaultVariablesAreTheLawsGainsFromTheBaseWithinTheirBounds) 
   EXPECT_EQ(tf[0].hi, 80.0);
 }
 
+TEST(optimize_api, DefaultBoundsOfTheGainsAreTheIntervalsOfTheReadme) {
+  // README "Optimisation": C1 [0.2, 40], l1 [0.05, 20], C2 [0.001, 0.5], l2 [2, 2000],
+  // Ceta [0.01, 2], mu [0.05, 10], kv [0.2, 20], kappa [0.05, 20].
+  const std::vector<std::pair<std::string, std::pair<double, double>>> documented{
+      {"gains.C1", {0.2, 40.0}},   {"gains.l1", {0.05, 20.0}}, {"gains.C2", {0.001, 0.5}},
+      {"gains.l2", {2.0, 2000.0}}, {"gains.Ceta", {0.01, 2.0}}, {"gains.mu", {0.05, 10.0}},
+      {"gains.kv", {0.2, 20.0}},   {"gains.kappa", {0.05, 20.0}}};
+  for (const auto& [name, bounds] : documented)
+    EXPECT_EQ(default_bounds(*find_param(name), 1.0), bounds) << name;
+  // Any other number: a decade either side of a positive start, nothing for a start <= 0.
+  EXPECT_EQ(default_bounds(*find_param("gains.se3_kx"), 0.5), std::make_pair(0.05, 5.0));
+  EXPECT_FALSE(default_bounds(*find_param("gains.se3_kx"), 0.0));
+}
+
 TEST(optimize_api, BadVariablesAreRefusedNamingTheOption) {
   const auto message = [](auto&& f) {
     try {

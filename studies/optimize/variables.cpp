@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <map>
 #include <tuple>
 
 #include "varp/sim/text.hpp"
@@ -51,7 +50,7 @@ Variable make_variable(const VariableRequest& r, const Config& base, const std::
   v.spec = &number_param(r.name);
   Config probe = base;
   v.start = *v.spec->number(probe);
-  const auto bounds = r.bounds ? r.bounds : default_bounds(v.name, v.start);
+  const auto bounds = r.bounds ? r.bounds : default_bounds(*v.spec, v.start);
   if (!bounds)
     throw ConfigError("--params: " + v.name + ": no default bounds for a start value of " + num(v.start) +
                       "; give them as " + v.name + "=LO:HI");
@@ -90,12 +89,8 @@ double Variable::to_unit(double x) const {
   return (x - lo) / (hi - lo);
 }
 
-std::optional<std::pair<double, double>> default_bounds(const std::string& name, double x0) {
-  static const std::map<std::string, std::pair<double, double>> table{
-      {"gains.C1", {0.2, 40.0}},    {"gains.l1", {0.05, 20.0}}, {"gains.C2", {1e-3, 0.5}},
-      {"gains.l2", {2.0, 2000.0}},  {"gains.Ceta", {0.01, 2.0}}, {"gains.mu", {0.05, 10.0}},
-      {"gains.kv", {0.2, 20.0}},    {"gains.kappa", {0.05, 20.0}}};
-  if (const auto it = table.find(name); it != table.end()) return it->second;
+std::optional<std::pair<double, double>> default_bounds(const ParamSpec& spec, double x0) {
+  if (spec.search_bounds) return spec.search_bounds;
   if (x0 > 0.0) return std::make_pair(x0 / 10.0, x0 * 10.0);
   return std::nullopt;
 }

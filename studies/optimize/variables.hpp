@@ -34,10 +34,10 @@ struct Variable {
   void set(Config& cfg, double x) const { *spec->number(cfg) = x; }
 };
 
-/// The default bounds of `name` with start value x0: the table of README "Optimisation" for the
-/// known gains (wide, positive, a decade or more around the defaults), [x0 / 10, 10 x0] for
-/// another parameter with a positive start, none otherwise.
-std::optional<std::pair<double, double>> default_bounds(const std::string& name, double x0);
+/// The default bounds of parameter `spec` with start value x0: its registry row's search bounds
+/// (ParamSpec::search_bounds: the gains of the VARP laws, README "Optimisation"), [x0 / 10, 10 x0]
+/// for another parameter with a positive start, none otherwise.
+std::optional<std::pair<double, double>> default_bounds(const ParamSpec& spec, double x0);
 
 /// The gains searched by default for a control law (controller.law).
 std::vector<std::string> default_params(const std::string& law);
