@@ -4,14 +4,12 @@
 file(GLOB VARP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/converge/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/stability/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/optimize/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/reproduce/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_options.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/optimize/*.cpp)
 add_library(varp_studies STATIC ${VARP_STUDIES_SOURCES})
 add_library(varp::studies ALIAS varp_studies)
 set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)
 varp_header_folder(studies ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads Boost::program_options
+target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 if(MPI_CXX_FOUND)
@@ -19,8 +17,11 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
 endif()
 
-# The command line: one file per command (not installed; the tests of the command line link it).
+# The command line: one file per command, the option parser they share (command.cpp) and the
+# options common to the studies (study_options.cpp). The only code that uses Boost.Program_options;
+# not installed (the tests of the command line link it).
 file(GLOB VARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+list(APPEND VARP_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_options.cpp)
 add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
 target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)

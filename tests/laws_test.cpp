@@ -115,7 +115,7 @@ TEST(LawSo3VarpFull, TheReferenceErrorIsAnUndampedOscillatorAtSqrtKappa) {
   }
 }
 
-// NOTES.md "Stability": at hover without drag the paper's law has a positive spectral abscissa
+// docs/studies/stability.md: at hover without drag the paper's law has a positive spectral abscissa
 // (the horizontal channel s^4 + mu s^3 + C1 s^2 + C2 g (kv s + 1) has no s term at kv = 0). The
 // damped law's velocity term supplies it: with the defaults (kv = 4 s) the quartic's roots have
 // real parts <= -0.099 and the vertical channel s^2 + g C_eta kv s + g C_eta is overdamped. Checked

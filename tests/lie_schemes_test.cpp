@@ -18,7 +18,7 @@
 //      onset 0.7234 s: on none), T = 1.5 s. Non-autonomous only through the piecewise-constant
 //      impulse, which integrate_const steps onto.
 //  (c) the torque-free axisymmetric body (RigidBody, OS4 inertia), T = 5 s, against the closed
-//      form of NOTES.md.
+//      form of docs/integrators.md.
 // Error = |Log(R_ref^T R)| + |x - x_ref| at the final time.
 #include <gtest/gtest.h>
 

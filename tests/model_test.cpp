@@ -41,7 +41,7 @@ Mat3 diag(const Vec3& d) { return d.asDiagonal(); }
 Mat3 commutator(const Mat3& A, const Mat3& B) { return A * B - B * A; }
 
 // ----------------------------------------------------------------------------------------------
-// Inertia: D and Jhat (eq. 27, NOTES.md).
+// Inertia: D and Jhat (eq. 27, docs/model.md).
 
 // D [[x]] D = Jhat [[x]] + [[x]] Jhat = [[J x]] for every x: the identity that makes eq. (26) the
 // Euler equation. Entries are O(|J x|) ~ 1e-2 built from 2 products: tolerance 8u |J||x|.
@@ -92,7 +92,7 @@ TEST(Plant, RatesEqualBodyFrameEulerEquation) {
 
 // Rotor torque and momentum are the expressions of eq. (26) component by component: roll and
 // pitch b r (w4^2 - w2^2), b r (w3^2 - w1^2), yaw gamma (-w1^2 + w2^2 - w3^2 + w4^2),
-// h = J_R (-w1 + w2 - w3 + w4) e_z, thrust 1/2 b sum w_i^2 (NOTES.md: the 1/2 only in the thrust).
+// h = J_R (-w1 + w2 - w3 + w4) e_z, thrust 1/2 b sum w_i^2 (docs/model.md: the 1/2 only in the thrust).
 // Checked on one rotor at a time (so a swapped index or sign shows): tolerance 4u relative.
 TEST(Plant, RotorTermsFollowEquation26RotorByRotor) {
   VehicleParams p;
@@ -122,7 +122,7 @@ TEST(Plant, RotorTermsFollowEquation26RotorByRotor) {
 
 // Hover speed: w_ss = sqrt(M g / 2b) = 319.2 rad/s, 3048 rpm (the value the paper prints in the
 // caption of Figure 2, from [32]); within 0.5 rpm (the paper rounds to integer rpm) and 0.05 rad/s
-// of NOTES' 319.2. Independent physical check: four rotors at w_ss lift exactly the weight
+// of docs/model.md's 319.2. Independent physical check: four rotors at w_ss lift exactly the weight
 // (thrust = 1/2 b 4 w_ss^2 = M g), to 8u relative.
 TEST(Vehicle, HoverSpeedIs3048RpmAndBalancesWeight) {
   const VehicleParams p;
@@ -267,7 +267,7 @@ TEST(TauVarp, VectorFormEqualsMatrixFormOfEq69) {
 // (a) In the Euler equation J Wdot = -W x JW + h x W - hdot + tau with h, hdot from arbitrary rotor
 //     speeds w and accelerations wdot.
 // (b) Through the real chain: allocation (eqs. 49/52) -> rotor speeds -> plant_rates (eq. 26).
-//     The rotor speeds enter tau_VARP through h (the algebraic loop of NOTES.md); it is closed here
+//     The rotor speeds enter tau_VARP through h (the algebraic loop of docs/model.md); it is closed here
 //     by fixed-point iteration w <- sqrt(allocate(tau_VARP(h(w)))) (contraction factor
 //     ~ J_R |W| / (2 b r w) ~ 1e-2), so plant_rates must reproduce Wdot_cmd and the translational
 //     acceleration of the idealised closed loop (eq. 61/68) for the same throttle.
@@ -346,7 +346,7 @@ TEST(Inclination, EqualsAcosR33AndIsAccurateNearVertical) {
 }
 
 // tau2 (eq. 67): the body-frame form is the world-frame form conjugated into the body frame,
-// [[tau2_body]] = R^T [[tau2_world]] R (as matrices), and the two coincide at R = I (NOTES.md).
+// [[tau2_body]] = R^T [[tau2_world]] R (as matrices), and the two coincide at R = I (docs/paper-gaps.md).
 // Tolerance 1e-15 absolute (|tau2| <= C2 |eps| ~ 0.05, products of O(1) rotations).
 // Also its direction and size as printed: tau2_world is perpendicular to R e_z and to eps, along
 // +(R e_z) x eps (the rotation that turns the thrust axis toward eps), of magnitude

@@ -294,3 +294,9 @@ TEST_F(montecarlo, ResumingWithAChangedConfigurationIsRefusedAndTouchesNothing) 
 }
 
 }  // namespace
+
+TEST_F(montecarlo, SummaryLineNamesTheDirectoryWrittenWithoutATrailingSlash) {
+  const Result r = run("montecarlo --scenario horizontal --samples 2 --sim.tf=2 --out mc/");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("; wrote mc\n"), std::string::npos) << r.out;
+}

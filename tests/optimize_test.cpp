@@ -98,7 +98,7 @@ class optimize_command : public VarpCommandTest {};
 
 TEST_F(optimize_command, HoverFlightMarginsAreTheClosedFormOfTheHoverSpeed) {
   // Start at the target, at rest: every allocated speed is the hover speed sqrt(m g / (2 b)) at
-  // every instant (3048 rpm, NOTES.md), so the margins are closed forms.
+  // every instant (3048 rpm, docs/model.md), so the margins are closed forms.
   const auto r = run("simulate --sim.tf=5 --out hover --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string s = file("hover/summary.json");

@@ -1,5 +1,5 @@
 // `varp stability` and the hover linearisation (studies/linearize.hpp): the finite-difference
-// Jacobian against closed forms, NOTES.md's hover data points and the drag crossing against the
+// Jacobian against closed forms, the hover data points of docs/studies/stability.md and the drag crossing against the
 // Routh-Hurwitz boundary, every law and plant at hover (equilibrium, dimension, rotors = ideal
 // without motor lag, the yaw instability of eq. (26)'s spin signs with motor lag), the damped
 // law's drag sweep against its characteristic polynomials, the grids (jobs-independent, rows equal
@@ -85,7 +85,7 @@ std::vector<double> json_numbers(const std::string& text, const std::string& key
   return v;
 }
 
-/// NOTES.md's checked gain set (section "Stability").
+/// The softer gain set of docs/studies/stability.md (C1 = 2, C2 = 0.005).
 Gains notes_gains() {
   Gains g;
   g.C1 = 2.0;
@@ -204,7 +204,7 @@ TEST(hover_jacobian, SpectralAbscissaAtZeroDragIsTheHorizontalQuarticsRoot) {
 // hover_jacobian goes through the law registry for every law; for the paper's law on the ideal plant
 // that system is eq. (68) as DoubleVarpLoop evaluates it, so the matrix must be the one the
 // stability study computed from the eq. (68) loop before the generalisation, bit for bit (the committed
-// results and NOTES.md's numbers rest on it).
+// results and the numbers of docs/studies/stability.md rest on it).
 TEST(hover_jacobian, ThePapersLawOnTheIdealPlantIsTheDoubleVarpLoopJacobianBitForBit) {
   for (const Tau2Frame frame : {Tau2Frame::world, Tau2Frame::body})
     for (const Vec3& drag : {Vec3(0.1, 0.1, 0.15), Vec3(Vec3::Zero())}) {
@@ -300,7 +300,7 @@ TEST(hover_jacobian, MotorLagMakesYawUnstableWithEq26SpinsAndNotWithPhysicalSpin
 }
 
 // ---------------------------------------------------------------------------------------------
-// NOTES.md's data points and the drag crossing, through the command
+// The hover data points and the drag crossing, through the command
 // ---------------------------------------------------------------------------------------------
 
 /// The Routh-Hurwitz boundary of the horizontal channel with isotropic drag gamma (kg/s):
@@ -325,8 +325,8 @@ TEST_F(stability_command, ReproducesTheNotesHoverAbscissaeAndTheDragCrossing) {
   for (const char* f : {"hover.json", "drag_sweep.csv", "drag_crossing.json", "config.ini", "manifest.json"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "run" / f)) << f;
 
-  // NOTES.md: +0.0032 at Gamma = 0, -0.0046 at 0.01 I, -0.075 at diag(0.1, 0.1, 0.1); tolerance:
-  // half a unit of the last digit NOTES.md gives.
+  // Hover data points: +0.0032 at Gamma = 0, -0.0046 at 0.01 I, -0.075 at diag(0.1, 0.1, 0.1); tolerance:
+  // half a unit of the last digit given.
   const Csv d = read_csv(dir_ / "run/drag_sweep.csv");
   std::map<std::string, std::map<std::string, double>> a;  // variant -> gamma -> abscissa
   for (const auto& row : d.rows)
@@ -400,7 +400,7 @@ std::vector<std::string> json_tokens(const std::string& text, const std::string&
   return v;
 }
 
-// The question (NOTES.md: hover stability of the paper's law depends on the drag): does
+// The question whether hover stability of the paper's law depends on the drag: does
 // the damped law remove that dependence? At Gamma = 0 the paper's law is unstable (its horizontal
 // quartic has no s term: Routh-Hurwitz) and the damped law is stable; over the whole drag sweep
 // the damped law stays stable (no crossing) while the paper's law crosses at the Routh-Hurwitz

@@ -43,7 +43,7 @@ double state_error(const LieState<N>& a, const LieState<N>& b) {
 }
 
 // ----------------------------------------------------------------------------------------------
-// Closed form: the torque-free axisymmetric body (lib/include/varp/rigid_body.hpp, NOTES.md).
+// Closed form: the torque-free axisymmetric body (lib/include/varp/loops/rigid_body.hpp, docs/integrators.md).
 // OS4 inertia, |W0| = 2.6 rad/s: over 5 s the body turns ~13 rad, so with psi_max = 1 the chart
 // is re-centred ~13 times; the nutation rate c = P0_z (1/I3 - 1/I1) = -1.2 rad/s.
 

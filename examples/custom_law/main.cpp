@@ -8,10 +8,10 @@
 
 #include "pd_law.hpp"
 #include "varp/sim/catalog.hpp"
-#include "varp/sim/linearize.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/converge/converge.hpp"
 #include "varp/studies/montecarlo/montecarlo.hpp"
+#include "varp/studies/stability/stability.hpp"
 
 namespace {
 
@@ -29,8 +29,11 @@ varp::Config horizontal(const std::string& law) {
 }
 
 void hover_stability(const std::string& law) {
-  const varp::Spectrum s = varp::spectrum(varp::hover_jacobian(horizontal(law)));
-  print(law, "hover_abscissa", s.abscissa);
+  varp::studies::StabilityOptions o;
+  o.analyses = {varp::studies::StabilityAnalysis::hover};
+  o.variants = {{law, law, varp::Tau2Frame::world, false}};  // the law as configured
+  const varp::studies::HoverResult r = varp::studies::hover_analysis(o, horizontal(law));
+  print(law, "hover_abscissa", r.variants.front().spectrum.abscissa);
 }
 
 void convergence(const std::string& law) {

@@ -54,8 +54,8 @@ int montecarlo_command(const Args& args) {
     ctx.resume_in(out);
     const studies::MonteCarloResult r = studies::run_montecarlo(o, cmd.config(), ctx);
     if (ctx.is_root()) {
-      studies::write_montecarlo(r, cmd.run_record(), out);
-      if (!cmd.quiet()) print_summary(r, out);
+      const std::filesystem::path wrote = studies::write_montecarlo(r, cmd.run_record(), out);
+      if (!cmd.quiet()) print_summary(r, wrote);
     }
     ctx.finish();
     return exit_ok;

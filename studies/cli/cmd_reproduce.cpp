@@ -132,20 +132,26 @@ void run_plot(const std::string& script, const std::vector<std::string>& args) {
   }
 }
 
-/// The studies of the report: each a `varp` command line (argv after "varp"), an output
-/// directory under --out, its plotting script (run as `plot DIR`; "" for none) and the options
-/// that --quick replaces or adds to shrink it (each "--name=value": replaces "--name=..." or
-/// "--name VALUE" in args, else is appended). Full sizes fit in a few minutes on 2 cores; --quick
-/// (the report test) in seconds. Adding a study is one entry; report.py gets one section for it.
+/// The studies of the report: each a `varp` command line (argv after "varp") as a user would type
+/// it, an output directory under --out, its plotting script (run as `plot DIR`; "" for none) and
+/// the command line of its --quick variant (empty: the same). Both lines are written out in full,
+/// so what a study's manifest records is what this table says. Full sizes fit in a few minutes on
+/// 2 cores; --quick (the report test) in seconds. Adding a study is one entry; report.py gets one
+/// section for it.
 struct ReproStudy {
-  std::vector<std::string> args;
+  std::vector<std::string> full;
   std::string dir;
   int (*run)(const std::vector<std::string>&);
   std::string plot;
   std::vector<std::string> quick = {};
+  const std::vector<std::string>& args(bool shrunk) const { return shrunk && !quick.empty() ? quick : full; }
 };
 
 const std::vector<ReproStudy>& reproduce_studies() {
+  using V = std::vector<std::string>;
+  const V optimize_quick{"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3",
+                         "--validate=2"};
+  const auto cat = [](V a, const V& b) { a.insert(a.end(), b.begin(), b.end()); return a; };
   static const std::vector<ReproStudy> list{
       {{"converge", "--problem", "rigid-body", "--init.omega=1,0.5,2", "--init.rotvec=0.3,-0.2,0.1",
         "--sim.tf=2"},
@@ -154,50 +160,51 @@ const std::vector<ReproStudy>& reproduce_studies() {
         "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
        "converge-flight", cli::converge_command, "plot_converge.py"},
       {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
-       cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
-      {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
-        "hover,drag"},
-       "stability-soft-gains", cli::stability_command, "plot_stability.py", {"--drag-sweep=0:0.2:11"}},
+       cli::stability_command, "plot_stability.py",
+       {"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt", "--drag-sweep=0:0.2:11"}},
+      {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses", "hover,drag"},
+       "stability-soft-gains", cli::stability_command, "plot_stability.py",
+       {"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
+        "hover,drag", "--drag-sweep=0:0.2:11"}},
       {{"stability", "--scenario", "horizontal", "--analyses", "gains,basin"}, "stability-maps",
        cli::stability_command, "plot_stability.py",
-       {"--x=gains.C1=1:8:4", "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
+       {"stability", "--scenario", "horizontal", "--analyses", "gains,basin", "--x=gains.C1=1:8:4",
+        "--y=gains.C2=0.005:0.05:4", "--tilt=0:80:4", "--omega=0:2:3"}},
       {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
-       cli::montecarlo_command, "plot_montecarlo.py", {"--samples=40"}},
+       cli::montecarlo_command, "plot_montecarlo.py",
+       {"montecarlo", "--scenario", "horizontal-random", "--samples=40"}},
       {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
         "--trajectories"},
-       "compare", cli::compare_command, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
+       "compare", cli::compare_command, "plot_compare.py",
+       {"compare", "--scenarios=horizontal", "--montecarlo=4", "--trajectories"}},
       // Gains optimised over the whole catalog on both plants (docs/studies/optimize.md): the optimum
       // under rotor limits and motor lag against the paper's idealised loop.
       {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
-       "optimize-ideal", cli::optimize_command, "plot_optimize.py",
-       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
+       "optimize-ideal", cli::optimize_command, "plot_optimize.py", cat({"optimize"}, optimize_quick)},
       {{"optimize", "--controller.plant=rotors", "--budget", "600", "--pareto", "5", "--validate", "50"},
        "optimize-rotors", cli::optimize_command, "plot_optimize.py",
-       {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
+       cat({"optimize", "--controller.plant=rotors"}, optimize_quick)},
   };
   return list;
 }
 
-/// args with each "--name=value" of overrides replacing the same option ("--name=..." or
-/// "--name VALUE"), or appended.
-std::vector<std::string> with_overrides(std::vector<std::string> args, const std::vector<std::string>& overrides) {
-  for (const auto& o : overrides) {
-    const std::string name = o.substr(0, o.find('='));
-    bool replaced = false;
-    for (std::size_t i = 0; i < args.size() && !replaced; ++i) {
-      if (args[i].rfind(name + "=", 0) == 0) {
-        args[i] = o;
-        replaced = true;
-      } else if (args[i] == name) {
-        args[i] = o;
-        if (i + 1 < args.size()) args.erase(args.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-        replaced = true;
-      }
-    }
-    if (!replaced) args.push_back(o);
+/// The command line a study's manifest records (cli::invocation) while it runs; the one before
+/// is back when the study returns or throws.
+class ScopedInvocation {
+ public:
+  explicit ScopedInvocation(const std::vector<std::string>& argv) : saved_(cli::invocation()) { set(argv); }
+  ~ScopedInvocation() { set(saved_); }
+  ScopedInvocation(const ScopedInvocation&) = delete;
+  ScopedInvocation& operator=(const ScopedInvocation&) = delete;
+
+ private:
+  static void set(const std::vector<std::string>& argv) {
+    std::vector<const char*> c;
+    for (const auto& x : argv) c.push_back(x.c_str());
+    cli::set_invocation(static_cast<int>(c.size()), c.data());
   }
-  return args;
-}
+  std::vector<std::string> saved_;
+};
 
 /// Fly the chosen scenarios into dir (a varp output, committed when complete): one flight
 /// directory each, summary.csv, summary.md, manifest.json and, with figures, their plots.
@@ -227,25 +234,20 @@ void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunComm
 /// Run study st with `--out dir`. Its manifest records the command a user would type, with
 /// `--out shown` (the directory it ends up in), not the temporary tree it is written in.
 void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::path& shown, bool quiet) {
-  const std::vector<std::string> a = quick ? with_overrides(st.args, st.quick) : st.args;
   const auto command = [&](const fs::path& out) {
-    std::vector<std::string> c = a;
+    std::vector<std::string> c = st.args(quick);
     c.insert(c.end(), {"--out", out.string(), "--quiet"});
     return c;
   };
   const std::vector<std::string> sub = command(dir), user = command(shown);
   if (!quiet) std::cerr << "  varp " << text::shell_join(user) << "\n";
-  const std::vector<std::string> saved = cli::invocation();
-  const auto set = [](const std::vector<std::string>& argv) {
-    std::vector<const char*> c;
-    for (const auto& x : argv) c.push_back(x.c_str());
-    cli::set_invocation(static_cast<int>(c.size()), c.data());
-  };
   std::vector<std::string> argv{"varp"};
   argv.insert(argv.end(), user.begin(), user.end());
-  set(argv);
-  const int rc = st.run({sub.begin() + 1, sub.end()});
-  set(saved);
+  int rc = 0;
+  {
+    const ScopedInvocation as_typed(argv);
+    rc = st.run({sub.begin() + 1, sub.end()});
+  }
   if (rc != cli::exit_ok)
     throw std::runtime_error("the study 'varp " + text::shell_join(user) + "' failed (exit " +
                              std::to_string(rc) + ")");

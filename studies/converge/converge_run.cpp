@@ -239,7 +239,7 @@ ConvergeReference reference_of(const Problem& P, const IntegratorOptions& base, 
   const std::string v8_name = "arkode-v8-expc rtol=1e-13 atol=1e-14";
   if (P.exact) {
     ref.primary_state = *P.exact;
-    ref.primary = "closed form (NOTES.md)";  // the text of reference.json, kept as published
+    ref.primary = "closed form (torque-free axisymmetric body)";
     ref.secondary_state = v8.x;
     ref.secondary = v8_name;
   } else {

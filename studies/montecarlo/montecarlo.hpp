@@ -90,6 +90,8 @@ std::string montecarlo_replay_command(const Config& base, const std::string& see
 const std::vector<std::string>& montecarlo_files();
 
 /// Write them into out (a results directory, replaced as a whole; rank 0 only).
-void write_montecarlo(const MonteCarloResult& r, const engine::RunRecord& run, const std::filesystem::path& out);
+/// Returns the directory written (out without a trailing separator).
+std::filesystem::path write_montecarlo(const MonteCarloResult& r, const engine::RunRecord& run,
+                                       const std::filesystem::path& out);
 
 }  // namespace varp::studies

@@ -99,13 +99,15 @@ const std::vector<std::string>& montecarlo_files() {
   return f;
 }
 
-void write_montecarlo(const MonteCarloResult& r, const engine::RunRecord& run, const std::filesystem::path& out) {
+std::filesystem::path write_montecarlo(const MonteCarloResult& r, const engine::RunRecord& run,
+                                       const std::filesystem::path& out) {
   OutputDir dir(out);
   write_file_atomic(dir.path() / "samples.csv", samples_csv(r));
   write_file_atomic(dir.path() / "summary.json", summary_json(r));
   write_file_atomic(dir.path() / "failures.csv", failures_csv(r));
   engine::write_run_files(dir.path(), run, r.base, montecarlo_files());
   dir.commit();
+  return dir.final_path();
 }
 
 }  // namespace varp::studies
