@@ -19,8 +19,8 @@ struct PdLaw {
   varp::VehicleParams model;
   double kp = 1.0;   // (1/s^2) position stiffness: 1 rad/s natural frequency
   double kd = 1.8;   // (1/s)   position damping: damping ratio 0.9
-  double kR = 64.0;  // (1/s^2) attitude stiffness: 8 rad/s
-  double kW = 14.0;  // (1/s)   attitude damping: damping ratio 0.875
+  double kR = 16.0;  // (1/s^2) attitude stiffness: 4 rad/s
+  double kW = 7.0;   // (1/s)   attitude damping: damping ratio 0.875
 
   varp::LawCommand command(const varp::Mat3& R, const varp::Vec3& W, const varp::Vec3& q, const varp::Vec3& v,
                            const varp::VecN<0>&, const varp::Vec3& q_t, varp::VecN<0>* = nullptr) const {
