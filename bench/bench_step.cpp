@@ -6,7 +6,7 @@
 // One iteration is one step. The state is reset to the initial state every 1000 steps (10 s of
 // flight, during which the drone rotates and every branch taken is the generic one), so the
 // timing is of a representative trajectory rather than of the converged equilibrium; the reset
-// is identical in all three. tests/integrator_test.cpp checks that handwritten and lie-euler
+// is identical in all three. tests/integrators/integrator_test.cpp checks that handwritten and lie-euler
 // compute the same states (to 1e-12 over these 1000 steps).
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 // Empirical order of convergence: the least-squares slope of log(error) against log(step).
-// Shared by the scheme tests (tests/lie_schemes_test.cpp) and the convergence study, so that both
+// Shared by the scheme tests (tests/integrators/lie_schemes_test.cpp) and the convergence study, so that both
 // judge an order the same way.
 #pragma once
 

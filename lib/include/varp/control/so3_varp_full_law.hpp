@@ -22,7 +22,7 @@ namespace varp {
 ///   e' = J_r^-1(e) (W_m - Exp(e)^T W_s)   (so3::dexp_inv),
 /// and W_m as three more: z = (e, W_m). The thrust is eta M g / R33 of the drone's own tilt.
 /// The paper's simplification to eq. (37) is kappa = 0 with the reference started at the drone's
-/// state: then e stays 0, W_m = W and the law is double-varp exactly (tests/laws_test.cpp).
+/// state: then e stays 0, W_m = W and the law is double-varp exactly (tests/control/laws_test.cpp).
 /// e is valid for |e| < pi (the principal Log): invalid_reason stops a flight beyond.
 struct So3VarpFullLaw {
   static constexpr int kExtra = 6;

@@ -11,7 +11,7 @@
 //                      re-initialised.
 //  - arkode-dp5-expc:  the same chart on ARKODE ERKStep with Dormand-Prince 5(4).
 //  - arkode-v8-expc:   the same chart with Fehlberg 13-7-8 (8th order): a high-accuracy reference.
-//    Two ERK details matter for accuracy (both measured, see tests/sundials_test.cpp):
+//    Two ERK details matter for accuracy (both measured, see tests/integrators/sundials_test.cpp):
 //    * at a chart-switch root the crossing step is re-integrated from the last accepted state with
 //      the root as stop time, so the chart is re-centred at an integrated state, not at ARKODE's
 //      Hermite interpolant (degree <= 5: a 1e-8 error per run for v8 at tol 1e-13 otherwise);

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "../bench/handwritten_step.hpp"
+#include "../../bench/handwritten_step.hpp"
 #include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/integrate_const.hpp"
 #include "varp/integrators/steppers/lie_euler.hpp"
