@@ -50,6 +50,29 @@ add_library(varp_warnings INTERFACE)
 target_compile_options(varp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
 
+# Precompiled headers: the standard library and Eigen, parsed once per library instead of once per
+# translation unit (every source reaches Eigen through varp/lie/so3.hpp). Only headers of other
+# projects: they do not change while we work, so editing one of ours never rebuilds a PCH.
+# varp_precompile(<target> [<header>...]) gives <target> these plus the extra headers (gtest,
+# boost::program_options, benchmark) of that target's sources.
+set(VARP_PCH_HEADERS <algorithm> <array> <charconv> <chrono> <cmath> <cstdint> <cstdio> <cstdlib>
+    <cstring> <filesystem> <fstream> <functional> <iostream> <limits> <map> <memory> <optional>
+    <set> <sstream> <stdexcept> <string> <string_view> <utility> <vector> <Eigen/Core> <Eigen/Geometry>
+    <Eigen/Eigenvalues>)
+option(VARP_PCH "Build with precompiled headers" ON)
+function(varp_precompile target)
+  if(VARP_PCH)
+    target_precompile_headers(${target} PRIVATE ${VARP_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+# varp_precompile_like(<target> <from>): <target> reuses the PCH of <from> (same flags and
+# definitions where it matters: GCC refuses a PCH built with others).
+function(varp_precompile_like target from)
+  if(VARP_PCH)
+    target_precompile_headers(${target} REUSE_FROM ${from})
+  endif()
+endfunction()
+
 add_subdirectory(integrators)  # varp::integrators: drivers, steppers, SUNDIALS, the scheme registry
 add_subdirectory(lib)          # varp::model (header-only) and varp::sim
 add_subdirectory(studies)      # varp::studies and the `varp` command

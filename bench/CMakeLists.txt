@@ -6,4 +6,5 @@ endif()
 add_executable(varp_bench ${VARP_BENCH_SOURCES})
 target_link_libraries(varp_bench PRIVATE varp_cli benchmark::benchmark benchmark::benchmark_main
                       varp_warnings)
+varp_precompile(varp_bench <benchmark/benchmark.h>)
 set_target_properties(varp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -14,6 +14,7 @@ varp_header_folder(studies ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads Boost::program_options
                       PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+varp_precompile(varp_studies <boost/program_options.hpp>)
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
@@ -25,7 +26,12 @@ add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
 target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)
 target_compile_definitions(varp_cli PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+varp_precompile_like(varp_cli varp_studies)
 
 add_executable(varp cli/main.cpp)
 target_link_libraries(varp PRIVATE varp_cli varp_warnings)
+# The definitions of varp_studies, so that main.cpp can reuse its PCH (GCC refuses a PCH built
+# with a macro the user lacks).
+target_compile_definitions(varp PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+varp_precompile_like(varp varp_studies)
 set_target_properties(varp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

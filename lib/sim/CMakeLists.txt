@@ -9,3 +9,4 @@ varp_header_folder(sim ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(varp_sim PUBLIC $<BUILD_INTERFACE:${VARP_BUILD_INCLUDE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(varp_sim PUBLIC varp::integrators PRIVATE $<BUILD_INTERFACE:varp_warnings>)
+varp_precompile(varp_sim)
