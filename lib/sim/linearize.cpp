@@ -1,6 +1,5 @@
 #include "varp/sim/linearize.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -8,6 +7,10 @@
 
 #include "varp/sim/flight.hpp"
 #include "varp/sim/system.hpp"
+
+// The one copy of the eigenvalue solver (linearize.hpp).
+template Eigen::EigenSolver<Eigen::MatrixXd>& Eigen::EigenSolver<Eigen::MatrixXd>::compute(
+    const Eigen::EigenBase<Eigen::MatrixXd>&, bool);
 
 namespace varp {
 

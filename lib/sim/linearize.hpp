@@ -13,12 +13,19 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <complex>
 #include <string>
 #include <vector>
 
 #include "varp/sim/config.hpp"
 #include "varp/model/quadcopter_state.hpp"
+
+// The eigenvalue solver of dynamic matrices (its compute(), where the QR iterations and the
+// eigenvectors are) is compiled once, in linearize.cpp: spectrum() and any other user (tests)
+// call that copy instead of compiling their own, which at -O3 costs a translation unit ~15 s.
+extern template Eigen::EigenSolver<Eigen::MatrixXd>& Eigen::EigenSolver<Eigen::MatrixXd>::compute(
+    const Eigen::EigenBase<Eigen::MatrixXd>&, bool);
 
 namespace varp {
 
