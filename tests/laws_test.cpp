@@ -69,8 +69,8 @@ TEST(LawDoubleVarp, TheIdealPlantIsDoubleVarpLoopBitForBit) {
       auto xs = sys.initial(initial_state(c));
       ASSERT_TRUE(sys.exact_model);
       IntegratorOptions o = integrator_options(c.sim);
-      run_scheme("rkmk4", ref, xr, 0.0, c.sim.tf, o, NullObserver{});
-      run_scheme("rkmk4", sys, xs, 0.0, c.sim.tf, o, NullObserver{});
+      run_scheme<Rkmk4>(ref, xr, 0.0, c.sim.tf, o, NullObserver{});
+      run_scheme<Rkmk4>(sys, xs, 0.0, c.sim.tf, o, NullObserver{});
       EXPECT_EQ(xr.R, xs.R) << name;
       EXPECT_EQ(xr.x, xs.x) << name;
     }

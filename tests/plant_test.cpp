@@ -416,25 +416,24 @@ TEST(RotorMotors, PhysicalSpinHdotIsTheMotorsRateToRoundOff) {
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::physical;
   c.vehicle.motor_tau = 0.05;
-  const double worst = visit_law_system(c, make_double_varp_law(c), [&](auto& sys, const auto& x0) {
-    double w = 0.0;
-    for (int k = 0; k < 50; ++k) {
-      auto x = x0;
-      x.R = so3::Exp(Vec3(0.02 * k, -0.01 * k, 0.03 * k)) * x0.R;
-      x.x.template segment<3>(0) += Vec3(0.01 * k, -0.02 * k, 0.015 * k);      // body rates
-      if constexpr (std::decay_t<decltype(x)>::kDim >= 13)
-        x.x.template tail<4>() += Vec4(2.0 * k, -1.5 * k, 1.0 * k, -0.5 * k);  // lagging motors
-      typename std::decay_t<decltype(sys)>::deriv_type d;
-      sys(x, 0.0, d);
-      ReportMemory mem;
-      const StepOutputs o = sys.outputs(x, 0.0, mem);
-      const Vec4 wdot = d.x.template tail<4>();
-      const double h_rate = std::fabs(rotor_momentum(sys.vehicle, wdot).z());
-      const double scale = sys.vehicle.JR * o.w.cwiseAbs().sum() / sys.vehicle.motor_tau;
-      w = std::max(w, std::fabs(o.hdot_torque - h_rate) / scale);
-    }
-    return w;
-  });
+  // The loop of this configuration (rotors, motor_tau > 0), built as make_system builds it.
+  const RotorLoop<VarpLaw, true> sys = make_rotor_loop<VarpLaw, true>(c, make_double_varp_law(c));
+  const auto x0 = sys.initial(initial_state(c));
+  double worst = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    auto x = x0;
+    x.R = so3::Exp(Vec3(0.02 * k, -0.01 * k, 0.03 * k)) * x0.R;
+    x.x.segment<3>(0) += Vec3(0.01 * k, -0.02 * k, 0.015 * k);      // body rates
+    x.x.tail<4>() += Vec4(2.0 * k, -1.5 * k, 1.0 * k, -0.5 * k);  // lagging motors
+    RotorLoop<VarpLaw, true>::deriv_type d;
+    sys(x, 0.0, d);
+    ReportMemory mem;
+    const StepOutputs o = sys.outputs(x, 0.0, mem);
+    const Vec4 wdot = d.x.tail<4>();
+    const double h_rate = std::fabs(rotor_momentum(sys.vehicle, wdot).z());
+    const double scale = sys.vehicle.JR * o.w.cwiseAbs().sum() / sys.vehicle.motor_tau;
+    worst = std::max(worst, std::fabs(o.hdot_torque - h_rate) / scale);
+  }
   EXPECT_LT(worst, 1e-13);
 }
 

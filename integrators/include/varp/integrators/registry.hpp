@@ -147,6 +147,14 @@ IntegratorStats run_scheme(std::string_view name, Sys& sys, typename Sys::state_
   return stats;
 }
 
+/// Scheme S (a type of `Schemes`) on sys: what run_scheme(S::name, ...) runs, for code that names
+/// its scheme at compile time and so needs that scheme alone compiled, not the whole list.
+template <class S, class Sys, class Obs>
+IntegratorStats run_scheme(Sys& sys, typename Sys::state_type& x, double t0, double tf, const IntegratorOptions& o,
+                           Obs&& obs) {
+  return detail::run_one<S>(sys, x, t0, tf, o, obs);
+}
+
 /// run_scheme with a type-erased observer: one instantiation per system serves every observer.
 template <class Sys>
 IntegratorStats integrate(std::string_view name, Sys& sys, typename Sys::state_type& x, double t0, double tf,
