@@ -18,13 +18,15 @@ varp_test_usage(varp_test_pch)
 varp_precompile(varp_test_pch <gtest/gtest.h> <regex>)
 
 # varp_add_test(<name> <source>...): a GoogleTest executable registered with ctest, one ctest
-# entry per test case.
+# entry per test case. The test cases are listed when ctest runs (PRE_TEST), not after every link,
+# so that a rebuild that relinks every test does not also run each of them.
 function(varp_add_test name)
   add_executable(${name} ${ARGN})
   varp_test_usage(${name})
   varp_precompile_like(${name} varp_test_pch)
   add_dependencies(${name} varp)
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
+                       PROPERTIES TIMEOUT 600)
 endfunction()
 
 # One test executable per *_test.cpp, named after the file, wherever it sits under tests/ (the
