@@ -73,6 +73,20 @@ function(varp_precompile_like target from)
   endif()
 endfunction()
 
+# Unity groups: the small sources of one concept compile as one translation unit, so the inline
+# code they share (strings, streams, Eigen, Config) is optimised once, not once per file.
+# varp_unity_group(<target> <group> <source>...) puts the sources (relative to the calling
+# folder) in one group; sources in no group compile alone (the heavy ones, which instantiate the
+# schemes, and new files until someone groups them). Sources of a group must not define the same
+# name in an anonymous namespace. VARP_UNITY=OFF compiles every file alone.
+option(VARP_UNITY "Compile the sources of a unity group as one translation unit" ON)
+function(varp_unity_group target group)
+  if(VARP_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+    set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP ${group})
+  endif()
+endfunction()
+
 add_subdirectory(integrators)  # varp::integrators: drivers, steppers, SUNDIALS, the scheme registry
 add_subdirectory(lib)          # varp::model (header-only) and varp::sim
 add_subdirectory(studies)      # varp::studies and the `varp` command

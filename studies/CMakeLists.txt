@@ -15,6 +15,12 @@ target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Thread
                       PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 varp_precompile(varp_studies <boost/program_options.hpp>)
+varp_unity_group(varp_studies engine engine/context.cpp engine/output_dir.cpp engine/parallel.cpp
+                 engine/run_record.cpp)
+varp_unity_group(varp_studies cli_options cli/command.cpp cli/study_options.cpp)
+varp_unity_group(varp_studies converge converge/converge_orders.cpp converge/converge_run.cpp
+                 converge/converge_write.cpp)
+varp_unity_group(varp_studies montecarlo montecarlo/montecarlo_run.cpp montecarlo/montecarlo_write.cpp)
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)

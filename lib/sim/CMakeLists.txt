@@ -10,3 +10,7 @@ target_include_directories(varp_sim PUBLIC $<BUILD_INTERFACE:${VARP_BUILD_INCLUD
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(varp_sim PUBLIC varp::integrators PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 varp_precompile(varp_sim)
+# law_<name>.cpp and linearize.cpp stay alone: each instantiates the schemes (the eigen solver) for
+# its types, the heavy translation units that a build runs in parallel.
+varp_unity_group(varp_sim sim_text catalog.cpp files.cpp ini.cpp json_writer.cpp number_text.cpp)
+varp_unity_group(varp_sim sim_flight flight.cpp laws.cpp summary.cpp summary_json.cpp trajectory_csv.cpp)
