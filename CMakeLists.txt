@@ -50,6 +50,43 @@ add_library(varp_warnings INTERFACE)
 target_compile_options(varp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
 
+# Precompiled headers: the standard library and Eigen, parsed once per library instead of once per
+# translation unit (every source reaches Eigen through varp/lie/so3.hpp). Only headers of other
+# projects: they do not change while we work, so editing one of ours never rebuilds a PCH.
+# varp_precompile(<target> [<header>...]) gives <target> these plus the extra headers (gtest,
+# boost::program_options, benchmark) of that target's sources.
+set(VARP_PCH_HEADERS <algorithm> <array> <charconv> <chrono> <cmath> <cstdint> <cstdio> <cstdlib>
+    <cstring> <filesystem> <fstream> <functional> <iostream> <limits> <map> <memory> <optional>
+    <set> <sstream> <stdexcept> <string> <string_view> <utility> <vector> <Eigen/Core> <Eigen/Geometry>
+    <Eigen/Eigenvalues>)
+option(VARP_PCH "Build with precompiled headers" ON)
+function(varp_precompile target)
+  if(VARP_PCH)
+    target_precompile_headers(${target} PRIVATE ${VARP_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+# varp_precompile_like(<target> <from>): <target> reuses the PCH of <from> (same flags and
+# definitions where it matters: GCC refuses a PCH built with others).
+function(varp_precompile_like target from)
+  if(VARP_PCH)
+    target_precompile_headers(${target} REUSE_FROM ${from})
+  endif()
+endfunction()
+
+# Unity groups: the small sources of one concept compile as one translation unit, so the inline
+# code they share (strings, streams, Eigen, Config) is optimised once, not once per file.
+# varp_unity_group(<target> <group> <source>...) puts the sources (relative to the calling
+# folder) in one group; sources in no group compile alone (the heavy ones, which instantiate the
+# schemes, and new files until someone groups them). Sources of a group must not define the same
+# name in an anonymous namespace. VARP_UNITY=OFF compiles every file alone.
+option(VARP_UNITY "Compile the sources of a unity group as one translation unit" ON)
+function(varp_unity_group target group)
+  if(VARP_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+    set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP ${group})
+  endif()
+endfunction()
+
 add_subdirectory(integrators)  # varp::integrators: drivers, steppers, SUNDIALS, the scheme registry
 add_subdirectory(lib)          # varp::model (header-only) and varp::sim
 add_subdirectory(studies)      # varp::studies and the `varp` command
