@@ -397,6 +397,23 @@ TEST(IntegrateConst, RejectsInvalidStep) {
   EXPECT_TRUE(st.t.empty());
 }
 
+// A step count that does not fit a size_t is refused with std::overflow_error before any step
+// (converting it to an integer would be undefined behaviour): 2^64 ~ 1.8e19 is the bound, so 1e19
+// steps fit and 2e19 do not; an infinite or NaN span does not either.
+TEST(IntegrateConst, RefusesAStepCountThatDoesNotFit) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_GT(steps_for_span(1e19, 1.0), std::size_t{9'999'000'000'000'000'000u});
+  for (double span : {2e19, 1e300, inf, nan})
+    EXPECT_THROW(steps_for_span(span, 1.0), std::overflow_error) << "span " << span;
+  PlainSystem sys;
+  RecordingStepper st;
+  LieState<1> x;
+  EXPECT_THROW(integrate_const(st, sys, x, 0.0, 1e300, 0.01), std::overflow_error);
+  EXPECT_THROW(integrate_const(st, sys, x, 0.0, inf, 0.01), std::overflow_error);
+  EXPECT_TRUE(st.t.empty());
+}
+
 // ----------------------------------------------------------------------------------------------
 // The benchmark baseline computes the same thing.
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -22,9 +23,17 @@ struct IntegrateResult {
 };
 
 /// Number of equal steps of at most dt that cover a span (robust to a span that is a multiple of
-/// dt up to round-off).
+/// dt up to round-off). Throws std::overflow_error when that number does not fit a std::size_t
+/// (or is not a number): converting such a double to an integer is undefined behaviour.
 inline std::size_t steps_for_span(double span, double dt) {
+  static_assert(sizeof(std::size_t) == 8, "the limit below is 2^64");
   const double n = std::ceil(span / dt * (1.0 - 1e-12));
+  if (!(n < 0x1p64)) {  // 2^64 is exact as a double; every double below it converts (NaN fails)
+    std::ostringstream msg;
+    msg << "steps_for_span: a span of " << span << " s in steps of at most " << dt << " s takes " << n
+        << " steps, more than a size_t holds";
+    throw std::overflow_error(msg.str());
+  }
   return static_cast<std::size_t>(std::max(1.0, n));
 }
 
