@@ -85,6 +85,11 @@ class VarpCommandTest : public ::testing::Test {
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.out = read_file(dir_ / "stdout.txt");
     r.err = read_file(dir_ / "stderr.txt");
+    // In the sanitizer build a report from the command fails the test whatever it expects of the
+    // exit code: a refused input exits non-zero too, so the code alone would not show it.
+    EXPECT_TRUE(r.err.find("Sanitizer:") == std::string::npos &&
+                r.err.find("runtime error:") == std::string::npos)
+        << "varp " << args << ": sanitizer report\n" << r.err;
     return r;
   }
   fs::path path(const std::string& rel) const { return dir_ / rel; }
