@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Install the Debian packages varp needs (only the missing ones; silent when none is missing),
-# then configure and build the Release tree (build/release). Sourced by test.sh and reproduce.sh.
+# then configure and build a tree: `bash scripts/setup.sh [PRESET]`, PRESET one of
+# CMakePresets.json's (default release: build/release). Run by test.sh, reproduce.sh, bench.sh
+# (release) and sanitize.sh (sanitize).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+preset="${1:-release}"
 
 VARP_PACKAGES=(
   g++ cmake ninja-build pkg-config git
@@ -29,7 +32,14 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
+# Wall time of a clean build on 2 cores without ccache (the Sanitize tree is ASan + UBSan at -O1).
+case "$preset" in
+  release) took="about 6 min" ;;
+  sanitize) took="about 15 min" ;;
+  *) took="a few minutes" ;;
+esac
+echo "setup: configuring and building the $preset tree (build/$preset; from clean $took on 2 cores)" >&2
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-if ! cmake --preset release >"$log" 2>&1; then cat "$log" >&2; exit 1; fi
-if ! cmake --build --preset release -j"$(nproc)" >"$log" 2>&1; then cat "$log" >&2; exit 1; fi
+if ! cmake --preset "$preset" >"$log" 2>&1; then cat "$log" >&2; exit 1; fi
+if ! cmake --build --preset "$preset" -j"$(nproc)" >"$log" 2>&1; then cat "$log" >&2; exit 1; fi
