@@ -3,7 +3,7 @@
 // reproduce_studies() (convergence, stability, Monte Carlo, controller comparison) into
 // OUT/<study>/, each with its figures (studies/plots/<plot>.py); and the report OUT/README.md
 // (studies/plots/report.py). --quick shrinks the studies (the report test). Everything is built
-// under temporary names and renamed into place when complete.
+// in a temporary tree beside OUT and moved into OUT when complete (see run_reproduce).
 #include "reproduce.hpp"
 
 #include <cmath>
@@ -40,12 +40,22 @@ struct Row {
   Scenario sc;
   Config cfg;
   Summary s;
+  // The same flight with eq. (26)'s spin signs as written (vehicle.rotor_spin = paper): on the ideal
+  // plant the same trajectory, with the h x W and hdot terms of eq. (69)'s reported torque flipped.
+  Summary eq26;
 };
+
+/// cfg with vehicle.rotor_spin = paper (eq. 26 as written).
+Config with_eq26_spins(Config cfg) {
+  cfg.vehicle.rotor_spin = RotorSpin::paper;
+  return cfg;
+}
 
 std::string summary_csv(const std::vector<Row>& rows) {
   std::string out =
       "scenario,figure,status,time_to_target_s,first_arrival_s,final_distance_m,max_tilt_deg,"
-      "peak_effort,integrated_effort,min_rpm,max_rpm,realizable,targets_reached,targets,tf_s\n";
+      "peak_effort,integrated_effort,min_rpm,max_rpm,realizable,targets_reached,targets,tf_s,"
+      "peak_effort_eq26,integrated_effort_eq26,min_rpm_eq26,max_rpm_eq26\n";
   for (const auto& r : rows) {
     const auto opt = [](const std::optional<double>& x) { return x ? csv_number(*x) : std::string(); };
     out += r.sc.name + "," + r.sc.figure + "," + to_string(r.s.status) + "," + opt(r.s.time_to_target) +
@@ -54,7 +64,10 @@ std::string summary_csv(const std::vector<Row>& rows) {
            csv_number(r.s.integrated_effort) + "," + csv_number(rad_to_rpm(r.s.min_rotor_speed)) + "," +
            csv_number(rad_to_rpm(r.s.max_rotor_speed)) + "," + (r.s.realizable ? "true" : "false") +
            "," + std::to_string(r.s.targets_reached) + "," +
-           std::to_string(r.cfg.target.list.size() + 1) + "," + csv_number(r.cfg.sim.tf) + "\n";
+           std::to_string(r.cfg.target.list.size() + 1) + "," + csv_number(r.cfg.sim.tf) + "," +
+           csv_number(r.eq26.peak_effort) + "," + csv_number(r.eq26.integrated_effort) + "," +
+           csv_number(rad_to_rpm(r.eq26.min_rotor_speed)) + "," +
+           csv_number(rad_to_rpm(r.eq26.max_rotor_speed)) + "\n";
   }
   return out;
 }
@@ -71,6 +84,19 @@ std::string summary_md(const std::vector<Row>& rows) {
            num(r.s.peak_effort, 3) + " | " + num(rad_to_rpm(r.s.min_rotor_speed), 4) + " - " +
            num(rad_to_rpm(r.s.max_rotor_speed), 4) + " | " + (r.s.realizable ? "yes" : "**no**") +
            " |\n";
+  }
+  out +=
+      "\nUnder eq. (26)'s spin signs as written (`vehicle.rotor_spin = paper`; the rows above use the "
+      "physical pairing, the default): the same flights, with the reported torque of eq. (69) "
+      "changed in its `h x W` and `hdot` terms.\n\n"
+      "| scenario | peak effort (rad/s^2), physical / paper | integrated effort (rad/s), physical / "
+      "paper | rotor speed (rpm), physical | rotor speed (rpm), paper |\n|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out += "| " + r.sc.name + " | " + num(r.s.peak_effort, 4) + " / " + num(r.eq26.peak_effort, 4) +
+           " | " + num(r.s.integrated_effort, 4) + " / " + num(r.eq26.integrated_effort, 4) + " | " +
+           num(rad_to_rpm(r.s.min_rotor_speed), 5) + " - " + num(rad_to_rpm(r.s.max_rotor_speed), 5) +
+           " | " + num(rad_to_rpm(r.eq26.min_rotor_speed), 5) + " - " +
+           num(rad_to_rpm(r.eq26.max_rotor_speed), 5) + " |\n";
   }
   return out;
 }
@@ -134,16 +160,14 @@ const std::vector<ReproStudy>& reproduce_studies() {
       {{"montecarlo", "--scenario", "horizontal-random", "--samples", "1000"}, "montecarlo",
        run_montecarlo, "plot_montecarlo.py", {"--samples=40"}},
       {{"compare", "--scenarios", "horizontal,vertical-random,impulse-single", "--montecarlo", "20",
-        "--vehicle.rotor_spin=physical", "--trajectories"},
+        "--trajectories"},
        "compare", run_compare, "plot_compare.py", {"--scenarios=horizontal", "--montecarlo=4"}},
       // Gains optimised over the whole catalog on both plants (README "Optimisation"): the optimum
-      // under rotor limits and motor lag (physical spins: eq. 26's make yaw unstable with lag)
-      // against the paper's idealised loop.
+      // under rotor limits and motor lag against the paper's idealised loop.
       {{"optimize", "--budget", "600", "--pareto", "5", "--validate", "50"},
        "optimize-ideal", run_optimize, "plot_optimize.py",
        {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
-      {{"optimize", "--controller.plant=rotors", "--vehicle.rotor_spin=physical", "--budget", "600", "--pareto",
-        "5", "--validate", "50"},
+      {{"optimize", "--controller.plant=rotors", "--budget", "600", "--pareto", "5", "--validate", "50"},
        "optimize-rotors", run_optimize, "plot_optimize.py",
        {"--scenarios=horizontal", "--budget=6", "--pareto=2", "--pareto-budget=3", "--validate=2"}},
   };
@@ -171,8 +195,76 @@ std::vector<std::string> with_overrides(std::vector<std::string> args, const std
   return args;
 }
 
+/// Fly the chosen scenarios into dir (a varp output, committed when complete): one flight
+/// directory each, summary.csv, summary.md, manifest.json and, with figures, their plots.
+void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunCommand& cmd, bool figures) {
+  OutputDir paper(dir);
+  const auto cf = cmd.config_file();
+  for (auto& r : rows) {
+    r.s = write_flight(paper.path() / r.sc.name, r.cfg, "reproduce", cf ? cf->string() : std::string());
+    r.eq26 = run_flight(with_eq26_spins(r.cfg));
+    if (!cmd.quiet())
+      std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
+                << num(r.s.time_to_target) << "\n";
+  }
+  write_file_atomic(paper.path() / "summary.csv", summary_csv(rows));
+  write_file_atomic(paper.path() / "summary.md", summary_md(rows));
+  JsonWriter j;
+  j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
+  j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
+  j.key("scenarios").begin_array(true);
+  for (const auto& r : rows) j.value(r.sc.name);
+  j.end_array().end_object();
+  write_file_atomic(paper.path() / "manifest.json", j.str());
+  if (figures) run_plot("plot_flight.py", {"--all", paper.path().string()});
+  paper.commit();
+}
+
+/// Run study st with `--out dir`. Its manifest records the command a user would type, with
+/// `--out shown` (the directory it ends up in), not the temporary tree it is written in.
+void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::path& shown, bool quiet) {
+  const std::vector<std::string> a = quick ? with_overrides(st.args, st.quick) : st.args;
+  const auto command = [&](const fs::path& out) {
+    std::vector<std::string> c = a;
+    c.insert(c.end(), {"--out", out.string(), "--quiet"});
+    return c;
+  };
+  const std::vector<std::string> sub = command(dir), user = command(shown);
+  if (!quiet) std::cerr << "  varp " << cli::shell_join(user) << "\n";
+  const std::vector<std::string> saved = cli::invocation();
+  const auto set = [](const std::vector<std::string>& argv) {
+    std::vector<const char*> c;
+    for (const auto& x : argv) c.push_back(x.c_str());
+    cli::set_invocation(static_cast<int>(c.size()), c.data());
+  };
+  std::vector<std::string> argv{"varp"};
+  argv.insert(argv.end(), user.begin(), user.end());
+  set(argv);
+  const int rc = st.run({sub.begin() + 1, sub.end()});
+  set(saved);
+  if (rc != cli::exit_ok)
+    throw std::runtime_error("the study 'varp " + cli::shell_join(user) + "' failed (exit " +
+                             std::to_string(rc) + ")");
+}
+
+/// Refuse, before any flight, an entry of out that the run would have to replace but must not (a
+/// file or a directory that is not a varp output where an output directory goes).
+void check_entries(const fs::path& out, bool studies) {
+  OutputDir::check(out / "paper");
+  if (studies)
+    for (const auto& st : reproduce_studies()) OutputDir::check(out / st.dir);
+}
+
 }  // namespace
 
+// What a run guarantees: OUT is updated as a whole. Everything (OUT/paper, every study directory,
+// the figures, OUT/README.md) is built in one temporary tree beside OUT (OutputTree,
+// `OUT.tmp-<pid>`) and only moved into OUT once complete, entry by entry, each by a rename. So a
+// run that fails, or is killed (even by SIGKILL) before that last step, leaves OUT exactly as it
+// was; one killed during the renames (microseconds) is finished by the next run, which also
+// removes the temporary tree a killed run left. Entries of OUT that the run does not write (OUT/bench
+// from scripts/bench.sh, study directories under --no-studies) stay as they are, and the report
+// sees them. A killed run's studies are not resumed: their logs lived in its temporary tree.
 int run_reproduce(const std::vector<std::string>& args) {
   return cli::guarded("reproduce", [&]() -> int {
     cli::RunCommand cmd("reproduce", "[--out DIR] [options]",
@@ -181,7 +273,9 @@ int run_reproduce(const std::vector<std::string>& args) {
                         "DIR/paper/summary.csv and DIR/paper/summary.md; then the studies (convergence, "
                         "stability,\nMonte Carlo, controller comparison) into DIR/<study>/, their figures, "
                         "and the report DIR/README.md.\nParameter flags and --config apply to every "
-                        "scenario, after its own defaults.");
+                        "scenario, after its own defaults. DIR is updated as a whole: everything\nis "
+                        "built beside it (DIR.tmp-<pid>) and moved in at the end; other entries of DIR "
+                        "are kept.");
     cmd.own_options().add_options()
         ("scenarios", cli::po::value<std::string>(),
          "comma-separated subset of the catalog (default: all, in the paper's order)")
@@ -209,65 +303,30 @@ int run_reproduce(const std::vector<std::string>& args) {
     // Configure and validate everything before writing anything.
     std::vector<Row> rows;
     for (const auto& sc : chosen) {
-      Row r{sc, Config{}, Summary{}};
+      Row r{sc, Config{}, Summary{}, Summary{}};
       apply_scenario(r.cfg, sc.name);
       cli::apply_overrides(r.cfg, cmd.vm());
       validate(r.cfg);
       rows.push_back(std::move(r));
     }
-
-    fs::create_directories(out);
-    OutputDir paper(out / "paper");
-    const auto cf = cmd.config_file();
-    for (auto& r : rows) {
-      r.s = write_flight(paper.path() / r.sc.name, r.cfg, "reproduce", cf ? cf->string() : std::string());
-      if (!cmd.quiet())
-        std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
-                  << num(r.s.time_to_target) << "\n";
-    }
-    write_file_atomic(paper.path() / "summary.csv", summary_csv(rows));
-    write_file_atomic(paper.path() / "summary.md", summary_md(rows));
-    {
-      JsonWriter j;
-      j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
-      j.key("command").value(cli::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
-      j.key("scenarios").begin_array(true);
-      for (const auto& r : rows) j.value(r.sc.name);
-      j.end_array().end_object();
-      write_file_atomic(paper.path() / "manifest.json", j.str());
-    }
     const bool figures = !cmd.vm()["no-figures"].as<bool>();
-    if (figures) run_plot("plot_flight.py", {"--all", paper.path().string()});
-    paper.commit();
+    const bool studies = !cmd.vm()["no-studies"].as<bool>();
+    const bool quick = cmd.vm()["quick"].as<bool>();
 
-    if (!cmd.vm()["no-studies"].as<bool>()) {
-      const bool quick = cmd.vm()["quick"].as<bool>();
+    OutputTree tree(out);
+    check_entries(tree.final_path(), studies);
+    write_paper(tree.path() / "paper", rows, cmd, figures);
+    if (studies) {
       for (const auto& st : reproduce_studies()) {
-        std::vector<std::string> a = quick ? with_overrides(st.args, st.quick) : st.args;
-        a.push_back("--out");
-        a.push_back((out / st.dir).string());
-        a.push_back("--quiet");
-        if (!cmd.quiet()) std::cerr << "  varp " << cli::shell_join(a) << "\n";
-        const std::vector<std::string> sub(a.begin() + 1, a.end());
-        // The study's manifest records its own command line, not reproduce's.
-        const std::vector<std::string> saved = cli::invocation();
-        std::vector<std::string> argv_s{"varp"};
-        argv_s.insert(argv_s.end(), a.begin(), a.end());
-        std::vector<const char*> argv_c;
-        for (const auto& x : argv_s) argv_c.push_back(x.c_str());
-        cli::set_invocation(static_cast<int>(argv_c.size()), argv_c.data());
-        const int rc = st.run(sub);
-        {
-          std::vector<const char*> back;
-          for (const auto& x : saved) back.push_back(x.c_str());
-          cli::set_invocation(static_cast<int>(back.size()), back.data());
-        }
-        if (rc != cli::exit_ok)
-          throw std::runtime_error("the study 'varp " + cli::shell_join(a) + "' failed (exit " + std::to_string(rc) + ")");
-        if (figures && !st.plot.empty()) run_plot(st.plot, {(out / st.dir).string()});
+        run_study(st, quick, tree.path() / st.dir, out / st.dir, cmd.quiet());
+        if (figures && !st.plot.empty()) run_plot(st.plot, {(tree.path() / st.dir).string()});
       }
     }
-    if (figures) run_plot("report.py", {out.string()});
+    if (figures) {
+      tree.link_other_entries();  // the report covers OUT as it will be, bench/ included
+      run_plot("report.py", {tree.path().string()});
+    }
+    tree.commit();
 
     int failed = 0;
     for (const auto& r : rows) failed += r.s.status != FlightStatus::ok;

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -51,11 +53,12 @@ CommonStudyOptions read_common_options(const po::variables_map& vm) {
 std::size_t read_samples(const po::variables_map& vm) {
   const std::size_t n = vm.count("samples") ? vm["samples"].as<std::size_t>() : 0;
   if (n == 0) throw ConfigError("--samples: must be at least 1, got 0");
-  // program_options reads "-5" as 2^64 - 5 for an unsigned option: refuse absurd counts.
+  // Negative counts are refused when the command line is read (cli::RunCommand::parse); refuse
+  // absurd ones here.
   constexpr std::size_t kMaxSamples = 1000000000;
   if (n > kMaxSamples)
     throw ConfigError("--samples: must be between 1 and " + std::to_string(kMaxSamples) + ", got " +
-                      (n > (std::size_t(1) << 63) ? "a negative number" : std::to_string(n)));
+                      std::to_string(n));
   return n;
 }
 
@@ -279,30 +282,33 @@ Evaluator::Evaluator(std::string study, fs::path out, std::string fingerprint, i
   if (!out_.empty() && !out_.has_filename()) out_ = out_.parent_path();  // "dir/" -> "dir", as OutputDir
   partial_ = out_;
   partial_ += ".partial";
-  std::string error;
-  if (is_root()) {
-    try {
-      const fs::path fp = partial_ / "fingerprint";
-      std::error_code ec;
-      if (fs::exists(fp, ec)) {
-        if (read_text(fp) != fingerprint)
-          error = "--out: '" + partial_.string() + "' holds an interrupted " + study_ +
-                  " run with a different configuration; rerun with the same options to resume it, "
-                  "or remove it to start afresh";
-      } else {
-        fs::create_directories(partial_, ec);
-        if (ec) {
-          error = "--out: cannot create '" + partial_.string() + "': " + ec.message();
-        } else {
-          write_file_atomic(fp, fingerprint);
-        }
-      }
-    } catch (const std::exception& e) {
-      error = std::string("--out: ") + e.what();
-    }
-  }
+  // Rank 0's verdict, shared by every rank: "" (go on), "C" + a configuration error (the
+  // directory cannot be used: exit 2) or "W" + a write error (exit 1).
+  std::string error = is_root() ? open_partial(fingerprint) : std::string();
   error = agree_on_error(error);
-  if (!error.empty()) throw ConfigError(error);
+  if (error.empty()) return;
+  if (error[0] == 'C') throw ConfigError(error.substr(1));
+  throw std::runtime_error(error.substr(1));
+}
+
+std::string Evaluator::open_partial(const std::string& fingerprint) const {
+  const fs::path fp = partial_ / "fingerprint";
+  std::error_code ec;
+  if (fs::exists(fp, ec)) {
+    if (read_text(fp) == fingerprint) return {};
+    return "C--out: '" + partial_.string() + "' holds an interrupted " + study_ +
+           " run with a different configuration; rerun with the same options to resume it, "
+           "or remove it to start afresh";
+  }
+  const bool created = fs::create_directories(partial_, ec);
+  if (ec) return "C--out: cannot create '" + partial_.string() + "': " + ec.message();
+  try {
+    write_file_atomic(fp, fingerprint);
+  } catch (const std::exception& e) {
+    if (created) fs::remove_all(partial_, ec);  // nothing to resume from
+    return std::string("W") + e.what();
+  }
+  return {};
 }
 
 std::vector<std::string> Evaluator::run(const std::string& tag, std::size_t n,
@@ -331,7 +337,7 @@ std::vector<std::string> Evaluator::run(const std::string& tag, std::size_t n,
   const fs::path log_path = partial_ / (tag + "-r" + std::to_string(g_rank) + ".log");
   drop_truncated_line(log_path);
   std::FILE* log = std::fopen(log_path.c_str(), "ab");
-  if (!log) abort_all("cannot append to '" + log_path.string() + "'");
+  if (!log) abort_all("cannot append to '" + log_path.string() + "': " + std::strerror(errno));
 
   std::mutex mu;
   std::atomic<std::size_t> done{0};
@@ -343,8 +349,8 @@ std::vector<std::string> Evaluator::run(const std::string& tag, std::size_t n,
     std::string r = row(i);
     std::lock_guard<std::mutex> lock(mu);
     const std::string line = std::to_string(i) + "\t" + r + "\n";
-    std::fputs(line.c_str(), log);
-    std::fflush(log);
+    if (std::fputs(line.c_str(), log) < 0 || std::fflush(log) != 0)
+      throw std::runtime_error("cannot write '" + log_path.string() + "': " + std::strerror(errno));
     my_text += line;
     rows[i] = std::move(r);
     have[i] = 1;
