@@ -1,14 +1,18 @@
 include(GoogleTest)
 
-# Every test carries one ctest label, its layer:
+# Every test carries one ctest label:
 #   unit   the library, integrators, parser and study engine, called in-process;
 #   cli    drives the built `varp` command (includes run_varp.hpp or uses VARP_EXE);
-#   heavy  end-to-end suites too slow for the sanitizer build (VARP_HEAVY_TESTS): the release suite
-#          runs them, `ctest --preset sanitize` (scripts/sanitize.sh) leaves them out.
+#   heavy  end-to-end suites (VARP_HEAVY_TESTS): the golden catalog, the report, and the study
+#          suites that run whole studies through the command. The release suite runs them;
+#          `ctest --preset debug` (scripts/sanitize.sh) leaves them out, as 10-30 times slower
+#          under the sanitizers they would not fit CI's time. The sanitizers still see the studies'
+#          code through the in-process tests and cli_test.
 # One label only: gtest_discover_tests cannot pass a list-valued property. The rule is inclusive:
 # a new *_test.cpp is unit or cli by its source, and runs under the sanitizers unless it is added
 # to VARP_HEAVY_TESTS.
-set(VARP_HEAVY_TESTS reproduce_report_test)
+set(VARP_HEAVY_TESTS reproduce_report_test golden_test converge_test stability_test montecarlo_test
+    sweep_test compare_test optimize_test optimize_objective_test)
 
 # Per test case; sanitized code runs 10-30 times slower than Release.
 set(VARP_TEST_TIMEOUT 600)

@@ -215,7 +215,9 @@ TEST_F(optimize_command, BestIniFliesWhatTheSearchRecorded) {
     const std::string s = file("sim-" + sc + "/summary.json");
     EXPECT_EQ(json_number(s, "integrated_effort"), d(f.at("effort"))) << sc;
     EXPECT_EQ(json_number(s, "band_violation"), d(f.at("band_violation"))) << sc;
-    if (f.at("met_target") == "1") EXPECT_EQ(json_number(s, "time_to_target"), d(f.at("time"))) << sc;
+    if (f.at("met_target") == "1") {
+      EXPECT_EQ(json_number(s, "time_to_target"), d(f.at("time"))) << sc;
+    }
   }
   // The validation compares the start and the best on the same held-out flights.
   const auto v = table(file("o/validation.csv"));

@@ -7,8 +7,8 @@
 // replaced by huge, tiny, non-finite, hexadecimal, signed, blank, control, NUL or UTF-8 text, lists
 // with empty items, vectors with 2 or 4 components, impulses with bad fields.
 //
-// Every case must finish (a watchdog aborts with the input after kHangLimit; no case may take more
-// than kCaseLimit) and end in one of:
+// Every case must finish (a watchdog aborts with the input after kHangLimit, a hang) and end in
+// one of:
 //   - accepted: load_ini_text(to_ini(cfg)) reproduces every parameter's canonical text, and a value
 //     given to a number, vector or list parameter has the documented form and canonical text, found
 //     without the parser (each number as strtod reads it, every item and field kept);
@@ -26,8 +26,9 @@
 //             boost syntax error (unknown option, missing argument, repeated option) quoting an
 //             argument; never boost's "the argument ('abc') for option '--x' is invalid".
 // Command-line arguments hold no NUL (argv is C strings); INI text may. A failure prints the seed,
-// the case index and the input. VARP_FUZZ_SEED and VARP_FUZZ_CASES (cases per test) override the
-// defaults for a longer search.
+// the case index and the input. VARP_FUZZ_SEED and VARP_FUZZ_CASES (cases per test, 10,000 by
+// default) override the defaults for a longer search; the sanitizer test preset (CMakePresets.json,
+// `debug`) runs 5,000 per test, 10,000 cases in all, to fit CI's time.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -66,13 +67,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::uint64_t kDefaultSeed = 20250611;
 constexpr std::size_t kDefaultCases = 10000;
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
-constexpr int kSlowdown = 5;  // sanitizers make every case several times slower
-#else
-constexpr int kSlowdown = 1;
-#endif
-constexpr auto kCaseLimit = std::chrono::milliseconds(100 * kSlowdown);
-constexpr auto kHangLimit = std::chrono::seconds(10);
+constexpr auto kHangLimit = std::chrono::seconds(60);  // no case comes near: a hang
 constexpr std::size_t kMaxReported = 10;  // failures printed per test
 
 std::uint64_t env_number(const char* name, std::uint64_t fallback) {
@@ -366,8 +361,9 @@ struct Tally {
   std::chrono::duration<double> slowest{0};
 };
 
-/// Runs check on case make(i) for every i (check returns "" or what is wrong), timing each one; a
-/// case over kCaseLimit is timed twice more before it counts as too slow (the machine may be busy).
+/// Runs check on case make(i) for every i (check returns "" or what is wrong) under the watchdog.
+/// The slowest case is reported, not asserted: speed is for the benchmarks, and a busy machine
+/// (or the sanitizers) would make a time limit fail a correct parser.
 template <class Case>
 void run_cases(const std::string& what, std::uint64_t seed, std::size_t n, Tally& tally,
                const std::function<Case(std::size_t)>& make,
@@ -378,22 +374,11 @@ void run_cases(const std::string& what, std::uint64_t seed, std::size_t n, Tally
   for (std::size_t i = 0; i < n && tally.failures < kMaxReported; ++i) {
     const Case c = make(i);
     const std::string where = what + " case " + std::to_string(i) + " (seed " + std::to_string(seed) + ")";
-    std::string problem;
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      const Tally before = tally;
-      dog.begin(where, describe(c));
-      const auto t0 = Clock::now();
-      problem = check(c);
-      const std::chrono::duration<double> dt = Clock::now() - t0;
-      dog.end();
-      if (attempt == 0) tally.slowest = std::max(tally.slowest, dt);
-      if (dt <= kCaseLimit || !problem.empty()) break;
-      if (attempt == 2)
-        problem = "took " + std::to_string(dt.count() * 1e3) + " ms (limit " +
-                  std::to_string(kCaseLimit.count()) + " ms)";
-      else
-        tally = before;  // counted once, on the last attempt
-    }
+    dog.begin(where, describe(c));
+    const auto t0 = Clock::now();
+    const std::string problem = check(c);
+    tally.slowest = std::max(tally.slowest, std::chrono::duration<double>(Clock::now() - t0));
+    dog.end();
     ++tally.cases;
     if (!problem.empty()) {
       ++tally.failures;

@@ -68,7 +68,7 @@ TEST_F(Verify, TrajectoryHoldsTheAttitudeRowMajorForARotationAboutANonSymmetricA
   const Mat3 R = Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      const std::string name = "R" + std::to_string(i + 1) + std::to_string(j + 1);
+      const std::string name{'R', static_cast<char>('1' + i), static_cast<char>('1' + j)};
       EXPECT_NEAR(std::stod(row0[column(rows[0], name)]), R(i, j), 1e-15) << name;
     }
   // The tilt column is the inclination of that attitude, acos(R33) (Section 3.3).
