@@ -11,11 +11,9 @@ set_target_properties(varp_studies PROPERTIES EXPORT_NAME studies)
 varp_header_folder(studies ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(varp_studies PUBLIC varp::sim NLopt::nlopt Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:varp_warnings>)
-target_compile_definitions(varp_studies PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-varp_precompile(varp_studies <boost/program_options.hpp>)
+varp_precompile(varp_studies)
 varp_unity_group(varp_studies engine engine/context.cpp engine/output_dir.cpp engine/parallel.cpp
                  engine/run_record.cpp)
-varp_unity_group(varp_studies cli_options cli/command.cpp cli/study_options.cpp)
 varp_unity_group(varp_studies converge converge/converge_orders.cpp converge/converge_run.cpp
                  converge/converge_write.cpp)
 varp_unity_group(varp_studies montecarlo montecarlo/montecarlo_run.cpp montecarlo/montecarlo_write.cpp)
@@ -33,12 +31,13 @@ add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
 target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)
 target_compile_definitions(varp_cli PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-varp_precompile_like(varp_cli varp_studies)
+varp_precompile(varp_cli <boost/program_options.hpp>)
+varp_unity_group(varp_cli cli_options cli/command.cpp cli/study_options.cpp)
 
 add_executable(varp cli/main.cpp)
 target_link_libraries(varp PRIVATE varp_cli varp_warnings)
-# The definitions of varp_studies, so that main.cpp can reuse its PCH (GCC refuses a PCH built
+# The definitions of varp_cli, so that main.cpp can reuse its PCH (GCC refuses a PCH built
 # with a macro the user lacks).
 target_compile_definitions(varp PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-varp_precompile_like(varp varp_studies)
+varp_precompile_like(varp varp_cli)
 set_target_properties(varp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
