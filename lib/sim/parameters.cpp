@@ -489,6 +489,8 @@ std::optional<std::pair<double, double>> search(double lo, double hi) { return s
             },                                                                                \
             row_check("model." #FIELD, CHECK, VARP_FIELD(model.FIELD)), std::nullopt}
 
+// The parameter table: one row per parameter, in the order of config.ini. It is longer than a
+// screen because it is a table (about 90 rows of one or two lines), not because it branches.
 std::vector<ParamSpec> build_table() {
   const std::string integrators = joined(integrator_names());
   std::vector<ParamSpec> t{
