@@ -17,6 +17,15 @@ varp_unity_group(varp_studies engine engine/context.cpp engine/output_dir.cpp en
 varp_unity_group(varp_studies converge converge/converge_orders.cpp converge/converge_run.cpp
                  converge/converge_write.cpp)
 varp_unity_group(varp_studies montecarlo montecarlo/montecarlo_run.cpp montecarlo/montecarlo_write.cpp)
+varp_unity_group(varp_studies stability stability/stability_dt.cpp stability/stability_grids.cpp
+                 stability/stability_hover.cpp stability/stability_options.cpp
+                 stability/stability_rows.cpp stability/stability_run.cpp stability/stability_write.cpp)
+varp_unity_group(varp_studies sweep sweep/sweep_design.cpp sweep/sweep_run.cpp sweep/sweep_write.cpp)
+varp_unity_group(varp_studies compare compare/compare_row.cpp compare/compare_run.cpp
+                 compare/compare_write.cpp)
+varp_unity_group(varp_studies optimize optimize/objective.cpp optimize/optimize_run.cpp
+                 optimize/optimize_write.cpp optimize/phase.cpp optimize/scenario_set.cpp
+                 optimize/search.cpp optimize/validation.cpp optimize/variables.cpp)
 if(MPI_CXX_FOUND)
   target_link_libraries(varp_studies PUBLIC MPI::MPI_CXX)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
@@ -33,6 +42,10 @@ target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVA
 target_compile_definitions(varp_cli PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
 varp_precompile(varp_cli <boost/program_options.hpp>)
 varp_unity_group(varp_cli cli_options cli/command.cpp cli/study_options.cpp)
+varp_unity_group(varp_cli cli_flights cli/cmd_simulate.cpp cli/cmd_montecarlo.cpp cli/cmd_sweep.cpp
+                 cli/cmd_compare.cpp)
+varp_unity_group(varp_cli cli_studies cli/cmd_converge.cpp cli/cmd_stability.cpp cli/cmd_optimize.cpp
+                 cli/cmd_reproduce.cpp)
 
 add_executable(varp cli/main.cpp)
 target_link_libraries(varp PRIVATE varp_cli varp_warnings)

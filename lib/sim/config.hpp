@@ -9,9 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "varp/control/se3_gains.hpp"
+#include "varp/control/varp_gains.hpp"
+#include "varp/lie/types.hpp"
 #include "varp/model/disturbance.hpp"
-#include "varp/control/double_varp.hpp"
-#include "varp/control/geometric_se3.hpp"
 #include "varp/model/targets.hpp"
 #include "varp/model/vehicle.hpp"
 

@@ -6,7 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "varp/integrators/registry.hpp"
+#include "varp/integrators/scheme_info.hpp"
+#include "varp/loops/double_varp_loop.hpp"
 #include "varp/sim/system.hpp"
 #include "varp/model/random.hpp"
 

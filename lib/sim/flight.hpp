@@ -11,12 +11,15 @@
 
 #include "varp/sim/config.hpp"
 #include "varp/sim/summary.hpp"
-#include "varp/loops/double_varp_loop.hpp"
 #include "varp/integrators/options.hpp"
-#include "varp/model/quadcopter.hpp"
+#include "varp/lie/types.hpp"
+#include "varp/model/disturbance.hpp"
 #include "varp/model/quadcopter_state.hpp"
+#include "varp/model/targets.hpp"
 
 namespace varp {
+
+struct DoubleVarpLoop;  // varp/loops/double_varp_loop.hpp
 
 /// Everything recorded about one instant of a flight (a trajectory.csv row).
 struct FlightSample {

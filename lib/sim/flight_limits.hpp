@@ -19,8 +19,7 @@
 #include <cmath>
 #include <limits>
 
-#include "varp/lie/so3.hpp"
-#include "varp/model/quadcopter.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 

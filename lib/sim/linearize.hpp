@@ -1,5 +1,6 @@
 // Linearisation of a system on SO(3) x R^N (the System contract of integrators/concepts.hpp) at an
-// equilibrium, by central finite differences in local coordinates, and the spectrum of the result.
+// equilibrium, by central finite differences in local coordinates (lie_jacobian.hpp, which
+// compiles them for a loop type), and the spectrum of the result.
 //
 // Local coordinates at an equilibrium (R*, x*): delta = (dtheta, dx) in R^(3+N) with
 //   R = R* Exp(dtheta),  x = x* + dx.
@@ -31,45 +32,6 @@ namespace varp {
 
 /// Default finite-difference step of lie_jacobian.
 inline constexpr double kJacobianStep = 1e-5;
-
-/// The field of `sys` at time t in local coordinates delta = (dtheta, dx) around `eq`:
-/// F(delta) = (dexp^-1(dtheta) xi, xdot) evaluated at R = R_eq Exp(dtheta), x = x_eq + dx.
-template <class Sys>
-Eigen::VectorXd local_field(const Sys& sys, const typename Sys::state_type& eq, double t,
-                            const Eigen::VectorXd& delta) {
-  constexpr int N = Sys::state_type::kDim;
-  typename Sys::state_type s = eq;
-  const Vec3 dtheta = delta.head<3>();
-  s.R = eq.R * so3::Exp(dtheta);
-  s.x = eq.x + delta.tail<N>();
-  typename Sys::deriv_type d;
-  sys(s, t, d);
-  Eigen::VectorXd F(3 + N);
-  F.head<3>() = so3::dexp_inv(dtheta, d.xi);
-  F.tail<N>() = d.x;
-  return F;
-}
-
-/// Jacobian (3+N) x (3+N) of local_field at delta = 0, by central differences of step h.
-/// `sys` is any System of the concepts.hpp contract (only operator() is used: a discrete update or
-/// an event of the system does not enter the linearisation). Precondition: eq is an equilibrium
-/// (or the result is the Jacobian of the field there, in the same coordinates).
-template <class Sys>
-Eigen::MatrixXd lie_jacobian(const Sys& sys, const typename Sys::state_type& eq, double t = 0.0,
-                             double h = kJacobianStep) {
-  constexpr int n = 3 + Sys::state_type::kDim;
-  Eigen::MatrixXd A(n, n);
-  Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j < n; ++j) {
-    d[j] = h;
-    const Eigen::VectorXd fp = local_field(sys, eq, t, d);
-    d[j] = -h;
-    const Eigen::VectorXd fm = local_field(sys, eq, t, d);
-    d[j] = 0.0;
-    A.col(j) = (fp - fm) / (2.0 * h);
-  }
-  return A;
-}
 
 /// Eigenvalues of a real square matrix (Eigen::EigenSolver), sorted by decreasing real part, then
 /// decreasing imaginary part, the spectral abscissa max Re(lambda) and, if asked for, the

@@ -46,6 +46,10 @@ std::string text_number(double x, int significant) {
   return std::string(buf, r.ptr);
 }
 
+std::string report_number(double x, int significant) {
+  return std::isfinite(x) ? text_number(x, significant) : "n/a";
+}
+
 std::string utc_timestamp() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};

@@ -20,6 +20,8 @@ std::string csv_quote(const std::string& s);
 std::string csv_number(double x);
 /// A number for a message or a summary line: `significant` digits (%g style), "nan", "inf".
 std::string text_number(double x, int significant = 10);
+/// A number for a report table: text_number(x, significant), "n/a" where x is not finite.
+std::string report_number(double x, int significant = 4);
 /// Append csv_number(x) to out (no allocation beyond out's growth).
 void append_csv_number(std::string& out, double x);
 

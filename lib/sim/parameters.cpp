@@ -18,7 +18,7 @@
 #include "varp/sim/laws.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
-#include "varp/integrators/registry.hpp"
+#include "varp/integrators/scheme_info.hpp"
 #include "varp/version.hpp"
 
 namespace varp {

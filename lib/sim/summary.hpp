@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "varp/integrators/options.hpp"
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 #include "varp/sim/flight_limits.hpp"
 
 namespace varp {

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "varp/integrators/options.hpp"
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/sim/summary.hpp"
 
@@ -50,7 +50,7 @@ class System {
   virtual double next_event(double t) const = 0;
   /// The field in local coordinates delta = (dtheta, dx) around eq (linearize.hpp).
   virtual Eigen::VectorXd local_field(const DynamicState& eq, double t, const Eigen::VectorXd& delta) const = 0;
-  /// Its Jacobian at delta = 0 by central differences of step h (linearize.hpp lie_jacobian).
+  /// Its Jacobian at delta = 0 by central differences of step h (lie_jacobian.hpp).
   virtual Eigen::MatrixXd jacobian(const DynamicState& eq, double t, double h) const = 0;
 
   /// The flight of the configuration (run_flight).

@@ -25,6 +25,7 @@
 #include "varp/sim/flight.hpp"
 #include "varp/sim/flight_monitor.hpp"
 #include "varp/sim/laws.hpp"
+#include "varp/sim/lie_jacobian.hpp"
 #include "varp/sim/linearize.hpp"
 #include "varp/sim/system.hpp"
 

@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kSynopsis =
     "--out DIR [--laws L,...] [--plant P] [--scenarios S,...] [--montecarlo N] [options]";
-constexpr const char* kAbout =
+constexpr const char* kCompareAbout =
     "Fly a set of control laws over the scenario catalog (and optionally N random-initial-condition\n"
     "flights) on one plant and tabulate time to target, final distance, peak and integrated effort,\n"
     "max tilt, rotor saturation time, torque error and success. Each scenario takes its catalog\n"
@@ -68,7 +68,7 @@ void print_summary(const studies::CompareResult& r, const std::filesystem::path&
 
 int compare_command(const Args& args) {
   return guarded("compare", [&]() -> int {
-    RunCommand cmd("compare", kSynopsis, kAbout);
+    RunCommand cmd("compare", kSynopsis, kCompareAbout);
     add_compare_options(cmd.own_options());
     add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;

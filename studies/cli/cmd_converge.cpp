@@ -16,7 +16,7 @@ namespace varp::cli {
 
 namespace {
 
-constexpr const char* kAbout =
+constexpr const char* kConvergeAbout =
     "Convergence study: for each scheme, the error at sim.tf against a reference over a step "
     "sequence\n(fixed-step schemes) or a tolerance sequence (adaptive and SUNDIALS schemes); "
     "orders (least-squares\nslope over the asymptotic range), invariants, work-precision and "
@@ -57,7 +57,7 @@ std::vector<std::string> parse_names(const std::string& text) {
   return v;
 }
 
-studies::ConvergeOptions read_options(const po::variables_map& vm, const CommonStudyOptions& common) {
+studies::ConvergeOptions read_converge_options(const po::variables_map& vm, const CommonStudyOptions& common) {
   studies::ConvergeOptions o;
   o.problem = vm["problem"].as<std::string>();
   if (vm.count("schemes")) o.schemes = parse_names(vm["schemes"].as<std::string>());
@@ -72,7 +72,7 @@ studies::ConvergeOptions read_options(const po::variables_map& vm, const CommonS
 
 int converge_command(const Args& args) {
   return guarded("converge", [&]() -> int {
-    RunCommand cmd("converge", "--out DIR [options]", kAbout);
+    RunCommand cmd("converge", "--out DIR [options]", kConvergeAbout);
     cmd.own_options().add_options()
         ("problem", po::value<std::string>()->default_value("flight"),
          "flight | rigid-body | so3-varp (see the file header)")
@@ -88,7 +88,7 @@ int converge_command(const Args& args) {
     const CommonStudyOptions common = read_common_options(cmd.vm());
     validate(cmd.config());
     const std::filesystem::path out = cmd.require_out();
-    const studies::ConvergeOptions o = read_options(cmd.vm(), common);
+    const studies::ConvergeOptions o = read_converge_options(cmd.vm(), common);
     studies::check_converge(o, cmd.config());
     OutputDir::check(out);  // refuse a bad --out before any integration
 

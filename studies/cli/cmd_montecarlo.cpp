@@ -8,12 +8,13 @@
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/montecarlo/montecarlo.hpp"
+#include "varp/sim/number_text.hpp"
 
 namespace varp::cli {
 
 namespace {
 
-constexpr const char* kAbout =
+constexpr const char* kMontecarloAbout =
     "Fly N flights of the base configuration (defaults, --scenario, --config, parameter flags)\n"
     "with random initial conditions (init.random = true; flight i has sim.seed =\n"
     "derive_seed(S, i)) and optional random impulses (--disturbance.random_count=K, ...).\n"
@@ -23,15 +24,9 @@ constexpr const char* kAbout =
     "Parallel on --jobs threads and MPI ranks (mpirun -np K varp montecarlo ...), with the same\n"
     "results for any count; an interrupted run resumes from DIR.partial when rerun.";
 
-std::string g4(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 void print_summary(const studies::MonteCarloResult& r, const std::filesystem::path& out) {
   std::cout << "montecarlo: " << r.samples.size() << " flights, " << r.successes << " successes: success rate "
-            << g4(r.rate) << " (95% Wilson interval [" << g4(r.interval.first) << ", " << g4(r.interval.second)
+            << text_number(r.rate, 4) << " (95% Wilson interval [" << text_number(r.interval.first, 4) << ", " << text_number(r.interval.second, 4)
             << "]); " << r.evaluated << " flown, " << r.resumed << " resumed; wrote " << out.string() << "\n";
 }
 
@@ -39,7 +34,7 @@ void print_summary(const studies::MonteCarloResult& r, const std::filesystem::pa
 
 int montecarlo_command(const Args& args) {
   return guarded("montecarlo", [&]() -> int {
-    RunCommand cmd("montecarlo", "--out DIR [--samples N] [--seed S] [--jobs N] [options]", kAbout);
+    RunCommand cmd("montecarlo", "--out DIR [--samples N] [--seed S] [--jobs N] [options]", kMontecarloAbout);
     add_common_options(cmd.own_options(), 1000);
     if (!cmd.parse(args)) return exit_ok;
     const CommonStudyOptions common = read_common_options(cmd.vm());

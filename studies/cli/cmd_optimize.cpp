@@ -10,12 +10,13 @@
 #include "varp/sim/text.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/optimize/optimize.hpp"
+#include "varp/sim/number_text.hpp"
 
 namespace varp::cli {
 
 namespace {
 
-constexpr const char* kAbout =
+constexpr const char* kOptimizeAbout =
     "Search controller parameters (default: the VARP gains of controller.law) with NLopt for the\n"
     "least w_t * time + w_e * integrated effort over a scenario set (catalog scenarios and random-\n"
     "initial-condition flights with fixed seeds), subject to every allocated rotor speed staying in\n"
@@ -131,7 +132,7 @@ std::vector<std::string> read_scenarios(const po::variables_map& vm) {
 }
 
 /// The options that need no configuration, checked (check_optimize_options).
-studies::OptimizeOptions read_options(const po::variables_map& vm, const CommonStudyOptions& common) {
+studies::OptimizeOptions read_optimize_options(const po::variables_map& vm, const CommonStudyOptions& common) {
   studies::OptimizeOptions o;
   o.seed = common.seed;
   o.search = read_search(vm);
@@ -152,22 +153,16 @@ void warn_about_the_plant(const Config& base) {
                  "--vehicle.rotor_spin=physical is the physical convention\n";
 }
 
-std::string g4(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 void report(const studies::OptimizeResult& r, const std::filesystem::path& written, bool quiet) {
   const studies::Evaluation& start = r.start();
   const studies::Evaluation& best = r.best_evaluation();
   if (!best.feasible())
     std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
-              << " evaluations; best.ini holds the least violation (" << g4(best.violation()) << ")\n";
+              << " evaluations; best.ini holds the least violation (" << text_number(best.violation(), 4) << ")\n";
   if (!quiet)
-    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << g4(start.objective)
-              << " -> " << g4(best.objective) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
-              << g4(r.timing.evaluations_per_s()) << " evaluations/s; wrote " << written.string() << "\n";
+    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << text_number(start.objective, 4)
+              << " -> " << text_number(best.objective, 4) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
+              << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
 }
 
 }  // namespace
@@ -176,7 +171,7 @@ int optimize_command(const Args& args) {
   return guarded("optimize", [&]() -> int {
     RunCommand cmd("optimize",
                    "--out DIR [--params P[=LO:HI],...] [--scenarios S,...] [--algorithm A] [--budget N] [options]",
-                   kAbout);
+                   kOptimizeAbout);
     add_search_options(cmd.own_options());
     add_objective_options(cmd.own_options());
     add_common_options(cmd.own_options());
@@ -186,7 +181,7 @@ int optimize_command(const Args& args) {
       throw ConfigError("--scenario: not used by optimize (use --scenarios and --random-scenario)");
     const CommonStudyOptions common = read_common_options(vm);
     const std::filesystem::path out = cmd.require_out();
-    studies::OptimizeOptions o = read_options(vm, common);
+    studies::OptimizeOptions o = read_optimize_options(vm, common);
     const Config& base = cmd.config();
     validate(base);
     o.linear = text::split_list(vm["linear"].as<std::string>(), ',');

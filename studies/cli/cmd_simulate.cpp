@@ -9,6 +9,7 @@
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/sim/number_text.hpp"
 
 namespace varp::cli {
 
@@ -16,13 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string g4(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
-std::string g4(const std::optional<double>& x) { return x ? g4(*x) + " s" : "never"; }
+std::string seconds_or_never(const std::optional<double>& x) { return x ? text_number(*x, 4) + " s" : "never"; }
 
 }  // namespace
 
@@ -44,13 +39,13 @@ int simulate_command(const std::vector<std::string>& args) {
     dir.commit();
 
     if (!cmd.quiet()) {
-      std::cout << to_string(s.status) << ": t_end " << g4(s.t_end) << " s, final distance "
-                << g4(s.final_distance) << " m, time to target " << g4(s.time_to_target)
-                << ", max tilt " << g4(s.max_tilt_deg) << " deg, realizable "
+      std::cout << to_string(s.status) << ": t_end " << text_number(s.t_end, 4) << " s, final distance "
+                << text_number(s.final_distance, 4) << " m, time to target " << seconds_or_never(s.time_to_target)
+                << ", max tilt " << text_number(s.max_tilt_deg, 4) << " deg, realizable "
                 << (s.realizable ? "yes" : "no") << "; wrote " << dir.final_path().string() << "\n";
     }
     if (s.status != FlightStatus::ok) {
-      cli::print_error("simulate", "flight stopped at t=" + g4(s.t_end) + " s: " + s.reason);
+      cli::print_error("simulate", "flight stopped at t=" + text_number(s.t_end, 4) + " s: " + s.reason);
       return cli::exit_flight_stopped;
     }
     return cli::exit_ok;

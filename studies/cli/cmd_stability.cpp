@@ -13,7 +13,7 @@ namespace varp::cli {
 
 namespace {
 
-constexpr const char* kAbout =
+constexpr const char* kStabilityAbout =
     "Stability of the double-VARP closed loop. Analyses (--analyses, default hover,drag,dt), each\n"
     "writing its files into --out DIR (with config.ini and manifest.json):\n"
     "  hover  closed-loop Jacobian at the hover equilibrium (R = I, W = 0, q = q_t, v = 0) by central\n"
@@ -100,11 +100,11 @@ studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
 
 int stability_command(const Args& args) {
   return guarded("stability", [&]() -> int {
-    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kAbout);
+    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kStabilityAbout);
     add_stability_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     if (!cmd.vm().count("scenario") && !cmd.vm().count("config")) {
-      // The default base: a flight that goes somewhere (see kAbout).
+      // The default base: a flight that goes somewhere (see kStabilityAbout).
       Config c;
       apply_scenario(c, "horizontal");
       apply_overrides(c, cmd.vm());

@@ -13,7 +13,7 @@ namespace varp::cli {
 
 namespace {
 
-constexpr const char* kAbout =
+constexpr const char* kSweepAbout =
     "Parameter study over numeric section.key parameters (a unique bare key works too: C1):\n"
     "  list      --points \"C1=2,C2=0.01; C1=4,C2=0.02\" | --points-file F (CSV, header of names)\n"
     "  vector    --from \"a=v,...\" --to \"a=v,...\" --steps N           (N+1 points)\n"
@@ -83,7 +83,7 @@ void print_summary(const studies::SweepResult& r, const std::filesystem::path& w
 
 int sweep_command(const Args& args) {
   return guarded("sweep", [&]() -> int {
-    RunCommand cmd("sweep", "--method M --out DIR [method options] [--responses R,...] [options]", kAbout);
+    RunCommand cmd("sweep", "--method M --out DIR [method options] [--responses R,...] [options]", kSweepAbout);
     add_sweep_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     const po::variables_map& vm = cmd.vm();

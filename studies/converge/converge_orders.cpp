@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "varp/integrators/registry.hpp"
+#include "varp/integrators/scheme_info.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/studies/converge/converge.hpp"
 

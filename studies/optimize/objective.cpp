@@ -14,8 +14,6 @@ namespace varp::studies {
 
 namespace {
 
-std::string num(double x) { return format_number(x); }
-
 double number_of(const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
@@ -66,9 +64,9 @@ bool FlightResult::within_limits(const ObjectiveSpec& o) const {
 }
 
 std::string FlightResult::to_text() const {
-  return std::string(varp::to_string(status)) + ' ' + (met ? "1 " : "0 ") + num(time) + ' ' + num(effort) + ' ' +
-         num(band) + ' ' + num(min_w2) + ' ' + num(min_r33) + ' ' + num(max_tilt) + ' ' +
-         (time_to_target ? num(*time_to_target) : std::string("-"));
+  return std::string(varp::to_string(status)) + ' ' + (met ? "1 " : "0 ") + format_number(time) + ' ' + format_number(effort) + ' ' +
+         format_number(band) + ' ' + format_number(min_w2) + ' ' + format_number(min_r33) + ' ' + format_number(max_tilt) + ' ' +
+         (time_to_target ? format_number(*time_to_target) : std::string("-"));
 }
 
 FlightResult FlightResult::from_text(std::string_view text) {

@@ -8,16 +8,9 @@
 
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/optimize/optimize.hpp"
+#include "varp/studies/engine/stopwatch.hpp"
 
 namespace varp::studies {
-
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 void check_optimize_options(const OptimizeOptions& o) {
   check_search_options(o.search);

@@ -16,16 +16,7 @@ namespace varp::studies {
 
 namespace {
 
-std::string num(double x) { return format_number(x); }
-
-std::string g4(double x) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
-/// Append ",text" (appending in place: `"," + num(x)` trips a false -Wrestrict of g++ 12).
+/// Append ",text" (appending in place: `"," + format_number(x)` trips a false -Wrestrict of g++ 12).
 void field(std::string& out, const std::string& text) {
   out += ',';
   out += text;
@@ -51,13 +42,13 @@ std::string history_csv(const OptimizeResult& r) {
     if (e.feasible() && !pareto) best = std::min(best, e.objective);
     out += std::to_string(h.index);
     field(out, h.phase);
-    for (const double x : e.x) field(out, num(x));
-    for (const double v : {e.objective, e.time_term, e.effort_term, e.time_agg, e.effort_agg}) field(out, num(v));
+    for (const double x : e.x) field(out, format_number(x));
+    for (const double v : {e.objective, e.time_term, e.effort_term, e.time_agg, e.effort_agg}) field(out, format_number(v));
     field(out, std::to_string(e.settled));
     field(out, std::to_string(e.flights.size()));
-    for (std::size_t k = 0; k < r.constraint_names.size(); ++k) field(out, k < e.c.size() ? num(e.c[k]) : "");
+    for (std::size_t k = 0; k < r.constraint_names.size(); ++k) field(out, k < e.c.size() ? format_number(e.c[k]) : "");
     field(out, e.feasible() ? "1" : "0");
-    field(out, std::isfinite(best) ? num(best) : "");
+    field(out, std::isfinite(best) ? format_number(best) : "");
     out += '\n';
   }
   return out;
@@ -70,9 +61,9 @@ std::string flights_csv_header() {
 
 std::string flight_csv_row(const Flight& f, const FlightResult& r, const ObjectiveSpec& o) {
   return f.name + "," + f.scenario + "," + std::to_string(f.cfg.sim.seed) + "," + to_string(r.status) + "," +
-         (r.met ? "1" : "0") + "," + (r.time_to_target ? num(*r.time_to_target) : std::string()) + "," +
-         num(r.time) + "," + num(r.effort) + "," + num(r.objective(o)) + "," + num(r.band) + "," + num(r.min_w2) +
-         "," + num(r.min_r33) + "," + num(r.max_tilt) + "\n";
+         (r.met ? "1" : "0") + "," + (r.time_to_target ? format_number(*r.time_to_target) : std::string()) + "," +
+         format_number(r.time) + "," + format_number(r.effort) + "," + format_number(r.objective(o)) + "," + format_number(r.band) + "," + format_number(r.min_w2) +
+         "," + format_number(r.min_r33) + "," + format_number(r.max_tilt) + "\n";
 }
 
 std::string best_flights_csv(const OptimizeResult& r) {
@@ -90,7 +81,7 @@ std::string best_ini(const OptimizeResult& r) {
   const Evaluation& e = r.best_evaluation();
   std::string s = "# varp optimize: the best " + std::string(e.feasible() ? "feasible " : "(INFEASIBLE) ") +
                   "point, evaluation " + std::to_string(r.history[r.best].index) + " of history.csv, objective " +
-                  num(e.objective) + "\n# algorithm " + r.options.search.algorithm + ", controller.law = " +
+                  format_number(e.objective) + "\n# algorithm " + r.options.search.algorithm + ", controller.law = " +
                   r.base.controller.law + ", controller.plant = " + r.base.controller.plant +
                   "\n# (apply with --config; the law and plant are not set here)\n";
   const auto& vars = r.variables;
@@ -104,8 +95,8 @@ std::string best_ini(const OptimizeResult& r) {
   for (const auto& sec : order) {
     s += "\n[" + sec + "]\n";
     for (const std::size_t j : by_section[sec])
-      s += "# " + vars[j].spec->doc + "; start " + num(vars[j].start) + "\n" + vars[j].spec->key() + " = " +
-           num(e.x[j]) + "\n";
+      s += "# " + vars[j].spec->doc + "; start " + format_number(vars[j].start) + "\n" + vars[j].spec->key() + " = " +
+           format_number(e.x[j]) + "\n";
   }
   return s;
 }
@@ -132,8 +123,8 @@ std::string validation_md(const OptimizeResult& r) {
                    ") | mean effort (rad/s) | worst band violation (rad/s) | flights within limits |\n"
                    "|---|---|---|---|---|---|---|\n";
   const auto line = [&](const char* name, const SetSummary& a) {
-    return std::string("| ") + name + " | " + g4(a.objective) + " | " + std::to_string(a.settled) + "/" +
-           std::to_string(a.n) + " | " + g4(a.time) + " | " + g4(a.effort) + " | " + g4(a.worst_band) + " | " +
+    return std::string("| ") + name + " | " + report_number(a.objective) + " | " + std::to_string(a.settled) + "/" +
+           std::to_string(a.n) + " | " + report_number(a.time) + " | " + report_number(a.effort) + " | " + report_number(a.worst_band) + " | " +
            std::to_string(a.within_limits) + "/" + std::to_string(a.n) + " |\n";
   };
   return md + line("start", r.validation.start_summary) + line("best", r.validation.best_summary);
@@ -145,9 +136,9 @@ std::string pareto_csv(const OptimizeResult& r) {
   csv += "\n";
   for (const auto& p : r.pareto.points) {
     const Evaluation& e = r.history[p.row].e;
-    csv += std::to_string(p.level) + "," + num(p.bound) + "," + num(e.time_agg) + "," + num(e.effort_agg) + "," +
-           num(e.objective) + "," + std::to_string(r.history[p.row].index);
-    for (const double x : e.x) field(csv, num(x));
+    csv += std::to_string(p.level) + "," + format_number(p.bound) + "," + format_number(e.time_agg) + "," + format_number(e.effort_agg) + "," +
+           format_number(e.objective) + "," + std::to_string(r.history[p.row].index);
+    for (const double x : e.x) field(csv, format_number(x));
     csv += "\n";
   }
   return csv;
@@ -161,8 +152,8 @@ std::string md_problem(const OptimizeResult& r) {
       r.set.random ? (sc.empty() ? "" : ", ") + std::to_string(r.set.random) + " random" : std::string();
   return "Law " + r.base.controller.law + " on the " + r.base.controller.plant + " plant; " +
          std::to_string(r.set.flights.size()) + " flights per evaluation (" + text::join(sc) + random +
-         "). Objective: " + to_string(o.objective.aggregate) + " of " + g4(o.objective.w_t) + " x " +
-         to_string(o.objective.measure) + " + " + g4(o.objective.w_e) + " x integrated effort. Algorithm " +
+         "). Objective: " + to_string(o.objective.aggregate) + " of " + report_number(o.objective.w_t) + " x " +
+         to_string(o.objective.measure) + " + " + report_number(o.objective.w_e) + " x integrated effort. Algorithm " +
          o.search.algorithm + ", " + std::to_string(r.search_evaluations) + " evaluations (budget " +
          std::to_string(o.search.budget) + ", an upper bound: NLopt may stop earlier), seed " +
          std::to_string(o.seed) + ".\n\n";
@@ -177,15 +168,15 @@ std::string md_points(const OptimizeResult& r) {
   md += "| parameter | bounds | scale | start | best |\n|---|---|---|---|---|\n";
   for (std::size_t j = 0; j < r.variables.size(); ++j) {
     const Variable& v = r.variables[j];
-    md += "| " + v.name + " | [" + g4(v.lo) + ", " + g4(v.hi) + "] | " + (v.log ? "log" : "linear") + " | " +
-          g4(start.x[j]) + " | " + g4(best.x[j]) + " |\n";
+    md += "| " + v.name + " | [" + report_number(v.lo) + ", " + report_number(v.hi) + "] | " + (v.log ? "log" : "linear") + " | " +
+          report_number(start.x[j]) + " | " + report_number(best.x[j]) + " |\n";
   }
   md += "\n| point | objective | time term | effort term | settled | worst band violation (rad/s) | feasible |\n"
         "|---|---|---|---|---|---|---|\n";
   const auto line = [&](const char* name, const Evaluation& e) {
-    return std::string("| ") + name + " | " + g4(e.objective) + " | " + g4(e.time_term) + " | " +
-           g4(e.effort_term) + " | " + std::to_string(e.settled) + "/" + std::to_string(e.flights.size()) + " | " +
-           g4(e.c[0]) + " | " + (e.feasible() ? "yes" : "no") + " |\n";
+    return std::string("| ") + name + " | " + report_number(e.objective) + " | " + report_number(e.time_term) + " | " +
+           report_number(e.effort_term) + " | " + std::to_string(e.settled) + "/" + std::to_string(e.flights.size()) + " | " +
+           report_number(e.c[0]) + " | " + (e.feasible() ? "yes" : "no") + " |\n";
   };
   return md + line("start", start) + line("best", best) + "\n";
 }
@@ -196,7 +187,7 @@ std::string optimize_md(const OptimizeResult& r) {
   if (r.options.pareto.levels > 0)
     md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
           std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
-  md += "Throughput: " + g4(r.timing.evaluations_per_s()) + " evaluations per second (" +
+  md += "Throughput: " + report_number(r.timing.evaluations_per_s()) + " evaluations per second (" +
         std::to_string(r.set.flights.size()) + " flights each, --jobs " + std::to_string(r.timing.jobs) + ", " +
         std::to_string(r.timing.ranks) + " rank(s)).\n";
   return md;

@@ -1,5 +1,6 @@
 // One NLopt run (phase.hpp).
 #include "varp/studies/optimize/phase.hpp"
+#include "varp/sim/number_text.hpp"
 
 #include <nlopt.hpp>
 
@@ -13,13 +14,6 @@
 namespace varp::studies {
 
 namespace {
-
-std::string g4(double x) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
 
 nlopt::opt make_opt(const std::string& name, unsigned n) {
   static const std::map<std::string, nlopt::algorithm> m{
@@ -130,7 +124,7 @@ void Phase::show_progress() const {
   for (const auto& h : history_)
     if (h.e.feasible()) best = std::min(best, h.e.objective);
   std::fprintf(stderr, "\roptimize %s: %zu/%zu evaluations, best feasible objective %s   ", name_.c_str(), evals_,
-               budget_, g4(best).c_str());
+               budget_, report_number(best).c_str());
   std::fflush(stderr);
 }
 

@@ -9,16 +9,13 @@
 
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
+#include "varp/studies/engine/stopwatch.hpp"
 
 namespace varp::studies {
 
 namespace {
 
 constexpr const char* kDefaultPair = "GN_ISRES+LN_COBYLA";
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// The default pair: ISRES with 60 % of the budget (rounded up), then COBYLA from the best point
 /// with what is left, unless the time limit is spent.

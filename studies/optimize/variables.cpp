@@ -7,12 +7,11 @@
 #include <tuple>
 
 #include "varp/sim/text.hpp"
+#include "varp/sim/number_text.hpp"
 
 namespace varp::studies {
 
 namespace {
-
-std::string num(double x) { return format_number(x); }
 
 /// A registry parameter that can be a decision variable, or ConfigError naming --params.
 const ParamSpec& number_param(const std::string& name) {
@@ -52,16 +51,16 @@ Variable make_variable(const VariableRequest& r, const Config& base, const std::
   v.start = *v.spec->number(probe);
   const auto bounds = r.bounds ? r.bounds : default_bounds(*v.spec, v.start);
   if (!bounds)
-    throw ConfigError("--params: " + v.name + ": no default bounds for a start value of " + num(v.start) +
+    throw ConfigError("--params: " + v.name + ": no default bounds for a start value of " + format_number(v.start) +
                       "; give them as " + v.name + "=LO:HI");
   std::tie(v.lo, v.hi) = *bounds;
   if (v.lo > v.hi)
-    throw ConfigError("--params: " + v.name + ": the lower bound " + num(v.lo) + " exceeds the upper bound " +
-                      num(v.hi));
+    throw ConfigError("--params: " + v.name + ": the lower bound " + format_number(v.lo) + " exceeds the upper bound " +
+                      format_number(v.hi));
   if (!(v.start >= v.lo && v.start <= v.hi))
-    throw ConfigError("--params: " + v.name + ": the start value " + num(v.start) +
+    throw ConfigError("--params: " + v.name + ": the start value " + format_number(v.start) +
                       " (the base configuration's; set it with --" + v.name + "=...) is outside the bounds [" +
-                      num(v.lo) + ", " + num(v.hi) + "]");
+                      format_number(v.lo) + ", " + format_number(v.hi) + "]");
   v.log = v.lo > 0.0 && std::find(linear.begin(), linear.end(), v.name) == linear.end();
   return v;
 }

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "varp/integrators/registry.hpp"
+#include "varp/integrators/scheme_info.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/studies/stability/stability.hpp"

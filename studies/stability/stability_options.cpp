@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "varp/integrators/registry.hpp"
+#include "varp/integrators/scheme_info.hpp"
 #include "varp/sim/ini.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/parameters.hpp"

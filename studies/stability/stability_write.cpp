@@ -6,7 +6,7 @@
 #include "varp/sim/json_writer.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/parameters.hpp"
-#include "varp/sim/system_model.hpp"
+#include "varp/sim/system.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/stability/stability.hpp"
 
@@ -45,9 +45,9 @@ void write_hover_variant(JsonWriter& j, const HoverVariant& h) {
   j.key("name").value(h.variant.name);
   j.key("law").value(h.variant.law);
   j.key("tau2_frame").value(tau2_frame_text(h.variant.tau2_frame));
-  // The header's coordinates are the 12 of the quadcopter on the ideal plant; a system with more
-  // states (reference system, motors) or another plant says which.
-  if (h.layout.dim() != 12 || h.plant != IdealPlant::name) {
+  // The header's coordinates are the 12 of the quadcopter on the default (ideal) plant; a system
+  // with more states (reference system, motors) or another plant says which.
+  if (h.layout.dim() != 12 || h.plant != ControllerOptions{}.plant) {
     j.key("plant").value(h.plant);
     j.key("coordinates").value(h.layout.coordinates());
   }

@@ -24,6 +24,8 @@
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/sim/flight.hpp"
+#include "varp/loops/double_varp_loop.hpp"
+#include "varp/sim/lie_jacobian.hpp"
 #include "varp/sim/linearize.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"

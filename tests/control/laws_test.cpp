@@ -119,7 +119,7 @@ TEST(LawSo3VarpFull, TheReferenceErrorIsAnUndampedOscillatorAtSqrtKappa) {
 // (the horizontal channel s^4 + mu s^3 + C1 s^2 + C2 g (kv s + 1) has no s term at kv = 0). The
 // damped law's velocity term supplies it: with the defaults (kv = 4 s) the quartic's roots have
 // real parts <= -0.099 and the vertical channel s^2 + g C_eta kv s + g C_eta is overdamped. Checked
-// with the stability study's Jacobian (lie_jacobian of linearize.hpp, central differences in local
+// with the stability study's Jacobian (lie_jacobian of lie_jacobian.hpp, central differences in local
 // coordinates) of the ideal loop at hover: abscissa > +1e-3 for double-varp, < -0.05 for the
 // damped law, and the damped abscissa is the quartic's (-0.0989) to 1e-6.
 TEST(LawDamped, IsLinearlyStableAtHoverWithoutDragWhereThePapersLawIsNot) {

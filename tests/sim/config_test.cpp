@@ -180,7 +180,7 @@ std::vector<std::string> struct_fields(const std::string& text, const std::strin
   return fields;
 }
 
-// A field added to Config (or to VehicleParams, Gains) must get a registry entry: the parameter
+// A field added to Config (or to VehicleParams, Gains, Se3Gains) must get a registry entry: the parameter
 // names in config.hpp's field comments, and the members of the lib structs, all have one.
 TEST(config_table, CoversEveryFieldNamedInTheHeaders) {
   const std::string config = source("lib/sim/config.hpp");
@@ -196,9 +196,12 @@ TEST(config_table, CoversEveryFieldNamedInTheHeaders) {
   const auto vehicle = struct_fields(source("lib/include/varp/model/vehicle.hpp"), "VehicleParams");
   EXPECT_GE(vehicle.size(), 12u);
   for (const auto& f : vehicle) EXPECT_NE(find_param("vehicle." + f), nullptr) << "vehicle." << f;
-  const auto gains = struct_fields(source("lib/include/varp/control/double_varp.hpp"), "Gains");
+  const auto gains = struct_fields(source("lib/include/varp/control/varp_gains.hpp"), "Gains");
   EXPECT_GE(gains.size(), 6u);
   for (const auto& f : gains) EXPECT_NE(find_param("gains." + f), nullptr) << "gains." << f;
+  const auto se3 = struct_fields(source("lib/include/varp/control/se3_gains.hpp"), "Se3Gains");
+  EXPECT_EQ(se3.size(), 4u);
+  for (const auto& f : se3) EXPECT_NE(find_param("gains.se3_" + f), nullptr) << "gains.se3_" << f;
 }
 
 TEST(config_table, SectionsAreContiguous) {

@@ -1,6 +1,6 @@
 // Every scheme of sim.integrator in one table, the type list `Schemes`: a scheme's name, order,
-// kind and whether it is a negative control come from its type, and so do scheme_names(),
-// scheme_info() and the dispatch run_scheme(). Each scheme is a compile-time type: nothing
+// kind and whether it is a negative control come from its type, and so do the table of
+// scheme_info.hpp (compiled once, in src/scheme_info.cpp) and the dispatch run_scheme(). Each scheme is a compile-time type: nothing
 // virtual or std::function sits inside a step.
 // To add a scheme: write its header (a FixedStepper or an AdaptiveStepper of concepts.hpp, or a
 // SUNDIALS tag) and add its type to `Schemes`.
@@ -17,6 +17,7 @@
 #include "varp/integrators/integrate_const.hpp"
 #include "varp/integrators/observer.hpp"
 #include "varp/integrators/options.hpp"
+#include "varp/integrators/scheme_info.hpp"
 #include "varp/integrators/steppers/cg3.hpp"
 #include "varp/integrators/steppers/dormand_prince.hpp"
 #include "varp/integrators/steppers/lie_euler.hpp"
@@ -32,19 +33,6 @@ struct SchemeList {};
 /// leave them out unless named).
 using Schemes = SchemeList<LieEuler, EulerEmbedded, Rkmk2, Rkmk4, Cg3, Rkmk5Fixed, Rkmk4BadWeights, Rkmk45,
                            CvodeBdfQuat, CvodeAdamsExpc, ArkodeDp5Expc, ArkodeV8Expc>;
-
-enum class SchemeKind { fixed, adaptive, sundials };
-
-/// What a scheme is: its nominal order (for variable-order SUNDIALS methods, the largest order the
-/// method uses; for the negative control rkmk4-bad-weights, the order its structure claims), its
-/// kind, and whether it chooses its own steps (then studies sweep tolerances, not steps).
-struct SchemeInfo {
-  std::string name;
-  int order = 0;
-  SchemeKind kind = SchemeKind::fixed;
-  bool negative_control = false;  // a deliberately flawed scheme (studies leave it out by default)
-  bool adaptive = false;          // kind != fixed
-};
 
 namespace detail {
 template <class S>
@@ -90,48 +78,6 @@ IntegratorStats run_one(Sys& sys, typename Sys::state_type& x, double t0, double
     return sundials::integrate(S::method, sys, x, t0, tf, o, std::forward<Obs>(obs));
 }
 }  // namespace detail
-
-/// Every scheme, in the order of `Schemes`.
-inline const std::vector<SchemeInfo>& scheme_table() {
-  static const std::vector<SchemeInfo> table = []<class... S>(SchemeList<S...>) {
-    return std::vector<SchemeInfo>{detail::info_of<S>()...};
-  }(Schemes{});
-  return table;
-}
-
-inline const std::vector<std::string>& scheme_names() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> v;
-    for (const auto& s : scheme_table()) v.push_back(s.name);
-    return v;
-  }();
-  return names;
-}
-
-/// "a, b, c": the valid names, for messages.
-inline std::string scheme_list_text() {
-  std::string valid;
-  for (const auto& n : scheme_names()) valid += (valid.empty() ? "" : ", ") + n;
-  return valid;
-}
-
-/// Throws std::invalid_argument for an unknown name.
-inline const SchemeInfo& scheme_info(std::string_view name) {
-  for (const auto& s : scheme_table())
-    if (s.name == name) return s;
-  throw std::invalid_argument("unknown integrator '" + std::string(name) + "'");
-}
-
-/// The schemes a study uses when none are named: every scheme but the negative controls.
-inline const std::vector<std::string>& default_study_schemes() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> v;
-    for (const auto& s : scheme_table())
-      if (!s.negative_control) v.push_back(s.name);
-    return v;
-  }();
-  return names;
-}
 
 /// Integrate sys from t0 to tf with the scheme `name`; obs(t, x) sees every accepted state.
 /// Throws std::invalid_argument for an unknown name (the caller turns it into an option error),

@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 

@@ -15,14 +15,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "varp/lie/types.hpp"
+
 namespace varp {
 
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
-
 namespace so3 {
-
-inline constexpr double kPi = 3.141592653589793238462643383279502884;
 
 /// [[x]]: R^3 -> so(3), eq. (2).
 inline Mat3 hat(const Vec3& x) {

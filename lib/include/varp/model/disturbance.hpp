@@ -4,7 +4,7 @@
 #include <limits>
 #include <vector>
 
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 

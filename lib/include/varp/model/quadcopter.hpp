@@ -10,7 +10,6 @@
 
 namespace varp {
 
-using Vec4 = Eigen::Vector4d;
 
 /// Jhat_q = 1/2 tr(J) I - J, the non-standard inertia matrix (kg m^2) (the paper's ref. [32]; docs/model.md).
 inline Mat3 inertia_hat(const VehicleParams& p) {

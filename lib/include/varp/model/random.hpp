@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "varp/model/random.hpp"
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 

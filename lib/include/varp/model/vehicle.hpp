@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "varp/lie/so3.hpp"
+#include "varp/lie/types.hpp"
 
 namespace varp {
 
