@@ -36,7 +36,7 @@ namespace {
 using namespace varp;
 
 constexpr std::size_t kPool = 1024;  // power of two: index with a mask
-constexpr double kDt = 0.01;
+constexpr double kPoolDt = 0.01;  // the step of the flight the pool of states comes from
 
 Config rhs_config(const std::string& law, const std::string& plant, bool motors) {
   Config c;
@@ -71,8 +71,8 @@ void run_rhs(benchmark::State& state, const std::string& law, const std::string&
     for (std::size_t k = 0; k < kPool; ++k) {
       xs.push_back(x);
       ts.push_back(t);
-      st.do_step(sys, x, t, kDt);
-      t += kDt;
+      st.do_step(sys, x, t, kPoolDt);
+      t += kPoolDt;
       sys.after_step(t, x);
     }
     if (!x.x.allFinite() || !x.R.allFinite()) {

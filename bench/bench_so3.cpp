@@ -21,12 +21,12 @@ using varp::Mat3;
 using varp::Vec3;
 namespace so3 = varp::so3;
 
-constexpr std::size_t kPool = 1024;  // power of two: index with a mask
+constexpr std::size_t kRotationPool = 1024;  // power of two: index with a mask
 
 std::vector<Vec3> rotvecs(std::uint64_t seed, double lo, double hi) {
   varp::Rng rng(seed);
   std::vector<Vec3> out;
-  for (std::size_t i = 0; i < kPool; ++i) out.push_back(rng.uniform(lo, hi) * rng.unit_vector());
+  for (std::size_t i = 0; i < kRotationPool; ++i) out.push_back(rng.uniform(lo, hi) * rng.unit_vector());
   return out;
 }
 
@@ -40,7 +40,7 @@ void BM_Exp(benchmark::State& state) {
   const std::vector<Vec3> pool = rotvecs(1, 0.0, so3::kPi);
   std::size_t i = 0;
   for (auto _ : state) {
-    Mat3 R = so3::Exp(pool[i++ & (kPool - 1)]);
+    Mat3 R = so3::Exp(pool[i++ & (kRotationPool - 1)]);
     benchmark::DoNotOptimize(R);
   }
 }
@@ -49,7 +49,7 @@ BENCHMARK(BM_Exp);
 void run_log(benchmark::State& state, const std::vector<Mat3>& pool) {
   std::size_t i = 0;
   for (auto _ : state) {
-    Vec3 L = so3::Log(pool[i++ & (kPool - 1)]);
+    Vec3 L = so3::Log(pool[i++ & (kRotationPool - 1)]);
     benchmark::DoNotOptimize(L);
   }
 }
@@ -63,7 +63,7 @@ BENCHMARK(BM_Log_small)->Name("BM_Log/small");
 void BM_Log_near_pi(benchmark::State& state) {
   varp::Rng rng(4);
   std::vector<Vec3> ws;
-  for (std::size_t k = 0; k < kPool; ++k)
+  for (std::size_t k = 0; k < kRotationPool; ++k)
     ws.push_back((so3::kPi - std::pow(10.0, rng.uniform(-12.0, -2.0))) * rng.unit_vector());
   run_log(state, rotations(ws));
 }
@@ -73,11 +73,11 @@ void BM_DexpInv(benchmark::State& state) {
   const std::vector<Vec3> ws = rotvecs(5, 0.0, so3::kPi);
   varp::Rng rng(6);
   std::vector<Vec3> vs;
-  for (std::size_t k = 0; k < kPool; ++k)
+  for (std::size_t k = 0; k < kRotationPool; ++k)
     vs.emplace_back(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
   std::size_t i = 0;
   for (auto _ : state) {
-    const std::size_t k = i++ & (kPool - 1);
+    const std::size_t k = i++ & (kRotationPool - 1);
     Vec3 r = so3::dexp_inv(ws[k], vs[k]);
     benchmark::DoNotOptimize(r);
   }

@@ -10,7 +10,11 @@ target_include_directories(varp_sim PUBLIC $<BUILD_INTERFACE:${VARP_BUILD_INCLUD
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(varp_sim PUBLIC varp::integrators PRIVATE $<BUILD_INTERFACE:varp_warnings>)
 varp_precompile(varp_sim)
-# law_<name>.cpp and linearize.cpp stay alone: each instantiates the schemes (the eigen solver) for
-# its types, the heavy translation units that a build runs in parallel.
+# The built-in laws' files (law_<name>.cpp: each instantiates every scheme for its loops) form one
+# translation unit: they share most of what they instantiate (the drivers, the SUNDIALS wrapper,
+# the flight monitor, Eigen's fixed-size kernels), which costs a third less CPU than three units
+# (measured: 43 s against 65 s). A user's law is its own file. linearize.cpp (the eigen solver)
+# stays alone, so that it compiles in parallel with them.
+varp_unity_group(varp_sim laws_builtin law_double_varp.cpp law_geometric_se3.cpp law_so3_varp_full.cpp)
 varp_unity_group(varp_sim sim_text catalog.cpp files.cpp ini.cpp json_writer.cpp number_text.cpp)
 varp_unity_group(varp_sim sim_flight flight.cpp laws.cpp summary.cpp summary_json.cpp trajectory_csv.cpp)
