@@ -8,9 +8,9 @@ include(GoogleTest)
 #          them; `ctest --preset debug` (scripts/sanitize.sh) leaves them out: 10-30 times slower
 #          under the sanitizers, they would not fit CI's time. The sanitizers still see the
 #          studies' code through tests/studies/ (in-process) and cli_test.
-# One label per gtest executable: gtest_discover_tests cannot pass a list-valued property. The
-# rule is inclusive: a new *_test.cpp is unit or cli by its source, and runs under the sanitizers
-# unless it is added to VARP_HEAVY_TESTS.
+# One label per test file (gtest_discover_tests cannot pass a list-valued property), by the file's
+# name (stem). The rule is inclusive: a new *_test.cpp is unit or cli by its source, and runs under
+# the sanitizers unless it is added to VARP_HEAVY_TESTS.
 set(VARP_HEAVY_TESTS reproduce_report_test golden_test converge_test stability_test montecarlo_test
     sweep_test compare_test optimize_test optimize_objective_test)
 
@@ -37,40 +37,105 @@ add_library(varp_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_anchor.cpp
 varp_test_usage(varp_test_pch)
 varp_precompile(varp_test_pch <gtest/gtest.h> <regex>)
 
-# varp_add_test(<name> <source>...): a GoogleTest executable registered with ctest, one ctest
-# entry per test case, labelled as above. The test cases are listed when ctest runs (PRE_TEST),
-# not after every link, so that a rebuild that relinks every test does not also run each of them.
-function(varp_add_test name)
-  add_executable(${name} ${ARGN})
-  varp_test_usage(${name})
-  varp_precompile_like(${name} varp_test_pch)
-  add_dependencies(${name} varp)
+# The test cases of one file, registered with ctest under the file's name: `<stem>.<Suite>.<Case>`,
+# labelled as above, whichever executable holds them. The file's suites are read from its
+# TEST(/TEST_F(/TEST_P(/TYPED_TEST(/TYPED_TEST_P( lines and passed as the --gtest_filter of the
+# discovery; gtest lists a value-parametrised case as `<Prefix>/<Suite>.<Case>/<n>` and a typed one
+# as `<Suite>/<n>.<Case>`, hence a pattern per macro. The cases are listed when ctest runs
+# (PRE_TEST), not after every link, so that a rebuild that relinks the tests does not run them.
+function(varp_discover_file_tests exe src)
+  get_filename_component(stem ${src} NAME_WE)
+  file(READ ${src} text)
   set(layer unit)
-  foreach(src ${ARGN})
-    file(READ ${src} text)
-    if(text MATCHES "run_varp\\.hpp|VARP_EXE")
-      set(layer cli)
-    endif()
-  endforeach()
-  if(name IN_LIST VARP_HEAVY_TESTS)
+  if(text MATCHES "run_varp\\.hpp|VARP_EXE")
+    set(layer cli)
+  endif()
+  if(stem IN_LIST VARP_HEAVY_TESTS)
     set(layer heavy)
   endif()
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
+  set(macro_re "^[ \t]*(TEST|TEST_F|TEST_P|TYPED_TEST|TYPED_TEST_P)\\([ \t]*([A-Za-z_][A-Za-z0-9_]*)")
+  file(STRINGS ${src} lines REGEX "${macro_re}")
+  set(suites)
+  set(filter)
+  foreach(line ${lines})
+    string(REGEX MATCH "${macro_re}" _ "${line}")
+    set(macro ${CMAKE_MATCH_1})
+    set(suite ${CMAKE_MATCH_2})
+    set(pattern_TEST "${suite}.*")
+    set(pattern_TEST_F "${suite}.*")
+    set(pattern_TEST_P "*/${suite}.*")
+    set(pattern_TYPED_TEST "${suite}/*")
+    set(pattern_TYPED_TEST_P "*/${suite}/*")
+    if(NOT "${pattern_${macro}}" IN_LIST filter)
+      list(APPEND filter "${pattern_${macro}}")
+    endif()
+    if(suite IN_LIST suites)
+      continue()
+    endif()
+    list(APPEND suites ${suite})
+    # One suite per file of an executable: otherwise the file's filter would claim the other
+    # file's cases too, and they would run twice under two names.
+    get_property(owner TARGET ${exe} PROPERTY VARP_SUITE_${suite})
+    if(owner)
+      message(FATAL_ERROR "test suite ${suite} is defined in two files of ${exe}: ${owner} and ${src}; "
+                          "rename it in one of them")
+    endif()
+    set_property(TARGET ${exe} PROPERTY VARP_SUITE_${suite} ${src})
+  endforeach()
+  if(NOT filter)
+    message(FATAL_ERROR "${src}: no TEST(, TEST_F(, TEST_P( or TYPED_TEST( line starts a test")
+  endif()
+  list(JOIN filter ":" filter)
+  gtest_discover_tests(${exe} TEST_PREFIX "${stem}." TEST_FILTER "${filter}" TEST_LIST ${stem}_TESTS
+                       DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
                        PROPERTIES TIMEOUT ${VARP_TEST_TIMEOUT} LABELS "${layer}")
 endfunction()
 
-# One test executable per *_test.cpp, named after the file, wherever it sits under tests/ (the
-# folders mirror the layers of the code; names stay unique: two files of one name are an error).
+# varp_add_tests(<exe> <source>...): one GoogleTest executable built from the sources of a folder.
+# Each *_test.cpp used to be its own executable, and most of its compile time was the same gtest,
+# Eigen, standard-library and varp inline code instantiated and optimised again in every file; a
+# folder now compiles as unity translation units (CMake's UNITY_BUILD), so that code is compiled
+# once per batch. VARP_TEST_UNITY_BATCH files make one translation unit (0: the whole folder).
+# The sources of one folder must therefore not define the same name twice, even in an anonymous
+# namespace: shared helpers live in support/, a file's own helpers are named after what they do.
+# VARP_UNITY=OFF compiles every file alone.
+function(varp_add_tests exe)
+  add_executable(${exe} ${ARGN})
+  varp_test_usage(${exe})
+  varp_precompile_like(${exe} varp_test_pch)
+  add_dependencies(${exe} varp)
+  if(VARP_UNITY)
+    set_target_properties(${exe} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${VARP_TEST_UNITY_BATCH})
+  endif()
+  foreach(src ${ARGN})
+    varp_discover_file_tests(${exe} ${src})
+  endforeach()
+endfunction()
+set(VARP_TEST_UNITY_BATCH 0)
+
+# One test executable per folder of tests/, named after it (tests/sim/*_test.cpp -> sim_tests; a
+# nested folder a/b -> a_b_tests). The file names stay unique across folders: they name the ctest
+# entries (two files of one name are an error).
 file(GLOB_RECURSE VARP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(SORT VARP_TEST_SOURCES)
 set(VARP_TEST_NAMES)
+set(VARP_TEST_FOLDERS)
 foreach(src ${VARP_TEST_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   if(stem IN_LIST VARP_TEST_NAMES)
     message(FATAL_ERROR "two test files are named ${stem}.cpp under tests/: ${src}")
   endif()
   list(APPEND VARP_TEST_NAMES ${stem})
-  varp_add_test(${stem} ${src})
+  get_filename_component(dir ${src} DIRECTORY)
+  file(RELATIVE_PATH folder ${CMAKE_CURRENT_SOURCE_DIR} ${dir})
+  string(REPLACE "/" "_" folder "${folder}")
+  if(NOT folder IN_LIST VARP_TEST_FOLDERS)
+    list(APPEND VARP_TEST_FOLDERS ${folder})
+  endif()
+  list(APPEND VARP_TEST_SOURCES_${folder} ${src})
+endforeach()
+foreach(folder ${VARP_TEST_FOLDERS})
+  varp_add_tests(${folder}_tests ${VARP_TEST_SOURCES_${folder}})
 endforeach()
 
 # The installable package: install this tree, build examples/custom_law against it, compare its

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "json_number.hpp"
 #include "run_varp.hpp"
 
 namespace {
@@ -28,15 +29,8 @@ namespace fs = std::filesystem;
 
 using Result = varp::testing_support::CommandResult;
 using varp::testing_support::count_lines;
+using varp::testing_support::json_number;
 using varp::testing_support::read_file;
-
-/// The number after "key": in a JSON text (first occurrence); NaN for null or absent.
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-+0-9.eE]+|null)")) || m[1] == "null")
-    return std::nan("");
-  return std::stod(m[1]);
-}
 
 std::string json_text(const std::string& json, const std::string& key) {
   std::smatch m;
@@ -44,8 +38,9 @@ std::string json_text(const std::string& json, const std::string& key) {
   return m[1];
 }
 
-/// A simple CSV reader (fields may be double-quoted); rows as name -> text.
-std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+/// The records of a CSV file whose fields may be double-quoted (failures.csv holds replay
+/// commands), each as column name -> text.
+std::vector<std::map<std::string, std::string>> read_records(const fs::path& p) {
   std::istringstream in(read_file(p));
   std::string line;
   std::vector<std::string> header;
@@ -114,7 +109,7 @@ TEST_F(montecarlo, WritesTheFiveFilesWithOneRowPerFlightAndNoTrajectories) {
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"config.ini", "failures.csv", "manifest.json", "samples.csv",
                                              "summary.json"}));
-  const auto rows = read_csv(dir_ / "mc" / "samples.csv");
+  const auto rows = read_records(dir_ / "mc" / "samples.csv");
   ASSERT_EQ(rows.size(), 60u);
   for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].at("index"), std::to_string(i));
   EXPECT_FALSE(fs::exists(dir_ / "mc.partial")) << "the partial logs are removed once committed";
@@ -131,7 +126,7 @@ TEST_F(montecarlo, JobsOneAndTwoGiveByteIdenticalResults) {
   ASSERT_EQ(b.code, 0) << b.err;
   expect_same_outputs(dir_ / "j1", dir_ / "j2");
   // And the study has both outcomes, so that the comparison covers failures.csv rows.
-  const auto failures = read_csv(dir_ / "j1" / "failures.csv");
+  const auto failures = read_records(dir_ / "j1" / "failures.csv");
   EXPECT_GT(failures.size(), 0u);
   EXPECT_LT(failures.size(), 60u);
 }
@@ -183,8 +178,8 @@ TEST_F(montecarlo, KilledStudyResumesToTheOutputsOfAnUninterruptedOne) {
 TEST_F(montecarlo, ReplayCommandOfAFailureReproducesItsSummary) {
   const Result r = run(std::string(kStudy) + " --out mc");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto samples = read_csv(dir_ / "mc" / "samples.csv");
-  const auto failures = read_csv(dir_ / "mc" / "failures.csv");
+  const auto samples = read_records(dir_ / "mc" / "samples.csv");
+  const auto failures = read_records(dir_ / "mc" / "failures.csv");
   ASSERT_FALSE(failures.empty());
   std::size_t n_fail = 0;
   for (const auto& s : samples) n_fail += s.at("success") == "0";
@@ -215,7 +210,7 @@ TEST_F(montecarlo, WilsonIntervalContainsTheRateAndHasTheRightWidth) {
   const Result r = run(std::string(kStudy) + " --out mc");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = read_file(dir_ / "mc" / "summary.json");
-  const auto samples = read_csv(dir_ / "mc" / "samples.csv");
+  const auto samples = read_records(dir_ / "mc" / "samples.csv");
   std::size_t k = 0;
   for (const auto& s : samples) {
     const bool success = s.at("status") == "ok" && !s.at("time_to_target").empty() && s.at("realizable") == "1";
@@ -290,7 +285,7 @@ TEST_F(montecarlo, ResumingWithAChangedConfigurationIsRefusedAndTouchesNothing) 
   // --jobs and --quiet are not part of the configuration: this one resumes.
   const Result ok = run("montecarlo --scenario horizontal --samples 3000 --sim.tf=30 --jobs 1 --out mc");
   EXPECT_EQ(ok.code, 0) << ok.err;
-  EXPECT_EQ(read_csv(dir_ / "mc" / "samples.csv").size(), 3000u);
+  EXPECT_EQ(read_records(dir_ / "mc" / "samples.csv").size(), 3000u);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "varp/sim/flight_limits.hpp"
+#include "json_number.hpp"
 #include "run_varp.hpp"
 #include "varp/lie/so3.hpp"
 #include "varp/model/vehicle.hpp"
@@ -44,12 +45,8 @@ std::vector<std::map<std::string, std::string>> table(const std::string& text) {
 
 double d(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 
-/// The number after "key": in a JSON text (first occurrence).
-double json_number(const std::string& json, const std::string& key) {
-  const std::size_t k = json.find("\"" + key + "\":");
-  if (k == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + k + key.size() + 3, nullptr);
-}
+using testing_support::json_number;
+
 bool json_true(const std::string& json, const std::string& key) {
   const std::size_t k = json.find("\"" + key + "\":");
   return k != std::string::npos && json.compare(k + key.size() + 4, 4, "true") == 0;

@@ -15,12 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "json_number.hpp"
 #include "run_varp.hpp"
 
 namespace varp {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_support::json_number;
 using testing_support::read_file;
 using testing_support::VarpCommandTest;
 
@@ -153,13 +155,6 @@ TEST_F(reproduce_report, MissingFigureScriptFailsTheRunAndNamesTheScript) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("plot_flight.py"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("out/paper")));
-}
-
-/// The number after `"key": ` in a JSON text (NaN if absent or null).
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-+0-9.eE]+)"))) return std::nan("");
-  return std::stod(m[1]);
 }
 
 // The overlays of the report come from `varp compare --trajectories`: one flight directory per law

@@ -27,6 +27,7 @@
 #include "varp/sim/linearize.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
+#include "csv.hpp"
 #include "run_varp.hpp"
 
 namespace varp {
@@ -38,43 +39,9 @@ namespace fs = std::filesystem;
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
+using testing_support::Csv;
+using testing_support::read_csv;
 using testing_support::read_file;
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> v;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = s.find(sep, start);
-    v.push_back(s.substr(start, k == std::string::npos ? std::string::npos : k - start));
-    if (k == std::string::npos) return v;
-    start = k + 1;
-  }
-}
-
-/// A CSV file as a header and rows of cells (no quoting: the study's files have none).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> lines;  // raw rows
-  int col(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-Csv read_csv(const fs::path& p) {
-  Csv c;
-  std::istringstream in(read_file(p));
-  std::string line;
-  if (std::getline(in, line)) c.header = split(line, ',');
-  while (std::getline(in, line)) {
-    c.lines.push_back(line);
-    c.rows.push_back(split(line, ','));
-  }
-  return c;
-}
 
 /// Every number following `"key": ` in a JSON text, in order.
 std::vector<double> json_numbers(const std::string& text, const std::string& key) {

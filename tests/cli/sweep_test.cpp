@@ -24,6 +24,7 @@
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/parameters.hpp"
+#include "csv.hpp"
 #include "run_varp.hpp"
 
 namespace varp {
@@ -35,41 +36,8 @@ using Result = testing_support::CommandResult;
 using testing_support::count_lines;
 using testing_support::read_file;
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> f(1);
-  for (const char c : s) {
-    if (c == sep)
-      f.emplace_back();
-    else
-      f.back() += c;
-  }
-  return f;
-}
-
-/// sweep.csv: header and rows (no quoting is ever needed in it).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::size_t col(const std::string& name) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << name;
-    return static_cast<std::size_t>(it - header.begin());
-  }
-  double num(std::size_t row, const std::string& name) const { return std::stod(rows.at(row).at(col(name))); }
-};
-
-Csv read_csv(const fs::path& p) {
-  Csv c;
-  std::istringstream in(read_file(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (c.header.empty())
-      c.header = split(line, ',');
-    else
-      c.rows.push_back(split(line, ','));
-  }
-  return c;
-}
+using testing_support::Csv;
+using testing_support::read_csv;
 
 // A 4 m flight, short: enough for every response to be non-trivial, fast to run.
 constexpr const char* kBase = "--scenario horizontal --sim.tf=6";

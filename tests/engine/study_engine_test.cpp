@@ -23,6 +23,7 @@
 #include "varp/sim/config.hpp"
 #include "varp/studies/engine/parallel.hpp"
 #include "varp/model/random.hpp"
+#include "read_file.hpp"
 
 namespace varp {
 namespace {
@@ -30,12 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using engine::Evaluator;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using testing_support::read_file;
 
 /// A deterministic row with uneven cost, so that threads finish out of index order.
 std::string row_of(std::size_t i) {

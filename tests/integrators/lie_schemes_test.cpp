@@ -42,6 +42,7 @@
 #include "varp/integrators/integrate_adaptive.hpp"
 #include "varp/loops/rigid_body.hpp"
 #include "varp/loops/so3_varp_loop.hpp"
+#include "state_error.hpp"
 
 namespace {
 
@@ -106,10 +107,7 @@ struct ForcedSo3Varp {
   }
 };
 
-template <int N>
-double state_error(const LieState<N>& a, const LieState<N>& b) {
-  return so3::Log(a.R.transpose() * b.R).norm() + (a.x - b.x).norm();
-}
+using testing_support::state_error;
 
 template <class St, class Sys>
 typename Sys::state_type run_const(Sys sys, typename Sys::state_type x, double T, double dt) {

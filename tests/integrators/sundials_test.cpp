@@ -26,6 +26,7 @@
 #include "varp/integrators/sundials/sundials.hpp"
 #include "varp/loops/rigid_body.hpp"
 #include "varp/lie/so3.hpp"
+#include "state_error.hpp"
 
 namespace {
 
@@ -37,10 +38,7 @@ const std::vector<std::string> kSchemes{sd::kCvodeBdfQuat, sd::kCvodeAdamsExpc, 
 
 bool is_expc(const std::string& s) { return s != sd::kCvodeBdfQuat; }
 
-template <int N>
-double state_error(const LieState<N>& a, const LieState<N>& b) {
-  return so3::Log(a.R.transpose() * b.R).norm() + (a.x - b.x).norm();
-}
+using testing_support::state_error;
 
 // ----------------------------------------------------------------------------------------------
 // Closed form: the torque-free axisymmetric body (lib/include/varp/loops/rigid_body.hpp, docs/integrators.md).

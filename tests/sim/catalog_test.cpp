@@ -150,15 +150,15 @@ std::vector<std::string> names() {
   return v;
 }
 
-std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
+std::string scenario_test_name(const ::testing::TestParamInfo<std::string>& info) {
   std::string n = info.param;
   for (auto& ch : n)
     if (ch == '-') ch = '_';
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Catalog, CatalogScenario, ::testing::ValuesIn(names()), test_name);
-INSTANTIATE_TEST_SUITE_P(Catalog, CatalogOnRotors, ::testing::ValuesIn(names()), test_name);
+INSTANTIATE_TEST_SUITE_P(Catalog, CatalogScenario, ::testing::ValuesIn(names()), scenario_test_name);
+INSTANTIATE_TEST_SUITE_P(Catalog, CatalogOnRotors, ::testing::ValuesIn(names()), scenario_test_name);
 
 }  // namespace
 }  // namespace varp

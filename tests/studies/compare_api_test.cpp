@@ -33,7 +33,8 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 /// A row with the given law and metrics (the others at fixed values).
-CompareRow row(const std::string& law, std::optional<double> ttt, double distance, bool success = true) {
+CompareRow compare_row(const std::string& law, std::optional<double> ttt, double distance,
+                       bool success = true) {
   CompareRow r;
   r.law = law;
   r.flight = r.scenario = "horizontal";
@@ -89,7 +90,7 @@ TEST(CompareRow, AReasonWithOnlyALineBreakStaysQuotedAcrossTheRoundTrip) {
 }
 
 TEST(CompareRow, HasOneFieldPerHeaderColumnBeforeTheReason) {
-  const CompareRow r = row("x", 4.0, 0.5);
+  const CompareRow r = compare_row("x", 4.0, 0.5);
   const auto header = testing_support::fields(studies::compare_row_header());
   EXPECT_EQ(testing_support::fields(r.to_text()).size(), header.size());  // reason "" has no comma
   EXPECT_EQ(header.front(), "law");
@@ -117,8 +118,9 @@ TEST(CompareSuccess, TheIdealPlantAlsoRequiresRealizableRotorSpeeds) {
 }
 
 TEST(CompareAggregate, MediansOfOddAndEvenCountsAndTimeToTargetOverSettledFlightsOnly) {
-  std::vector<CompareRow> rows{row("a", 5.0, 3.0), row("b", 100.0, 100.0), row("a", std::nullopt, 1.0, false),
-                               row("a", 7.0, 2.0), row("b", 50.0, 40.0)};
+  std::vector<CompareRow> rows{compare_row("a", 5.0, 3.0), compare_row("b", 100.0, 100.0),
+                               compare_row("a", std::nullopt, 1.0, false), compare_row("a", 7.0, 2.0),
+                               compare_row("b", 50.0, 40.0)};
   const auto a = studies::aggregate_law("a", rows);
   EXPECT_EQ(a.law, "a");
   EXPECT_EQ(a.flights, 3u);
@@ -146,7 +148,7 @@ TEST(CompareAggregate, MediansOfOddAndEvenCountsAndTimeToTargetOverSettledFlight
 }
 
 TEST(CompareAggregate, ALawWithoutRowsOrSettledFlightsHasNoMedian) {
-  const std::vector<CompareRow> rows{row("a", std::nullopt, 1.0, false)};
+  const std::vector<CompareRow> rows{compare_row("a", std::nullopt, 1.0, false)};
   const auto none = studies::aggregate_law("z", rows);
   EXPECT_EQ(none.flights, 0u);
   EXPECT_FALSE(none.final_distance.has_value());
@@ -250,8 +252,8 @@ studies::CompareResult two_laws_result(const std::string& plant) {
   r.options.montecarlo = 1;
   r.base.controller.plant = plant;
   r.flights = {{"vertical", "vertical", false, Config{}}, {"vertical/mc0", "vertical", true, Config{}}};
-  r.rows = {row("a", 12.3456, 1.0), row("a", std::nullopt, 2.0, false), row("b", 1.0, 1.0),
-            row("b", 2.0, 1.0)};
+  r.rows = {compare_row("a", 12.3456, 1.0), compare_row("a", std::nullopt, 2.0, false),
+            compare_row("b", 1.0, 1.0), compare_row("b", 2.0, 1.0)};
   r.rows[3].status = FlightStatus::integrator_failure;
   for (const auto& l : r.options.laws) r.laws.push_back(studies::aggregate_law(l, r.rows));
   return r;
@@ -274,7 +276,7 @@ TEST(CompareMarkdown, CellsShowTimesUnsettledFlightsAndStoppedStatuses) {
 
 class CompareRun : public testing_support::VarpCommandTest {};
 
-CompareOptions small_options() {
+CompareOptions small_compare_options() {
   CompareOptions o;
   o.laws = {law_names()[0], law_names().back()};
   o.scenarios = {"vertical"};
@@ -285,7 +287,7 @@ CompareOptions small_options() {
 }
 
 TEST_F(CompareRun, RowsAreLawMajorWithTheDocumentedSuccessAndDoNotDependOnThreads) {
-  const CompareOptions o = small_options();
+  const CompareOptions o = small_compare_options();
   engine::Context one(1), three(3);
   const auto r = studies::run_compare(o, one);
   ASSERT_EQ(r.flights.size(), 3u);
@@ -327,7 +329,7 @@ TEST_F(CompareRun, OnTheIdealPlantASettledFlightWithUnrealizableSpeedsIsNoSucces
 }
 
 TEST_F(CompareRun, WritesTheBinarysFilesAndTrajectoriesOfTheCatalogFlightsOnly) {
-  CompareOptions o = small_options();
+  CompareOptions o = small_compare_options();
   o.trajectories = true;
   engine::Context ctx(2);
   const auto r = studies::run_compare(o, ctx);

@@ -195,7 +195,7 @@ TEST(RunConverge, OrdersOnTheClosedFormBodyAreTheNominalOnes) {
 }
 
 /// The horizontal flight (Fig. 6) over its first 3 s with `law` on `plant`.
-Config flight(const std::string& law, const std::string& plant = "ideal", double motor_tau = 0.0) {
+Config flight_config(const std::string& law, const std::string& plant = "ideal", double motor_tau = 0.0) {
   Config c;
   apply_scenario(c, "horizontal");
   c.sim.tf = 3.0;
@@ -209,8 +209,8 @@ Config flight(const std::string& law, const std::string& plant = "ideal", double
 TEST(RunConverge, TheFlightIsTheConfiguredLawOnTheConfiguredPlant) {
   engine::Context ctx(2);
   const auto o = quick("flight", {"lie-euler", "rkmk4"});
-  const ConvergeResult varp = run_converge(o, flight("double-varp"), ctx);
-  const ConvergeResult se3 = run_converge(o, flight("geometric-se3"), ctx);
+  const ConvergeResult varp = run_converge(o, flight_config("double-varp"), ctx);
+  const ConvergeResult se3 = run_converge(o, flight_config("geometric-se3"), ctx);
   EXPECT_EQ(varp.state_dim, 9);
   EXPECT_EQ(se3.state_dim, 9);
   ASSERT_EQ(se3.runs.size(), varp.runs.size());
@@ -238,8 +238,8 @@ TEST(RunConverge, TheFlightIsTheConfiguredLawOnTheConfiguredPlant) {
 TEST(RunConverge, TheFlightStateCarriesTheReferenceSystemAndTheMotors) {
   engine::Context ctx(2);
   const auto o = quick("flight", {"rkmk4"});
-  EXPECT_EQ(run_converge(o, flight("so3-varp-full"), ctx).state_dim, 9 + 6);
-  const ConvergeResult motors = run_converge(o, flight("double-varp", "rotors", 0.02), ctx);
+  EXPECT_EQ(run_converge(o, flight_config("so3-varp-full"), ctx).state_dim, 9 + 6);
+  const ConvergeResult motors = run_converge(o, flight_config("double-varp", "rotors", 0.02), ctx);
   EXPECT_EQ(motors.state_dim, 9 + 4);
   ASSERT_TRUE(motors.orders[0].estimate.fit);
   EXPECT_NEAR(motors.orders[0].estimate.fit->slope, 4.0, 0.4);
@@ -258,7 +258,7 @@ TEST(CheckConverge, RefusesWhatMeasuresNothingNamingTheOption) {
   const std::string eq = message(o, Config{});  // the default flight: hover at its target
   EXPECT_NE(eq.find("--problem flight: the initial state is an equilibrium"), std::string::npos) << eq;
   EXPECT_NE(eq.find("--scenario"), std::string::npos) << eq;
-  const Config moving = flight("double-varp");
+  const Config moving = flight_config("double-varp");
   EXPECT_EQ(message(o, moving), "");
   o.schemes = {};
   EXPECT_EQ(message(o, moving), "--schemes: empty list");

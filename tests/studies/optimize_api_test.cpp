@@ -23,7 +23,7 @@ namespace {
 using namespace studies;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-FlightResult flight(double time, double effort) {
+FlightResult flight_result(double time, double effort) {
   FlightResult f;
   f.time = time;
   f.effort = effort;
@@ -64,7 +64,7 @@ TEST(optimize_api, NonFiniteConstraintsReachNloptAsALargeViolationOrALargeMargin
 
 TEST(optimize_api, MeanAggregateIsTheMeanOfTimeAndEffortWeighted) {
   ObjectiveSpec o;  // w_t = 1, w_e = 10
-  const Evaluation e = aggregate({1.0}, {flight(10.0, 1.0), flight(4.0, 3.0)}, o, 100.0);
+  const Evaluation e = aggregate({1.0}, {flight_result(10.0, 1.0), flight_result(4.0, 3.0)}, o, 100.0);
   EXPECT_DOUBLE_EQ(e.time_agg, 7.0);
   EXPECT_DOUBLE_EQ(e.effort_agg, 2.0);
   EXPECT_DOUBLE_EQ(e.time_term, 7.0);
@@ -77,7 +77,8 @@ TEST(optimize_api, WorstAggregateIsTheFlightWithTheLargestObjectiveNotTheLongest
   ObjectiveSpec o;
   o.aggregate = Aggregate::worst;
   // J = 10 + 10 = 20 for the longer flight, 4 + 30 = 34 for the costlier one.
-  const Evaluation e = aggregate({}, {flight(10.0, 1.0), flight(4.0, 3.0), flight(1.0, 0.5)}, o, 100.0);
+  const Evaluation e =
+      aggregate({}, {flight_result(10.0, 1.0), flight_result(4.0, 3.0), flight_result(1.0, 0.5)}, o, 100.0);
   EXPECT_EQ(e.time_agg, 4.0);
   EXPECT_EQ(e.effort_agg, 3.0);
   EXPECT_EQ(e.objective, 34.0);
@@ -86,7 +87,7 @@ TEST(optimize_api, WorstAggregateIsTheFlightWithTheLargestObjectiveNotTheLongest
 TEST(optimize_api, ConstraintsAreTheWorstCaseOverTheFlightsInTheOrderOfTheirNames) {
   ObjectiveSpec o;
   o.max_tilt = 30.0;
-  FlightResult a = flight(1.0, 2.0), b = flight(1.0, 4.0);
+  FlightResult a = flight_result(1.0, 2.0), b = flight_result(1.0, 4.0);
   a.band = -5.0, a.min_w2 = 2e4, a.min_r33 = 0.9, a.max_tilt = 12.0, a.met = true;
   b.band = 7.0, b.min_w2 = 5e3, b.min_r33 = 0.6, b.max_tilt = 41.0, b.status = FlightStatus::diverged;
   const Evaluation e = aggregate({}, {a, b}, o, 100.0, 2.5);
@@ -109,7 +110,7 @@ TEST(optimize_api, ConstraintsAreTheWorstCaseOverTheFlightsInTheOrderOfTheirName
 
 // ---------------------------------------------------------------- best_row
 
-HistoryRow row(std::size_t index, const std::string& phase, double objective, std::vector<double> c,
+HistoryRow history_row(std::size_t index, const std::string& phase, double objective, std::vector<double> c,
                double time = 0.0) {
   HistoryRow h;
   h.index = index;
@@ -121,9 +122,12 @@ HistoryRow row(std::size_t index, const std::string& phase, double objective, st
 }
 
 TEST(optimize_api, BestRowIsTheLowestFeasibleObjectiveAndTheEarliestOfEqualOnes) {
-  const std::vector<HistoryRow> h{row(1, "start", 1.0, {0.5}), row(2, "global", 5.0, {-1.0}),
-                                  row(3, "global", 3.0, {0.0}), row(4, "local", 3.0, {-2.0}),
-                                  row(5, "pareto1", 9.0, {-1.0}, 0.5), row(6, "pareto1", 2.0, {-1.0}, 0.7)};
+  const std::vector<HistoryRow> h{history_row(1, "start", 1.0, {0.5}),
+                                  history_row(2, "global", 5.0, {-1.0}),
+                                  history_row(3, "global", 3.0, {0.0}),
+                                  history_row(4, "local", 3.0, {-2.0}),
+                                  history_row(5, "pareto1", 9.0, {-1.0}, 0.5),
+                                  history_row(6, "pareto1", 2.0, {-1.0}, 0.7)};
   EXPECT_EQ(best_row(h), 5u);  // the lowest feasible objective, whatever the phase
   EXPECT_EQ(best_row(h, {"start", "global", "local"}), 2u);  // row 3, not the equal row 4 after it
   EXPECT_EQ(best_row(h, {"local"}), 3u);
@@ -133,8 +137,10 @@ TEST(optimize_api, BestRowIsTheLowestFeasibleObjectiveAndTheEarliestOfEqualOnes)
 }
 
 TEST(optimize_api, BestRowIsTheLeastViolationWhenNothingIsFeasible) {
-  const std::vector<HistoryRow> h{row(1, "start", 1.0, {3.0, -1.0}), row(2, "search", 0.5, {0.2, std::nan("")}),
-                                  row(3, "search", 9.0, {0.4, 0.1}), row(4, "search", 2.0, {-1.0, 0.4})};
+  const std::vector<HistoryRow> h{history_row(1, "start", 1.0, {3.0, -1.0}),
+                                  history_row(2, "search", 0.5, {0.2, std::nan("")}),
+                                  history_row(3, "search", 9.0, {0.4, 0.1}),
+                                  history_row(4, "search", 2.0, {-1.0, 0.4})};
   // Violations 3, 1e6 (NaN), 0.4, 0.4: the earliest of the two least.
   EXPECT_EQ(best_row(h), 2u);
 }
@@ -302,7 +308,7 @@ TEST(optimize_api, ParetoLevelsSpreadTheirEffortBoundsEvenlyOverTheRange) {
 
 // ---------------------------------------------------------------- run_optimize
 
-OptimizeOptions small_options() {
+OptimizeOptions small_optimize_options() {
   OptimizeOptions o;
   o.params = parse_variable_requests("gains.C1=1:9,gains.C2", Config{}, {});
   o.set.scenarios = {"horizontal", "horizontal"};  // kept once
@@ -317,7 +323,7 @@ OptimizeOptions small_options() {
 class optimize_run : public testing_support::VarpCommandTest {};
 
 TEST_F(optimize_run, StartsAtTheBaseStaysWithinBudgetAndBoundsAndWritesWhatTheCommandWrites) {
-  const OptimizeOptions o = small_options();
+  const OptimizeOptions o = small_optimize_options();
   Config base;
   engine::Context ctx(2);
   const OptimizeResult r = run_optimize(o, base, ctx);
@@ -362,7 +368,7 @@ TEST(optimize_api, AnEvaluationThatThrowsInsideNloptStopsTheRunWithItsOwnError) 
   const auto picky = [](Config& c) { c.controller.law = "test-picky"; };
   Config base;
   picky(base);
-  OptimizeOptions o = small_options();
+  OptimizeOptions o = small_optimize_options();
   o.set.random = 0;
   o.set.validate = 0;
   o.set.overrides = picky;

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 const ParamSpec* param(const std::string& name) { return find_param(name); }
 
 /// A 4 m flight, short: every response is non-trivial, fast to run.
-Config horizontal(double tf = 6.0) {
+Config short_horizontal(double tf = 6.0) {
   Config c;
   apply_scenario(c, "horizontal");
   c.sim.tf = tf;
@@ -164,7 +164,7 @@ std::string validate_message(const Config& c) {
 }
 
 TEST(PlanSweep, RefusesExactlyThePointsValidateRefusesWithItsMessage) {
-  const Config base = horizontal(2.0);
+  const Config base = short_horizontal(2.0);
   // Design order mu, C1, sim.dt: two rows failing at once are reported in table order (C1 first),
   // a step above tf by a cross check.
   const std::vector<std::string> points{"mu=0.5,C1=2,sim.dt=0.01", "mu=-1,C1=-1,sim.dt=0.01",
@@ -198,19 +198,21 @@ TEST(PlanSweep, RefusesExactlyThePointsValidateRefusesWithItsMessage) {
 
 TEST(PlanSweep, RefusesASweepWhosePointsAllMeasureNothing) {
   EXPECT_THROW(plan_sweep(grid_options("C1=1:2", "1"), Config{}), ConfigError);
-  EXPECT_NO_THROW(plan_sweep(grid_options("C1=1:2", "1"), horizontal()));
+  EXPECT_NO_THROW(plan_sweep(grid_options("C1=1:2", "1"), short_horizontal()));
 }
 
 TEST(PlanSweep, ChecksADesignMadeInCppLikeOneFromTheOptions) {
   const SweepOptions o = grid_options("C1=2:6", "2");
-  const SweepPlan from_text = plan_sweep(o, horizontal());
-  const SweepPlan typed = plan_sweep(o, grid_design({{param("gains.C1")}, {2.0}, {6.0}}, {2}), horizontal());
+  const SweepPlan from_text = plan_sweep(o, short_horizontal());
+  const SweepPlan typed =
+      plan_sweep(o, grid_design({{param("gains.C1")}, {2.0}, {6.0}}, {2}), short_horizontal());
   EXPECT_EQ(typed.design.points, from_text.design.points);
   EXPECT_EQ(sweep_fingerprint(typed), sweep_fingerprint(from_text));
   const std::vector<const ParamSpec*> c1{param("gains.C1")};
-  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {}}, horizontal()), ConfigError) << "no points";
-  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{2.0, 3.0}}}, horizontal()), ConfigError) << "2 values, 1 parameter";
-  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{-2.0}}}, horizontal()), ConfigError) << "gains.C1 >= 0";
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {}}, short_horizontal()), ConfigError) << "no points";
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{2.0, 3.0}}}, short_horizontal()), ConfigError)
+      << "2 values, 1 parameter";
+  EXPECT_THROW(plan_sweep(o, SweepDesign{c1, {{-2.0}}}, short_horizontal()), ConfigError) << "gains.C1 >= 0";
 }
 
 TEST(RunSweep, RecordsTheResponsesAndSuccessOfDirectFlights) {
@@ -252,7 +254,7 @@ class SweepFiles : public testing_support::VarpCommandTest {};
 TEST_F(SweepFiles, WriteSweepWritesWhatTheCommandWrites) {
   const SweepOptions o = grid_options("C1=2:6,mu=0.3:2", "2");
   engine::Context ctx(1);
-  const SweepResult r = run_sweep(o, horizontal(), ctx);
+  const SweepResult r = run_sweep(o, short_horizontal(), ctx);
   EXPECT_EQ(r.evaluated, 0u) << "without resume_in nothing is logged";
   const fs::path written = write_sweep(r, {"sweep", {"varp", "sweep"}, ""}, path("api/"));
   EXPECT_EQ(written, path("api"));
@@ -266,7 +268,7 @@ TEST_F(SweepFiles, WriteSweepWritesWhatTheCommandWrites) {
 
 TEST_F(SweepFiles, AResumedRunGivesBackTheSamePoints) {
   const SweepOptions o = grid_options("C1=2:6", "5");
-  const SweepPlan plan = plan_sweep(o, horizontal(3.0));
+  const SweepPlan plan = plan_sweep(o, short_horizontal(3.0));
   engine::Context first(2);
   first.resume_in(path("out"));
   const SweepResult a = run_sweep(plan, first);  // not finished: the partial logs stay

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "read_file.hpp"
+
 namespace varp::testing_support {
 
 namespace fs = std::filesystem;
@@ -26,13 +28,6 @@ struct CommandResult {
   int code = -1;
   std::string out, err;
 };
-
-inline std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 /// The lines of a text (without their line breaks).
 inline std::vector<std::string> lines(const std::string& text) {
