@@ -288,10 +288,10 @@ TEST_F(montecarlo, ResumingWithAChangedConfigurationIsRefusedAndTouchesNothing) 
   EXPECT_EQ(read_records(dir_ / "mc" / "samples.csv").size(), 3000u);
 }
 
-}  // namespace
-
 TEST_F(montecarlo, SummaryLineNamesTheDirectoryWrittenWithoutATrailingSlash) {
   const Result r = run("montecarlo --scenario horizontal --samples 2 --sim.tf=2 --out mc/");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("; wrote mc\n"), std::string::npos) << r.out;
 }
+
+}  // namespace

@@ -63,7 +63,7 @@ double state_error(const State& s, const State& ref) {
 
 /// Classical RK4 on the group in Munthe-Kaas form (RKMK4): R = R0 Exp(Theta), with
 /// Theta' = dexp_inv(Theta, xi(R0 Exp(Theta), x)). Order 4: the test-local reference solution.
-struct Rkmk4 {
+struct ReferenceRkmk4 {
   static constexpr int order = 4;
   static constexpr int stages = 4;
   template <class Sys>
@@ -183,14 +183,14 @@ TEST(LieEuler, ErrorHalvesWithStepSize) {
   const double tf = 2.0;
   State ref = brief_initial_state();
   {
-    Rkmk4 rk;
+    ReferenceRkmk4 rk;
     DoubleVarpLoop s = sys;
     integrate_const(rk, s, ref, 0.0, tf, 1e-4);
   }
   // the reference itself is converged: halving its step changes it by far less than the errors
   State ref2 = brief_initial_state();
   {
-    Rkmk4 rk;
+    ReferenceRkmk4 rk;
     DoubleVarpLoop s = sys;
     integrate_const(rk, s, ref2, 0.0, tf, 2e-4);
   }
@@ -228,7 +228,7 @@ TEST(Rkmk4Reference, IsFourthOrder) {
   const DoubleVarpLoop sys = brief_loop();
   auto solve = [&](double dt) {
     State s = brief_initial_state();
-    Rkmk4 rk;
+    ReferenceRkmk4 rk;
     DoubleVarpLoop sy = sys;
     integrate_const(rk, sy, s, 0.0, 2.0, dt);
     return s;

@@ -435,8 +435,8 @@ std::optional<std::string> number_field(const std::string& field) {
 /// The fields of text separated by sep, each in canonical form and joined by `join`.
 using Field = std::function<std::optional<std::string>(const std::string&)>;
 
-std::optional<std::string> fields(const std::string& text, char sep, const std::string& join,
-                                  const Field& field) {
+std::optional<std::string> canonical_fields(const std::string& text, char sep, const std::string& join,
+                                            const Field& field) {
   std::string out;
   std::size_t start = 0;
   for (bool first = true;; first = false) {
@@ -450,7 +450,7 @@ std::optional<std::string> fields(const std::string& text, char sep, const std::
 }
 
 std::optional<std::string> vec3_field(const std::string& text) {
-  const auto v = fields(text, ',', ",", number_field);
+  const auto v = canonical_fields(text, ',', ",", number_field);
   return v && std::count(v->begin(), v->end(), ',') == 2 ? v : std::nullopt;
 }
 
@@ -476,9 +476,9 @@ std::optional<std::string> expected_canonical(const ParamSpec& p, const std::str
   switch (p.type) {
     case ParamType::number: return number_field(text);
     case ParamType::vec3: return vec3_field(text);
-    case ParamType::number_list: return fields(text, ',', ", ", number_field);
-    case ParamType::vec3_list: return fields(text, ';', "; ", vec3_field);
-    case ParamType::impulse_list: return fields(text, ';', "; ", impulse_field);
+    case ParamType::number_list: return canonical_fields(text, ',', ", ", number_field);
+    case ParamType::vec3_list: return canonical_fields(text, ';', "; ", vec3_field);
+    case ParamType::impulse_list: return canonical_fields(text, ';', "; ", impulse_field);
     default: checked = false; return std::nullopt;
   }
 }
