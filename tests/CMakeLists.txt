@@ -113,6 +113,10 @@ function(varp_add_tests exe)
     varp_discover_file_tests(${exe} ${src})
   endforeach()
 endfunction()
+# 0, one translation unit per folder: measured with ccache off on a clean build of the tests,
+# 264 CPU-s against 285 with batches of 4 (the 29 one-file executables took 393). Editing one test
+# recompiles its whole folder: ~46 s for tests/sim or tests/cli, the largest. The shared PCH
+# still pays with unity sources (275 CPU-s without it), and more so when one folder is rebuilt.
 set(VARP_TEST_UNITY_BATCH 0)
 
 # One test executable per folder of tests/, named after it (tests/sim/*_test.cpp -> sim_tests; a
