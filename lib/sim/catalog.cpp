@@ -120,7 +120,13 @@ const std::vector<Scenario>& scenario_catalog() {
   return list;
 }
 
-void apply_scenario(Config& cfg, const std::string& name) {
+std::vector<std::string> scenario_names() {
+  std::vector<std::string> names;
+  for (const auto& e : entries()) names.push_back(e.info.name);
+  return names;
+}
+
+void apply_scenario(Config& cfg, const std::string& name, const std::string& option) {
   for (const auto& e : entries()) {
     if (e.info.name == name) {
       e.apply(cfg);
@@ -130,7 +136,7 @@ void apply_scenario(Config& cfg, const std::string& name) {
   }
   std::string valid;
   for (const auto& e : entries()) valid += (valid.empty() ? "" : ", ") + e.info.name;
-  throw ConfigError("--scenario: unknown scenario '" + name + "' (valid: " + valid + ")");
+  throw ConfigError(option + ": unknown scenario '" + name + "' (valid: " + valid + ")");
 }
 
 }  // namespace varp

@@ -19,8 +19,12 @@ struct Scenario {
 /// The catalog, in the paper's order.
 const std::vector<Scenario>& scenario_catalog();
 
+/// The names of the catalog, in its order.
+std::vector<std::string> scenario_names();
+
 /// Apply the scenario's defaults to cfg (files and flags applied afterwards override them).
-/// Throws ConfigError("--scenario: unknown scenario 'x' (valid: ...)") for an unknown name.
-void apply_scenario(Config& cfg, const std::string& name);
+/// Throws ConfigError("<option>: unknown scenario 'x' (valid: ...)") for an unknown name, under the
+/// option that named it (--scenario, or a study's --scenarios, --random-scenario, ...).
+void apply_scenario(Config& cfg, const std::string& name, const std::string& option = "--scenario");
 
 }  // namespace varp

@@ -126,7 +126,7 @@ studies::ParetoOptions read_pareto(const po::variables_map& vm) {
 /// --scenarios: a list, 'all' or 'none'.
 std::vector<std::string> read_scenarios(const po::variables_map& vm) {
   const std::string s = trimmed(vm, "scenarios");
-  if (s == "all") return studies::catalog_scenario_names();
+  if (s == "all") return scenario_names();
   if (s == "none") return {};
   return text::split_list(s, ',');
 }

@@ -36,6 +36,7 @@
 #include <string_view>
 #include <vector>
 
+#include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/sim/laws.hpp"
 #include "varp/sim/summary.hpp"
@@ -44,13 +45,10 @@
 
 namespace varp::studies {
 
-/// The names of the scenario catalog, in its order (the default of CompareOptions::scenarios).
-std::vector<std::string> compare_default_scenarios();
-
 struct CompareOptions {
   std::vector<std::string> laws = law_names();  // --laws
   std::string plant = "rotors";                 // --plant (a name of plant_names())
-  std::vector<std::string> scenarios = compare_default_scenarios();  // --scenarios
+  std::vector<std::string> scenarios = scenario_names();  // --scenarios
   std::size_t montecarlo = 0;                   // --montecarlo: random-initial-condition flights
   std::string montecarlo_scenario = "horizontal";  // --montecarlo-scenario: where they start from
   std::uint64_t seed = 1;                       // --seed: random flight i has derive_seed(seed, i)

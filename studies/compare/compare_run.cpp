@@ -29,14 +29,7 @@ void check_unique(const std::vector<std::string>& names, const std::string& opti
 /// Catalog scenario `name`, the overrides and the plant; an unknown name reported under `option`.
 Config scenario_config(const CompareOptions& o, const std::string& name, const std::string& option) {
   Config c;
-  try {
-    apply_scenario(c, name);
-  } catch (const ConfigError& e) {
-    std::string what = e.what();
-    const std::string prefix = "--scenario: ";
-    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-    throw ConfigError(option + ": " + what);
-  }
+  apply_scenario(c, name, option);
   if (o.overrides) o.overrides(c);
   c.controller.plant = o.plant;
   return c;
@@ -45,12 +38,6 @@ Config scenario_config(const CompareOptions& o, const std::string& name, const s
 }  // namespace
 
 bool rotors_act(const std::string& plant) { return plant != "ideal"; }
-
-std::vector<std::string> compare_default_scenarios() {
-  std::vector<std::string> names;
-  for (const auto& s : scenario_catalog()) names.push_back(s.name);
-  return names;
-}
 
 Success compare_success_rule(const std::string& plant) {
   return rotors_act(plant) ? Success::met_target : Success::met_target_within_limits;

@@ -17,14 +17,7 @@ namespace {
 Config scenario_config(const ScenarioSetOptions& o, const std::vector<Variable>& vars, const std::string& name,
                        const std::string& option) {
   Config c;
-  try {
-    apply_scenario(c, name);
-  } catch (const ConfigError& e) {
-    std::string what = e.what();
-    const std::string prefix = "--scenario: ";
-    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-    throw ConfigError(option + ": " + what);
-  }
+  apply_scenario(c, name, option);
   if (o.overrides) o.overrides(c);
   for (const auto& v : vars) v.set(c, v.start);  // the start point everywhere
   return c;
@@ -47,12 +40,6 @@ std::vector<Flight> random_flights(const ScenarioSetOptions& o, const std::vecto
 }
 
 }  // namespace
-
-std::vector<std::string> catalog_scenario_names() {
-  std::vector<std::string> names;
-  for (const auto& s : scenario_catalog()) names.push_back(s.name);
-  return names;
-}
 
 void check_scenario_options(const ScenarioSetOptions& o) {
   if (o.random > kMaxRandom) throw ConfigError("--random: at most " + std::to_string(kMaxRandom) + " flights");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/studies/engine/context.hpp"
 #include "varp/studies/optimize/objective.hpp"
@@ -20,11 +21,8 @@ namespace varp::studies {
 constexpr std::uint64_t kValidationOffset = 1000000;  // held-out seeds: derive_seed(seed, offset + i)
 constexpr std::size_t kMaxRandom = 100000;            // random and held-out flights: at most this many
 
-/// Every catalog scenario name, in catalog order.
-std::vector<std::string> catalog_scenario_names();
-
 struct ScenarioSetOptions {
-  std::vector<std::string> scenarios = catalog_scenario_names();  // --scenarios (repeats kept once)
+  std::vector<std::string> scenarios = scenario_names();  // --scenarios (repeats kept once)
   std::size_t random = 0;                                         // --random
   std::string random_scenario = "horizontal";                     // --random-scenario
   std::size_t validate = 20;                                      // --validate (held-out flights)
