@@ -119,13 +119,29 @@ endfunction()
 # still pays with unity sources (275 CPU-s without it), and more so when one folder is rebuilt.
 set(VARP_TEST_UNITY_BATCH 0)
 
-# One test executable per folder of tests/, named after it (tests/sim/*_test.cpp -> sim_tests; a
-# nested folder a/b -> a_b_tests). The file names stay unique across folders: they name the ctest
-# entries (two files of one name are an error).
+# One test executable per layer of the code, named after it; the folders of tests/ mirror the
+# code's folders and map to the executables as follows (a new folder needs a row):
+#   model_tests        lie/ model/ control/ loops/   varp::model, the header-only library
+#   integrators_tests  integrators/                   varp::integrators
+#   sim_tests          sim/                           varp::sim
+#   studies_tests      engine/ studies/               varp::studies, through its C++ API
+#   cli_tests          cli/ golden/                   the `varp` command
+# The file names stay unique across folders: they name the ctest entries (two files of one name
+# are an error).
+set(VARP_TEST_EXE_lie model)
+set(VARP_TEST_EXE_model model)
+set(VARP_TEST_EXE_control model)
+set(VARP_TEST_EXE_loops model)
+set(VARP_TEST_EXE_integrators integrators)
+set(VARP_TEST_EXE_sim sim)
+set(VARP_TEST_EXE_engine studies)
+set(VARP_TEST_EXE_studies studies)
+set(VARP_TEST_EXE_cli cli)
+set(VARP_TEST_EXE_golden cli)
 file(GLOB_RECURSE VARP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(SORT VARP_TEST_SOURCES)
 set(VARP_TEST_NAMES)
-set(VARP_TEST_FOLDERS)
+set(VARP_TEST_EXES)
 foreach(src ${VARP_TEST_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   if(stem IN_LIST VARP_TEST_NAMES)
@@ -134,14 +150,17 @@ foreach(src ${VARP_TEST_SOURCES})
   list(APPEND VARP_TEST_NAMES ${stem})
   get_filename_component(dir ${src} DIRECTORY)
   file(RELATIVE_PATH folder ${CMAKE_CURRENT_SOURCE_DIR} ${dir})
-  string(REPLACE "/" "_" folder "${folder}")
-  if(NOT folder IN_LIST VARP_TEST_FOLDERS)
-    list(APPEND VARP_TEST_FOLDERS ${folder})
+  set(exe "${VARP_TEST_EXE_${folder}}")
+  if(NOT exe)
+    message(FATAL_ERROR "${src}: tests/${folder}/ has no executable: add a VARP_TEST_EXE_ row in tests/CMakeLists.txt")
   endif()
-  list(APPEND VARP_TEST_SOURCES_${folder} ${src})
+  if(NOT exe IN_LIST VARP_TEST_EXES)
+    list(APPEND VARP_TEST_EXES ${exe})
+  endif()
+  list(APPEND VARP_TEST_SOURCES_${exe} ${src})
 endforeach()
-foreach(folder ${VARP_TEST_FOLDERS})
-  varp_add_tests(${folder}_tests ${VARP_TEST_SOURCES_${folder}})
+foreach(exe ${VARP_TEST_EXES})
+  varp_add_tests(${exe}_tests ${VARP_TEST_SOURCES_${exe}})
 endforeach()
 
 # The installable package: install this tree, build examples/custom_law against it, compare its

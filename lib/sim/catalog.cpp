@@ -139,4 +139,10 @@ void apply_scenario(Config& cfg, const std::string& name, const std::string& opt
   throw ConfigError(option + ": unknown scenario '" + name + "' (valid: " + valid + ")");
 }
 
+Config scenario_config(const std::string& name, const std::string& option) {
+  Config c;
+  apply_scenario(c, name, option);
+  return c;
+}
+
 }  // namespace varp

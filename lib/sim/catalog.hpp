@@ -27,4 +27,7 @@ std::vector<std::string> scenario_names();
 /// option that named it (--scenario, or a study's --scenarios, --random-scenario, ...).
 void apply_scenario(Config& cfg, const std::string& name, const std::string& option = "--scenario");
 
+/// The default configuration with the scenario applied (apply_scenario).
+Config scenario_config(const std::string& name, const std::string& option = "--scenario");
+
 }  // namespace varp

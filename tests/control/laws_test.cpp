@@ -26,12 +26,6 @@
 namespace varp {
 namespace {
 
-Config scenario(const std::string& name) {
-  Config c;
-  apply_scenario(c, name);
-  return c;
-}
-
 class AllRows final : public TrajectorySink {
  public:
   void row(const FlightSample& s) override { rows.push_back(s); }
@@ -60,7 +54,7 @@ void expect_identical_rows(const std::vector<FlightSample>& a, const std::vector
 TEST(LawDoubleVarp, TheIdealPlantIsDoubleVarpLoopBitForBit) {
   for (const char* name : {"impulse-double", "shift-random-2", "below-random"}) {
     for (const Tau2Frame frame : {Tau2Frame::world, Tau2Frame::body}) {
-      Config c = scenario(name);
+      Config c = scenario_config(name);
       c.controller.tau2_frame = frame;
       c.sim.tf = 30.0;
       DoubleVarpLoop ref = make_double_varp_loop(c);
@@ -82,7 +76,7 @@ TEST(LawDoubleVarp, TheIdealPlantIsDoubleVarpLoopBitForBit) {
 // flight is double-varp's bit for bit (ideal plant; lie-euler and rkmk4).
 TEST(LawSo3VarpFull, KappaZeroAndIdenticalInitialStatesReproduceDoubleVarpExactly) {
   for (const char* scheme : {"lie-euler", "rkmk4"}) {
-    Config c = scenario("above-random");
+    Config c = scenario_config("above-random");
     c.sim.integrator = scheme;
     const auto a = flight_rows(c);
     c.controller.law = "so3-varp-full";
@@ -160,7 +154,7 @@ TEST(LawDamped, IsLinearlyStableAtHoverWithoutDragWhereThePapersLawIsNot) {
 // The damped law still flies the catalog's favourable scenarios to their targets (ideal plant).
 TEST(LawDamped, ReachesTheFavourableScenariosTargets) {
   for (const char* name : {"above", "below", "horizontal", "vertical"}) {
-    Config c = scenario(name);
+    Config c = scenario_config(name);
     c.controller.law = "double-varp-damped";
     const Summary s = run_flight(c);
     std::printf("double-varp-damped %-10s status %s time to target %s\n", name, to_string(s.status),
@@ -176,7 +170,7 @@ TEST(LawDamped, ReachesTheFavourableScenariosTargets) {
 TEST(LawGeometricSe3, ReachesHoverFromTheCatalogsFavourableConditions) {
   for (const char* name : {"above", "below", "horizontal", "vertical"}) {
     for (const double motor_tau : {0.0, 0.05}) {
-      Config c = scenario(name);
+      Config c = scenario_config(name);
       c.controller.law = "geometric-se3";
       c.controller.plant = "rotors";
       c.vehicle.motor_tau = motor_tau;

@@ -15,6 +15,7 @@
 
 #include "varp/model/random.hpp"
 #include "varp/lie/so3.hpp"
+#include "unit_roundoff.hpp"
 
 namespace {
 
@@ -23,7 +24,6 @@ using varp::Vec3;
 using varp::so3::kPi;
 namespace so3 = varp::so3;
 
-constexpr double u = 0x1.0p-53;  // unit round-off of double
 
 /// w = angle * (random unit axis).
 Vec3 random_rotvec(varp::Rng& rng, double angle) { return angle * rng.unit_vector(); }
@@ -105,9 +105,9 @@ TEST(ExpLog, RoundTripRelativeAtTinyAngle) {
   for (int k = 0; k < 1000; ++k) {
     const Vec3 w = random_rotvec(rng, 1e-8);
     const Mat3 R = so3::Exp(w);
-    EXPECT_LE((so3::Log(R) - w).norm(), 8 * u * w.norm()) << "w = " << w.transpose();
-    EXPECT_LE(fro(so3::Exp(so3::Log(R)) - R), 4 * u);
-    EXPECT_NEAR(so3::angle(R), 1e-8, 8 * u * 1e-8);
+    EXPECT_LE((so3::Log(R) - w).norm(), 8 * kUnitRoundoff * w.norm()) << "w = " << w.transpose();
+    EXPECT_LE(fro(so3::Exp(so3::Log(R)) - R), 4 * kUnitRoundoff);
+    EXPECT_NEAR(so3::angle(R), 1e-8, 8 * kUnitRoundoff * 1e-8);
   }
 }
 
@@ -141,7 +141,7 @@ TEST(ExpLog, RoundTripWithin1e6OfPi) {
       EXPECT_LE((L - w).norm(), 1e-14) << "delta = " << delta;
     }
     EXPECT_LE(fro(so3::Exp(L) - R), 1e-14);
-    EXPECT_LE(L.norm(), kPi * (1.0 + 4 * u));  // principal: |Log| <= pi up to round-off
+    EXPECT_LE(L.norm(), kPi * (1.0 + 4 * kUnitRoundoff));  // principal: |Log| <= pi up to round-off
   }
 }
 
@@ -164,8 +164,8 @@ TEST(ExpLog, AtExactlyPiReturnsAngleOfPi) {
   // The rotation by pi about x is diag(1, -1, -1); Log of the exact matrix has angle pi exactly
   // up to atan2's correctly rounded result.
   const Mat3 Rx = Vec3(1.0, -1.0, -1.0).asDiagonal();
-  EXPECT_NEAR(so3::Log(Rx).norm(), kPi, 2 * u * kPi);
-  EXPECT_LE((so3::Log(Rx).cwiseAbs() - kPi * Vec3::UnitX()).norm(), 2 * u * kPi);
+  EXPECT_NEAR(so3::Log(Rx).norm(), kPi, 2 * kUnitRoundoff * kPi);
+  EXPECT_LE((so3::Log(Rx).cwiseAbs() - kPi * Vec3::UnitX()).norm(), 2 * kUnitRoundoff * kPi);
 }
 
 // Accuracy of Log itself, against R = Exp(w) computed in long double and rounded once (so R is
@@ -256,7 +256,7 @@ TEST(HatVee, AreInverseAndHatIsTheCrossProduct) {
     const Mat3 X = so3::hat(y);
     EXPECT_EQ(so3::hat(so3::vee(X)), X);
     EXPECT_TRUE((so3::hat(x) + so3::hat(x).transpose()).isZero(0.0));
-    EXPECT_LE((so3::hat(x) * y - x.cross(y)).norm(), 4 * u * x.norm() * y.norm());
+    EXPECT_LE((so3::hat(x) * y - x.cross(y)).norm(), 4 * kUnitRoundoff * x.norm() * y.norm());
   }
 }
 
@@ -266,7 +266,7 @@ TEST(HatVee, VeeOfGeneralMatrixIsVeeOfSkewPart) {
   for (int k = 0; k < 100; ++k) {
     const Mat3 M = random_matrix(rng);
     const Mat3 skew = 0.5 * (M - M.transpose());
-    EXPECT_LE((so3::vee(M) - Vec3(skew(2, 1), skew(0, 2), skew(1, 0))).norm(), 4 * u);
+    EXPECT_LE((so3::vee(M) - Vec3(skew(2, 1), skew(0, 2), skew(1, 0))).norm(), 4 * kUnitRoundoff);
   }
 }
 
@@ -291,9 +291,9 @@ TEST(Inner, EqualsTraceOfUTransposeV) {
   varp::Rng rng(33);
   for (int k = 0; k < 1000; ++k) {
     const Mat3 U = random_matrix(rng), V = random_matrix(rng);
-    EXPECT_NEAR(so3::inner(U, V), (U.transpose() * V).trace(), 16 * u);
+    EXPECT_NEAR(so3::inner(U, V), (U.transpose() * V).trace(), 16 * kUnitRoundoff);
     const Vec3 x = U.col(0), y = V.col(1);
-    EXPECT_NEAR(so3::inner(so3::hat(x), so3::hat(y)), 2.0 * x.dot(y), 16 * u);
+    EXPECT_NEAR(so3::inner(so3::hat(x), so3::hat(y)), 2.0 * x.dot(y), 16 * kUnitRoundoff);
   }
 }
 
@@ -405,7 +405,7 @@ TEST(RightJacobian, DexpInvEqualsInverseJacobianTimesVector) {
   for (int k = 0; k < 2000; ++k) {
     const Vec3 w = random_rotvec(rng, rng.uniform(0.0, 3.0));
     const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-    EXPECT_LE((so3::dexp_inv(w, v) - so3::right_jacobian_inv(w) * v).norm(), 16 * u);
+    EXPECT_LE((so3::dexp_inv(w, v) - so3::right_jacobian_inv(w) * v).norm(), 16 * kUnitRoundoff);
   }
 }
 

@@ -31,12 +31,6 @@
 namespace varp {
 namespace {
 
-Config scenario(const std::string& name) {
-  Config c;
-  apply_scenario(c, name);
-  return c;
-}
-
 /// Keeps every recorded row (or the last one only).
 class Rows final : public TrajectorySink {
  public:
@@ -81,7 +75,7 @@ class RotorsEqualIdeal : public ::testing::TestWithParam<std::string> {};
 // integration itself (rkmk4 at this step), far above that: a systematic difference (a missing
 // term, a sign) would show at 1e-3 m or more.
 TEST_P(RotorsEqualIdeal, WithAWideBandInstantaneousMotorsAndNoMismatchToIntegrationAccuracy) {
-  Config c = scenario(GetParam());
+  Config c = scenario_config(GetParam());
   c.sim.integrator = "rkmk4";
   c.sim.dt = 0.005;
   Rows ideal, rotors;
@@ -124,7 +118,7 @@ INSTANTIATE_TEST_SUITE_P(catalog, RotorsEqualIdeal, ::testing::ValuesIn(catalog_
 // the realised thrust is below the commanded one while all four rotors are clipped at w_max, and
 // the realised torque is then 0, below a command that is not.
 TEST(RotorSaturation, ABandTooNarrowForTheManoeuvreSaturatesAndRealisesLessThanTheCommand) {
-  Config c = scenario("above");
+  Config c = scenario_config("above");
   c.controller.plant = "rotors";
   c.vehicle.motor_tau = 0.0;
   c.vehicle.w_max = 340.0;
@@ -249,7 +243,7 @@ TEST(ModelParameters, UnsetFollowTheVehicleAndASetOneIsAMismatch) {
 // channel's steady state does not depend on the plant).
 TEST(ModelMismatch, ATenPercentMassErrorLeavesTheSteadyVerticalOffsetOfTheThrottleLaw) {
   for (const char* plant : {"ideal", "rotors"}) {
-    Config c = scenario("above");
+    Config c = scenario_config("above");
     c.controller.plant = plant;
     c.model.mass = 1.1 * c.vehicle.mass;
     c.sim.tf = 150.0;
@@ -291,7 +285,7 @@ State final_state(const Config& c) {
 // asserted: each halving of motor_tau shrinks it by at least 1.8 (first order), and at
 // motor_tau = 1 ms it is below 0.05.
 TEST(RotorMotors, SmallTimeConstantsApproachInstantaneousMotorsAtFirstOrder) {
-  Config c = scenario("above-random");
+  Config c = scenario_config("above-random");
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::physical;
   wide_band(c);
@@ -317,7 +311,7 @@ TEST(RotorMotors, SmallTimeConstantsApproachInstantaneousMotorsAtFirstOrder) {
 // vanish with motor_tau: it levels off at the size of that term's effect. Asserted: it shrinks by
 // less than half from motor_tau = 4 ms to 1 ms, and it is larger than the physical case's.
 TEST(RotorMotors, WithThePapersSpinSignsTheReactionTorqueKeepsThemApart) {
-  Config c = scenario("above-random");
+  Config c = scenario_config("above-random");
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::paper;
   wide_band(c);
@@ -345,7 +339,7 @@ TEST(RotorMotors, WithThePapersSpinSignsTheReactionTorqueKeepsThemApart) {
 /// A 2 s flight from random initial conditions on the rotors plant with motors (state dimension
 /// 13), wide band (smooth: nothing clips), physical spins.
 Config motor_flight() {
-  Config c = scenario("above-random");
+  Config c = scenario_config("above-random");
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::physical;
   c.vehicle.motor_tau = 0.05;
@@ -412,7 +406,7 @@ namespace {
 // motors), the reported hdot_c and the motor ODE's h_z(wdot) must agree to round-off of the
 // cancelling sum J_R sum(+-w_i) / motor_tau, not merely to the solver's iteration cap.
 TEST(RotorMotors, PhysicalSpinHdotIsTheMotorsRateToRoundOff) {
-  Config c = scenario("above-random");
+  Config c = scenario_config("above-random");
   c.controller.plant = "rotors";
   c.vehicle.rotor_spin = RotorSpin::physical;
   c.vehicle.motor_tau = 0.05;

@@ -20,13 +20,12 @@
 #include "varp/lie/so3.hpp"
 #include "varp/control/so3_varp.hpp"
 #include "varp/model/vehicle.hpp"
+#include "unit_roundoff.hpp"
 
 namespace {
 
 using namespace varp;
 using so3::kPi;
-
-constexpr double u = 0x1.0p-53;
 
 Vec3 uniform_vec(Rng& rng, double lo, double hi) {
   return Vec3(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi));
@@ -34,7 +33,7 @@ Vec3 uniform_vec(Rng& rng, double lo, double hi) {
 Vec4 uniform_vec4(Rng& rng, double lo, double hi) {
   return Vec4(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi));
 }
-Mat3 random_rotation(Rng& rng, double max_angle = kPi) {
+Mat3 random_attitude(Rng& rng, double max_angle = kPi) {
   return so3::Exp(rng.uniform(0.0, max_angle) * rng.unit_vector());
 }
 Mat3 diag(const Vec3& d) { return d.asDiagonal(); }
@@ -54,7 +53,7 @@ TEST(Inertia, DSandwichEqualsJhatAnticommutatorEqualsHatJx) {
     const Vec3 x = uniform_vec(rng, -10, 10);
     const Mat3 X = so3::hat(x);
     const Mat3 hJx = so3::hat(p.inertia().cwiseProduct(x));
-    const double tol = 8 * u * p.Jz * x.norm();
+    const double tol = 8 * kUnitRoundoff * p.Jz * x.norm();
     EXPECT_LE((D * X * D - hJx).norm(), tol);
     EXPECT_LE((Jh * X + X * Jh - hJx).norm(), tol);
   }
@@ -75,7 +74,7 @@ TEST(Plant, RatesEqualBodyFrameEulerEquation) {
   const Vec3 J = p.inertia();
   Rng rng(111);
   for (int k = 0; k < 2000; ++k) {
-    const Mat3 R = random_rotation(rng);
+    const Mat3 R = random_attitude(rng);
     const Vec3 W = uniform_vec(rng, -6, 6);
     const Vec3 v = uniform_vec(rng, -3, 3);
     const Vec4 w = uniform_vec4(rng, p.w_min, p.w_max);
@@ -106,9 +105,9 @@ TEST(Plant, RotorTermsFollowEquation26RotorByRotor) {
   for (int i = 0; i < 4; ++i) {
     Vec4 w = Vec4::Zero();
     w[i] = w0;
-    EXPECT_LE((rotor_torque(p, w) - expected_torque[i]).norm(), 4 * u * expected_torque[i].norm());
+    EXPECT_LE((rotor_torque(p, w) - expected_torque[i]).norm(), 4 * kUnitRoundoff * expected_torque[i].norm());
     EXPECT_EQ(rotor_momentum(p, w), Vec3(0, 0, sign_h[i] * p.JR * w0));
-    EXPECT_NEAR(rotor_thrust(p, w), 0.5 * p.b * w02, 4 * u * p.b * w02);
+    EXPECT_NEAR(rotor_thrust(p, w), 0.5 * p.b * w02, 4 * kUnitRoundoff * p.b * w02);
   }
   // The physical pairing (the default) flips the momentum and nothing else.
   p.rotor_spin = RotorSpin::physical;
@@ -116,7 +115,7 @@ TEST(Plant, RotorTermsFollowEquation26RotorByRotor) {
     Vec4 w = Vec4::Zero();
     w[i] = w0;
     EXPECT_EQ(rotor_momentum(p, w), Vec3(0, 0, -sign_h[i] * p.JR * w0));
-    EXPECT_LE((rotor_torque(p, w) - expected_torque[i]).norm(), 4 * u * expected_torque[i].norm());
+    EXPECT_LE((rotor_torque(p, w) - expected_torque[i]).norm(), 4 * kUnitRoundoff * expected_torque[i].norm());
   }
 }
 
@@ -129,8 +128,8 @@ TEST(Vehicle, HoverSpeedIs3048RpmAndBalancesWeight) {
   EXPECT_NEAR(rad_to_rpm(p.hover_speed()), 3048.0, 0.5);
   EXPECT_NEAR(p.hover_speed(), 319.2, 0.05);
   const Vec4 w = Vec4::Constant(p.hover_speed());
-  EXPECT_NEAR(rotor_thrust(p, w), p.mass * p.g, 8 * u * p.mass * p.g);
-  EXPECT_NEAR(rad_to_rpm(kPi), 30.0, 4 * u * 30.0);  // eq. (70): pi rad/s = 30 rpm
+  EXPECT_NEAR(rotor_thrust(p, w), p.mass * p.g, 8 * kUnitRoundoff * p.mass * p.g);
+  EXPECT_NEAR(rad_to_rpm(kPi), 30.0, 4 * kUnitRoundoff * 30.0);  // eq. (70): pi rad/s = 30 rpm
 }
 
 // Hover is an equilibrium of eq. (26): R = I, W = 0, v = 0 and all rotors at w_ss give Wdot = 0
@@ -142,7 +141,7 @@ TEST(Plant, HoverIsAnEquilibrium) {
   const PlantRates r =
       plant_rates(p, Mat3::Identity(), Vec3::Zero(), Vec3::Zero(), w, Vec4::Zero());
   EXPECT_EQ(r.Wdot, Vec3::Zero());
-  EXPECT_LE(r.vdot.norm(), 8 * u * p.g);
+  EXPECT_LE(r.vdot.norm(), 8 * kUnitRoundoff * p.g);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -199,11 +198,11 @@ TEST(Allocation, RoundTripReproducesTorqueAndThrottleThrust) {
     ASSERT_TRUE((w2.array() > 0.0).all());
     const Vec4 w = rotor_speeds(w2);
     EXPECT_LE((rotor_torque(p, w) - tau).norm(), 1e-14) << "k " << k;
-    EXPECT_NEAR(rotor_thrust(p, w) * R33, eta * p.mass * p.g, 8 * u * eta * p.mass * p.g);
+    EXPECT_NEAR(rotor_thrust(p, w) * R33, eta * p.mass * p.g, 8 * kUnitRoundoff * eta * p.mass * p.g);
   }
   // With eta = 1 and no torque this is hover: every rotor at w_ss / sqrt(R33).
   const Vec4 w = rotor_speeds(allocate_squared(p, Vec3::Zero(), 1.0, 1.0));
-  EXPECT_LE((w - Vec4::Constant(p.hover_speed())).norm(), 8 * u * p.hover_speed());
+  EXPECT_LE((w - Vec4::Constant(p.hover_speed())).norm(), 8 * kUnitRoundoff * p.hover_speed());
 }
 
 // A negative squared speed cannot be realised: rotor_speeds marks it NaN (and only it).
@@ -355,7 +354,7 @@ TEST(Tau2, BodyFormIsWorldFormConjugatedIntoBody) {
   const Gains g;
   Rng rng(171);
   for (int k = 0; k < 1000; ++k) {
-    const Mat3 R = random_rotation(rng);
+    const Mat3 R = random_attitude(rng);
     const Vec3 eps = uniform_vec(rng, -10, 10);
     const Vec3 tw = tau2(g, R, eps, Tau2Frame::world);
     const Vec3 tb = tau2(g, R, eps, Tau2Frame::body);
@@ -400,11 +399,11 @@ So3VarpParams varp_params(Rng& rng) {
   So3VarpParams P;
   P.mu = 0.7;
   VarpAttitude target;  // attractive
-  target.R = random_rotation(rng);
+  target.R = random_attitude(rng);
   target.Ca = 1.5;
   target.la = 0.8;
   VarpAttitude obstacle;  // repulsive (C_r >> C_a)
-  obstacle.R = random_rotation(rng);
+  obstacle.R = random_attitude(rng);
   obstacle.Cr = 3.0;
   obstacle.lr = 0.4;
   obstacle.Ca = 0.2;
@@ -417,7 +416,7 @@ So3VarpParams varp_params(Rng& rng) {
 /// (angle in [0.1, 2.8] rad), where V is smooth.
 Mat3 smooth_point(Rng& rng, const So3VarpParams& P) {
   for (;;) {
-    const Mat3 R = random_rotation(rng);
+    const Mat3 R = random_attitude(rng);
     bool ok = true;
     for (const auto& a : P.attitudes) {
       const double ang = so3::angle(R.transpose() * a.R);

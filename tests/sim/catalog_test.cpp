@@ -14,16 +14,10 @@
 namespace varp {
 namespace {
 
-Config scenario(const std::string& name) {
-  Config c;
-  apply_scenario(c, name);
-  return c;
-}
-
 class CatalogScenario : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CatalogScenario, ReachesTargetWithinFinalTimeWithRealizableRotorSpeeds) {
-  const Config c = scenario(GetParam());
+  const Config c = scenario_config(GetParam());
   const Summary s = run_flight(c);
   std::printf("%-24s status=%s ttt=%s first=%s final=%.3g tilt=%.3g peak=%.4g w=[%.1f, %.1f] real=%d reached=%d hdot=%.2g\n",
               GetParam().c_str(), to_string(s.status),
@@ -46,7 +40,7 @@ TEST_P(CatalogScenario, ReachesTargetWithinFinalTimeWithRealizableRotorSpeeds) {
 
 // The paper's Fig. 12 claim: an impulse after arrival pushes the drone away and it comes back.
 TEST(CatalogImpulse, ImpulseAfterArrivalPushesTheDroneAwayAndItSettlesAgain) {
-  const Config c = scenario("impulse-after-arrival");
+  const Config c = scenario_config("impulse-after-arrival");
   ASSERT_EQ(c.disturbance.impulses.size(), 1u);
   const double t_hit = c.disturbance.impulses[0].t_hit;
   const Summary s = run_flight(c);
@@ -66,7 +60,7 @@ struct PositionLog : TrajectorySink {
 
 TEST(CatalogImpulse, EveryImpulseMovesTheDroneOffItsUndisturbedPath) {
   for (const char* name : {"impulse-single", "impulse-double", "impulse-after-arrival"}) {
-    Config c = scenario(name);
+    Config c = scenario_config(name);
     PositionLog disturbed, calm;
     run_flight(c, &disturbed);
     const auto impulses = c.disturbance.impulses;
@@ -86,7 +80,7 @@ TEST(CatalogImpulse, EveryImpulseMovesTheDroneOffItsUndisturbedPath) {
 
 // Random initial conditions are a function of the seed only.
 TEST(CatalogRandom, RandomInitialConditionsRepeatForASeedAndChangeWithIt) {
-  Config a = scenario("above-random"), b = a, c = a;
+  Config a = scenario_config("above-random"), b = a, c = a;
   c.sim.seed = a.sim.seed + 1;
   const State xa = initial_state(a), xb = initial_state(b), xc = initial_state(c);
   EXPECT_EQ(xa.R, xb.R);
@@ -104,7 +98,7 @@ TEST(CatalogRandom, RandomScenariosStartFromDistinctStates) {
   const char* names[] = {"above-random", "below-random", "horizontal-random", "vertical-random"};
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
-      const State a = initial_state(scenario(names[i])), b = initial_state(scenario(names[j]));
+      const State a = initial_state(scenario_config(names[i])), b = initial_state(scenario_config(names[j]));
       EXPECT_GT((a.R - b.R).norm() + (a.x.head<3>() - b.x.head<3>()).norm(), 1e-3)
           << names[i] << " vs " << names[j];
     }
@@ -112,7 +106,7 @@ TEST(CatalogRandom, RandomScenariosStartFromDistinctStates) {
 
 // Timed shifts: drawn from the seed, with gaps in [gap_min, gap_max].
 TEST(CatalogShift, RandomShiftTimesAreSeededAndWithinTheGapBounds) {
-  const Config c = scenario("shift-random-1");
+  const Config c = scenario_config("shift-random-1");
   const FlightEnvironment l1 = flight_environment(c), l2 = flight_environment(c);
   ASSERT_EQ(l1.targets.switch_times.size(), c.target.list.size());
   EXPECT_EQ(l1.targets.switch_times, l2.targets.switch_times);
@@ -134,7 +128,7 @@ class CatalogOnRotors : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CatalogOnRotors, ThePapersLawAndTheGeometricControllerSettleWithTheDefaultVehicle) {
   for (const char* law : {"double-varp", "geometric-se3"}) {
-    Config c = scenario(GetParam());
+    Config c = scenario_config(GetParam());
     c.controller.plant = "rotors";
     c.controller.law = law;
     const Summary s = run_flight(c);
