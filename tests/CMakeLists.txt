@@ -104,7 +104,11 @@ endfunction()
 function(varp_add_tests exe)
   add_executable(${exe} ${ARGN})
   varp_test_usage(${exe})
-  varp_precompile_like(${exe} varp_test_pch)
+  if(exe IN_LIST VARP_TESTS_OF_COMPILED_CODE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${exe} PRIVATE -O0)  # after the build type's -O3: the last one counts
+  else()
+    varp_precompile_like(${exe} varp_test_pch)
+  endif()
   add_dependencies(${exe} varp)
   if(VARP_UNITY)
     set_target_properties(${exe} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${VARP_TEST_UNITY_BATCH})
@@ -118,6 +122,19 @@ endfunction()
 # recompiles its whole folder: ~46 s for tests/sim or tests/cli, the largest. The shared PCH
 # still pays with unity sources (275 CPU-s without it), and more so when one folder is rebuilt.
 set(VARP_TEST_UNITY_BATCH 0)
+
+# The executables whose code under test is compiled elsewhere (varp::sim, varp::studies and the
+# `varp` binary, all -O3): in the release build their own code (set-up, assertions) is compiled
+# without optimisation, which halves their compile time (the optimiser's work on gtest's and
+# Eigen's inline code: measured on sim_tests, 22 CPU-s at -O0 against 41 at -O3; -O1 and -Og save
+# little). Numbers are unchanged (no fast-math, no FMA in the portable build: IEEE results do not
+# depend on the optimisation level); some cases run slower, because the linker keeps the test's
+# unoptimised copy of an inline function the library shares (the fuzz test and the resume tests:
+# the release suite takes ~10 s longer). model_tests and integrators_tests instantiate the
+# header-only model and the steppers themselves: they are compiled as the library is, so that
+# they test the code a flight runs. They reuse the shared PCH; the -O0 executables cannot (GCC
+# refuses a PCH built with other optimisation flags) and parse the headers (~3 CPU-s each).
+set(VARP_TESTS_OF_COMPILED_CODE sim_tests studies_tests cli_tests)
 
 # One test executable per layer of the code, named after it; the folders of tests/ mirror the
 # code's folders and map to the executables as follows (a new folder needs a row):
