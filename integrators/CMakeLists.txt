@@ -12,3 +12,6 @@ target_link_libraries(varp_integrators PUBLIC varp::model SUNDIALS::cvode_shared
                       SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
                       SUNDIALS::sunlinsoldense_shared
                       PRIVATE $<BUILD_INTERFACE:varp_warnings>)
+# One translation unit: both parse the steppers and the SUNDIALS wrapper (scheme_info.cpp derives
+# the table from the scheme types).
+varp_unity_group(varp_integrators integrators src/scheme_info.cpp src/sundials.cpp)

@@ -16,13 +16,14 @@ varp_unity_group(varp_studies engine engine/context.cpp engine/output_dir.cpp en
                  engine/run_record.cpp)
 varp_unity_group(varp_studies converge converge/converge_orders.cpp converge/converge_run.cpp
                  converge/converge_write.cpp)
-varp_unity_group(varp_studies montecarlo montecarlo/montecarlo_run.cpp montecarlo/montecarlo_write.cpp)
+# The studies of sets of flights (montecarlo, sweep, compare) share one translation unit: each is
+# small, and alone each would pay again for the headers they share (~4 CPU-s).
+varp_unity_group(varp_studies flight_sets montecarlo/montecarlo_run.cpp montecarlo/montecarlo_write.cpp
+                 sweep/sweep_design.cpp sweep/sweep_run.cpp sweep/sweep_write.cpp
+                 compare/compare_row.cpp compare/compare_run.cpp compare/compare_write.cpp)
 varp_unity_group(varp_studies stability stability/stability_dt.cpp stability/stability_grids.cpp
                  stability/stability_hover.cpp stability/stability_options.cpp
                  stability/stability_rows.cpp stability/stability_run.cpp stability/stability_write.cpp)
-varp_unity_group(varp_studies sweep sweep/sweep_design.cpp sweep/sweep_run.cpp sweep/sweep_write.cpp)
-varp_unity_group(varp_studies compare compare/compare_row.cpp compare/compare_run.cpp
-                 compare/compare_write.cpp)
 varp_unity_group(varp_studies optimize optimize/objective.cpp optimize/optimize_run.cpp
                  optimize/optimize_write.cpp optimize/phase.cpp optimize/scenario_set.cpp
                  optimize/search.cpp optimize/validation.cpp optimize/variables.cpp)

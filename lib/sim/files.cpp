@@ -16,7 +16,14 @@ namespace varp {
 
 namespace {
 std::string pid_suffix() { return std::to_string(static_cast<long>(::getpid())); }
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// Appended rather than `"'" + p.string()`: GCC 12 reports a false -Wstringop-overflow on that
+// operator+ once it is inlined here.
+std::string q(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------

@@ -46,6 +46,8 @@ std::string text_number(double x, int significant) {
   return std::string(buf, r.ptr);
 }
 
+std::string format_number(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
+
 std::string report_number(double x, int significant) {
   return std::isfinite(x) ? text_number(x, significant) : "n/a";
 }

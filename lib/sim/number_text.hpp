@@ -2,6 +2,7 @@
 // CSV quoting, timestamps.
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace varp {
@@ -9,6 +10,8 @@ namespace varp {
 /// Shortest text that parses back to exactly x ("0.01", "3.13e-05", "-0"); "nan", "inf", "-inf"
 /// for non-finite values.
 std::string format_number(double x);
+/// format_number of the value, or the empty field where there is none.
+std::string format_number(const std::optional<double>& x);
 
 /// A CSV field: quoted (with doubled quotes) when it holds a comma, quote or line break; line
 /// breaks become spaces.

@@ -14,6 +14,13 @@ const char* to_string(FlightStatus s) {
   return "?";
 }
 
+FlightStatus parse_flight_status(const std::string& text, const std::string& context) {
+  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
+                                FlightStatus::integrator_failure})
+    if (text == to_string(st)) return st;
+  throw std::runtime_error(context + ": unknown flight status '" + text + "'");
+}
+
 namespace {
 struct MetricDef {
   const char* name;

@@ -17,6 +17,9 @@ namespace varp {
 
 enum class FlightStatus { ok, diverged, undefined_state, integrator_failure };
 const char* to_string(FlightStatus s);
+/// to_string's inverse, for rows read back from a study's logs; std::runtime_error("<context>:
+/// unknown flight status 'x'") for any other text.
+FlightStatus parse_flight_status(const std::string& text, const std::string& context);
 
 struct Summary {
   FlightStatus status = FlightStatus::ok;

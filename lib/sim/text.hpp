@@ -10,6 +10,11 @@
 
 namespace varp::text {
 
+/// Whether `list` holds `item` (option values against their valid names).
+inline bool contains(const std::vector<std::string>& list, const std::string& item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
 /// s without leading and trailing blanks (spaces, tabs, CR, LF).
 inline std::string_view trim(std::string_view s) {
   const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };

@@ -11,9 +11,6 @@ namespace varp::studies {
 
 namespace {
 
-std::string num(double x) { return format_number(x); }
-std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
-
 const std::vector<std::string>& columns() {
   static const std::vector<std::string> c{
       "law", "flight", "scenario", "seed", "status", "success", "met_target", "time_to_target",
@@ -45,13 +42,6 @@ std::optional<double> optional_number(const std::string& s) {
 }
 
 double number(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
-
-FlightStatus status_of(const std::string& s) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
-    if (s == to_string(st)) return st;
-  throw std::runtime_error("compare: unknown status '" + s + "'");
-}
 
 std::optional<double> median(std::vector<double> v) {
   if (v.empty()) return std::nullopt;
@@ -96,11 +86,11 @@ std::string CompareRow::to_text() const {
   r += std::string(to_string(status)) + ',';
   r += success ? "1," : "0,";
   r += met_target ? "1," : "0,";
-  r += num(time_to_target) + ',' + num(final_distance) + ',' + num(peak_effort) + ',';
-  r += num(integrated_effort) + ',' + num(max_tilt_deg) + ',' + num(max_saturation_time()) + ',';
-  for (const double t : saturation_time) r += num(t) + ',';
-  r += num(max_torque_error) + ',' + num(max_thrust_error) + ',' + (realizable ? "1," : "0,");
-  r += num(t_end) + ',' + reason;
+  r += format_number(time_to_target) + ',' + format_number(final_distance) + ',' + format_number(peak_effort) + ',';
+  r += format_number(integrated_effort) + ',' + format_number(max_tilt_deg) + ',' + format_number(max_saturation_time()) + ',';
+  for (const double t : saturation_time) r += format_number(t) + ',';
+  r += format_number(max_torque_error) + ',' + format_number(max_thrust_error) + ',' + (realizable ? "1," : "0,");
+  r += format_number(t_end) + ',' + reason;
   return r;
 }
 
@@ -111,7 +101,7 @@ CompareRow CompareRow::from_text(std::string_view row) {
   r.flight = f[1];
   r.scenario = f[2];
   r.seed = std::stoull(f[3]);
-  r.status = status_of(f[4]);
+  r.status = parse_flight_status(f[4], "compare");
   r.success = f[5] == "1";
   r.met_target = f[6] == "1";
   r.time_to_target = optional_number(f[7]);

@@ -15,10 +15,6 @@ namespace {
 
 constexpr std::size_t kMaxRandomFlights = 1000000;
 
-bool contains(const std::vector<std::string>& v, const std::string& x) {
-  return std::find(v.begin(), v.end(), x) != v.end();
-}
-
 /// Refuse a name listed twice under `option` (the command line keeps the first of each; a C++
 /// caller could repeat one, and rows are told apart by their law and flight names).
 void check_unique(const std::vector<std::string>& names, const std::string& option) {
@@ -63,11 +59,11 @@ void check_compare_options(const CompareOptions& o) {
   const std::string laws = text::join(law_names());
   if (o.laws.empty()) throw ConfigError("--laws: no law given (valid: " + laws + ")");
   for (const auto& l : o.laws)
-    if (!contains(law_names(), l))
+    if (!text::contains(law_names(), l))
       throw ConfigError("--laws: unknown control law '" + l + "' (valid: " + laws + ")");
   check_unique(o.laws, "--laws");
   check_unique(o.scenarios, "--scenarios");
-  if (!contains(plant_names(), o.plant))
+  if (!text::contains(plant_names(), o.plant))
     throw ConfigError("--plant: unknown plant '" + o.plant + "' (valid: " + text::join(plant_names()) + ")");
   if (o.montecarlo > kMaxRandomFlights) throw ConfigError("--montecarlo: at most 1000000 flights");
 }

@@ -16,9 +16,6 @@ namespace varp::studies {
 
 namespace {
 
-std::string num(double x) { return format_number(x); }
-std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
-
 /// The fields of a samples.csv row: `reason`, the last one, may hold commas (CSV-quoted).
 std::vector<std::string> split_row(std::string_view row, std::size_t ncols) {
   std::vector<std::string> f;
@@ -36,13 +33,6 @@ std::vector<std::string> split_row(std::string_view row, std::size_t ncols) {
 std::optional<double> cell(const std::string& s) {
   if (s.empty()) return std::nullopt;
   return std::strtod(s.c_str(), nullptr);
-}
-
-FlightStatus status_of(const std::string& s) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
-    if (s == to_string(st)) return st;
-  throw std::runtime_error("montecarlo: unknown status '" + s + "'");
 }
 
 /// csv_quote's inverse for a field it wrote.
@@ -98,12 +88,12 @@ std::string MonteCarloSample::to_text() const {
   std::string r;
   r += std::to_string(index) + ',' + std::to_string(seed) + ',' + to_string(status) + ',';
   r += success ? "1," : "0,";
-  r += num(time_to_target) + ',' + num(first_arrival) + ',' + num(final_distance) + ',';
-  r += std::to_string(targets_reached) + ',' + num(max_tilt_deg) + ',' + num(peak_effort) + ',';
-  r += num(integrated_effort) + ',' + num(min_rotor_speed) + ',' + num(max_rotor_speed) + ',';
+  r += format_number(time_to_target) + ',' + format_number(first_arrival) + ',' + format_number(final_distance) + ',';
+  r += std::to_string(targets_reached) + ',' + format_number(max_tilt_deg) + ',' + format_number(peak_effort) + ',';
+  r += format_number(integrated_effort) + ',' + format_number(min_rotor_speed) + ',' + format_number(max_rotor_speed) + ',';
   r += realizable ? "1," : "0,";
-  r += num(unrealizable_time) + ',' + num(t_end) + ',' + num(init_tilt_deg) + ',';
-  r += num(init_omega) + ',' + num(init_speed) + ',' + csv_quote(reason);
+  r += format_number(unrealizable_time) + ',' + format_number(t_end) + ',' + format_number(init_tilt_deg) + ',';
+  r += format_number(init_omega) + ',' + format_number(init_speed) + ',' + csv_quote(reason);
   return r;
 }
 
@@ -112,7 +102,7 @@ MonteCarloSample MonteCarloSample::from_text(std::string_view row) {
   MonteCarloSample m;
   m.index = std::stoull(f[0]);
   m.seed = std::stoull(f[1]);
-  m.status = status_of(f[2]);
+  m.status = parse_flight_status(f[2], "montecarlo");
   m.success = f[3] == "1";
   m.time_to_target = cell(f[4]);
   m.first_arrival = cell(f[5]);

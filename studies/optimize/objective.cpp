@@ -22,13 +22,6 @@ double number_of(const std::string& s) {
   return v;
 }
 
-FlightStatus status_of(const std::string& s) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
-    if (s == to_string(st)) return st;
-  throw std::runtime_error("optimize: unknown flight status '" + s + "'");
-}
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
@@ -73,7 +66,7 @@ FlightResult FlightResult::from_text(std::string_view text) {
   const std::vector<std::string> f = text::split_fields(text, ' ');
   if (f.size() != 9) throw std::runtime_error("optimize: malformed flight row '" + std::string(text) + "'");
   FlightResult r;
-  r.status = status_of(f[0]);
+  r.status = parse_flight_status(f[0], "optimize");
   r.met = f[1] == "1";
   r.time = number_of(f[2]);
   r.effort = number_of(f[3]);

@@ -20,10 +20,6 @@ std::vector<std::string> split(std::string_view s, char sep) { return text::spli
 
 std::string squote(std::string_view s) { return "'" + std::string(s) + "'"; }
 
-bool contains(const std::vector<std::string>& v, const std::string& x) {
-  return std::find(v.begin(), v.end(), x) != v.end();
-}
-
 /// `text` parsed as a value of p, strictly (the parameter's own parser).
 double parse_value(const std::string& opt, const ParamSpec& p, std::string_view text) {
   Config tmp;
@@ -231,14 +227,14 @@ const std::vector<std::string>& sweep_methods() {
 }
 
 void check_sweep_method(const std::string& method) {
-  if (!contains(sweep_methods(), method))
+  if (!text::contains(sweep_methods(), method))
     throw ConfigError("--method: unknown method " + squote(method) + " (valid: " + text::join(sweep_methods()) +
                       ")");
 }
 
 std::string sweep_usage_problem(const SweepOptions& o) {
   for (const auto& m : method_options())
-    if ((o.*m.text).has_value() && !contains(m.users, o.method))
+    if ((o.*m.text).has_value() && !text::contains(m.users, o.method))
       return "--" + std::string(m.name) + " is not used by --method " + o.method + " (it is for --method " +
              text::join(m.users) + ")";
   if (o.method == "list" && o.points.has_value() == o.points_file.has_value())
@@ -395,9 +391,9 @@ void check_sweep_responses(const std::vector<std::string>& responses) {
   const auto& valid = metric_names();
   std::vector<std::string> seen;
   for (const std::string& r : responses) {
-    if (!contains(valid, r))
+    if (!text::contains(valid, r))
       throw ConfigError("--responses: unknown response " + squote(r) + " (valid: " + text::join(valid) + ")");
-    if (contains(seen, r)) throw ConfigError("--responses: " + squote(r) + " given twice");
+    if (text::contains(seen, r)) throw ConfigError("--responses: " + squote(r) + " given twice");
     seen.push_back(r);
   }
 }
