@@ -6,9 +6,7 @@ endif()
 add_executable(varp_bench ${VARP_BENCH_SOURCES})
 target_link_libraries(varp_bench PRIVATE varp_cli benchmark::benchmark benchmark::benchmark_main
                       varp_warnings)
-varp_precompile(varp_bench <benchmark/benchmark.h>)
 set_target_properties(varp_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-# Two translation units instead of seven (the benchmarks share gbenchmark's, Eigen's and the
-# loops' instantiations): those of whole flights and studies, and those of steps and kernels.
-varp_unity_group(varp_bench bench_flights bench_flight.cpp bench_montecarlo.cpp bench_optimize.cpp)
-varp_unity_group(varp_bench bench_kernels bench_rhs.cpp bench_so3.cpp bench_step.cpp)
+# One translation unit, without a precompiled header (the benchmarks share gbenchmark's, Eigen's
+# and the loops' instantiations; a PCH costs more than it saves for one unit).
+varp_unity_group(varp_bench bench ${VARP_BENCH_SOURCES})

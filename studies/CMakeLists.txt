@@ -41,17 +41,10 @@ add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
 target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)
 target_compile_definitions(varp_cli PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-varp_precompile(varp_cli <boost/program_options.hpp>)
-varp_unity_group(varp_cli cli_options cli/command.cpp cli/study_options.cpp)
-varp_unity_group(varp_cli cli_flights cli/cmd_simulate.cpp cli/cmd_montecarlo.cpp cli/cmd_sweep.cpp
-                 cli/cmd_compare.cpp)
-varp_unity_group(varp_cli cli_studies cli/cmd_converge.cpp cli/cmd_stability.cpp cli/cmd_optimize.cpp
-                 cli/cmd_reproduce.cpp)
+# One translation unit for the commands, without a precompiled header: built once, a PCH of
+# Boost.Program_options costs more than it saves for one unit and main.cpp (measured).
+varp_unity_group(varp_cli cli ${VARP_CLI_SOURCES})
 
 add_executable(varp cli/main.cpp)
 target_link_libraries(varp PRIVATE varp_cli varp_warnings)
-# The definitions of varp_cli, so that main.cpp can reuse its PCH (GCC refuses a PCH built
-# with a macro the user lacks).
-target_compile_definitions(varp PRIVATE VARP_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-varp_precompile_like(varp varp_cli)
 set_target_properties(varp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
