@@ -1,5 +1,6 @@
 #include "varp/studies/cli/command.hpp"
 
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -132,9 +133,11 @@ RunCommand::RunCommand(std::string name, std::string synopsis, std::string about
   common_.add_options()
       ("help,h", "print this help and exit")
       ("out", po::value<std::string>()->value_name("DIR"),
-       "results directory (written under a temporary name, renamed when complete; an older varp "
-       "output of that name is replaced)")
-      ("quiet,q", "print nothing on stdout");
+       "results directory (written under a temporary name, renamed when complete; an older "
+       "output of this command of that name is replaced, another command's only with --force)")
+      ("quiet,q", "print nothing on stdout")
+      ("force", "replace an --out directory that another varp command wrote (without it, that is "
+                "refused: it would lose that command's results)");
 }
 
 namespace {
@@ -190,9 +193,41 @@ std::optional<std::filesystem::path> RunCommand::out() const {
   return std::filesystem::path(vm_["out"].as<std::string>());
 }
 
+namespace {
+/// The string value of `"key": "..."` in a manifest's text, or "" (our manifests are flat objects
+/// written by JsonWriter; the names looked up here hold no escaped quotes).
+std::string manifest_string(const std::string& text, const std::string& key) {
+  const std::string k = "\"" + key + "\": \"";
+  const std::size_t at = text.find(k);
+  if (at == std::string::npos) return {};
+  const std::size_t begin = at + k.size(), end = text.find('"', begin);
+  return end == std::string::npos ? std::string() : text.substr(begin, end - begin);
+}
+
+/// The subcommand that wrote the varp output `dir`, from its manifest.json: "study" where the
+/// manifest has one (the convergence study, whose "command" is the whole command line), else
+/// "command" (the subcommand's name); "" if there is no manifest.
+std::string output_owner(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "manifest.json");
+  if (!in) return {};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string study = manifest_string(text, "study");
+  return study.empty() ? manifest_string(text, "command") : study;
+}
+}  // namespace
+
 std::filesystem::path RunCommand::require_out() const {
   auto o = out();
   if (!o || o->empty()) throw UsageError("--out DIR is required");
+  // Replacing another command's results loses them: only with --force. (`varp reproduce` updates a
+  // results tree entry by entry, and its entries are its own studies.)
+  if (name_ != "reproduce" && !vm_.count("force"))
+    if (const std::string owner = output_owner(*o); !owner.empty() && owner != name_)
+      throw ConfigError("--out: " + text::quoted(o->string()) + " holds the output of 'varp " + owner +
+                        "'; replacing it would lose those results: choose another --out, or pass "
+                        "--force to replace it");
   return *o;
 }
 

@@ -233,6 +233,27 @@ TEST_F(cli_command, RerunReplacesAnEarlierOutputDirectory) {
   EXPECT_EQ(entries_starting_with("run"), std::vector<std::string>{"run"});
 }
 
+// --out never loses another command's work: replacing its output needs --force; the same command
+// replaces its own (above).
+TEST_F(cli_command, AnotherCommandsOutputIsReplacedOnlyWithForce) {
+  ASSERT_EQ(run("montecarlo --scenario horizontal-random --samples 2 --sim.tf=2 --out mc --quiet").code, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "mc/samples.csv"));
+  const Result refused = run("simulate --scenario above --sim.tf=1 --out mc");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--out: 'mc' holds the output of 'varp montecarlo'"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  EXPECT_TRUE(fs::exists(dir_ / "mc/samples.csv"));  // untouched
+  EXPECT_EQ(entries_starting_with("mc"), std::vector<std::string>{"mc"});
+  const Result forced = run("simulate --scenario above --sim.tf=1 --out mc --force");
+  ASSERT_EQ(forced.code, 0) << forced.err;
+  EXPECT_FALSE(fs::exists(dir_ / "mc/samples.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "mc/trajectory.csv"));
+  // The convergence study's manifest names its command as the whole line ("varp converge ...").
+  ASSERT_EQ(run("converge --problem rigid-body --init.omega=1,0.5,2 --sim.tf=0.5 --schemes lie-euler --repeats 1 --out cv --quiet").code, 0);
+  const Result over = run("simulate --scenario above --sim.tf=1 --out cv");
+  EXPECT_NE(over.err.find("holds the output of 'varp converge'"), std::string::npos) << over.err;
+}
+
 TEST_F(cli_command, StoppedFlightWritesItsFilesAndExitsThree) {
   // 3.9 m from the target with max_dist = 1 m: diverged at t = 0.
   const Result r = run("simulate --scenario above --sim.tf=1 --sim.max_dist=1 --out run");
