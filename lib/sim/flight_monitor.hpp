@@ -3,6 +3,8 @@
 // under it. Used by SystemModel (system_model.hpp), so by every law's translation unit.
 #pragma once
 
+#include "varp/sim/number_text.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -79,7 +81,7 @@ class FlightMonitor {
     if (sink_ && recorded_last_) {
       s.tilt_deg = tilt_deg(x.R);
       tilt_pending_ = false;
-      sink_->row(s);
+      write_row(s);
     }
     cur_ ^= 1;
     ++n_;
@@ -96,7 +98,15 @@ class FlightMonitor {
     if (last.x.R.allFinite()) add_defect(last.x.R);
     if (!sink_ || recorded_last_) return;
     if (tilt_pending_) last.tilt_deg = tilt_deg(last.x.R);
-    sink_->row(last);
+    write_row(last);
+  }
+
+  /// A recorded row, its time as the decimal of the step grid (on_step_grid).
+  void write_row(FlightSample& s) {
+    const double t = s.t;
+    s.t = on_step_grid(t, cfg_.sim.dt);
+    sink_->row(s);
+    s.t = t;
   }
 
  private:
@@ -250,6 +260,10 @@ Summary fly(const Config& cfg, Sys& sys, typename Sys::state_type x, TrajectoryS
   sum.steps = sum.stats.steps;
   sum.rhs_evals = sum.stats.rhs_evals;
   monitor.flush();
+  // The times a person reads, as the decimals of the step grid (52.62 s, not 52.620000000000005).
+  sum.t_end = on_step_grid(sum.t_end, cfg.sim.dt);
+  for (std::optional<double>* t : {&sum.first_arrival, &sum.time_to_target})
+    if (*t) **t = on_step_grid(**t, cfg.sim.dt);
   return sum;
 }
 

@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "varp/sim/catalog.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/sim/suggest.hpp"
 #include "varp/sim/text.hpp"
@@ -35,6 +36,8 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
 
 namespace {
 
+constexpr std::string_view kScenarioComment = "# scenario:";
+
 std::vector<std::string> section_names() {
   std::vector<std::string> s;
   for (const auto& p : param_table()) {
@@ -56,6 +59,13 @@ void load_ini_text(Config& cfg, std::string_view text, const std::string& source
   for (const std::string_view raw : split(text, '\n')) {
     ++lineno;
     std::string_view line = trim(raw);
+    if (section.empty() && line.substr(0, kScenarioComment.size()) == kScenarioComment) {
+      // The scenario a run came from (to_ini's header): its name only, so that a replay reports it.
+      const std::string name(trim(line.substr(kScenarioComment.size())));
+      const std::vector<std::string> known = scenario_names();
+      if (std::find(known.begin(), known.end(), name) != known.end()) c.scenario = name;
+      continue;
+    }
     if (line.empty() || line.front() == '#' || line.front() == ';') continue;
     const std::string where = source + ":" + std::to_string(lineno) + ": ";
     if (line.front() == '[') {
@@ -108,7 +118,7 @@ void load_ini(Config& cfg, const std::filesystem::path& file) {
 std::string to_ini(const Config& cfg) {
   std::string out;
   out += "# varp configuration (varp " VARP_VERSION "): every parameter; use with --config FILE.\n";
-  out += "# scenario: " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
+  out += std::string(kScenarioComment) + " " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
   std::string section;
   for (const auto& p : param_table()) {
     if (p.section() != section) {

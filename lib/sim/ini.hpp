@@ -14,15 +14,17 @@ namespace varp {
 /// comments starting with `#` or `;`, and trailing ` # comment`s. cfg is changed only if the whole
 /// file is valid. Errors (ConfigError): `FILE: cannot open config file`,
 /// `FILE:LINE: unknown key 'sim.foo'`, `FILE:LINE: <setter message>`, a key outside a section,
-/// an unknown section, a duplicate key, a line that is not `key = value`.
+/// an unknown section, a duplicate key, a line that is not `key = value`. The header comment
+/// `# scenario: NAME` that to_ini writes (before any section, NAME a catalog scenario) sets
+/// cfg.scenario to NAME, and nothing else: a replay of a run's config.ini keeps its scenario's name.
 void load_ini(Config& cfg, const std::filesystem::path& file);
 
 /// As load_ini, from text; `source` names it in messages (FILE above).
 void load_ini_text(Config& cfg, std::string_view text, const std::string& source);
 
 /// Every parameter as INI text, grouped by section, each key preceded by its doc as a comment;
-/// the scenario is written as a comment. load_ini(to_ini(c)) reproduces every parameter of c
-/// exactly.
+/// the scenario is written as the comment `# scenario: NAME`. load_ini(to_ini(c)) reproduces every
+/// parameter of c exactly, and its scenario name.
 std::string to_ini(const Config& cfg);
 
 }  // namespace varp

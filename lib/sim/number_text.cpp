@@ -3,8 +3,17 @@
 #include <charconv>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 namespace varp {
+
+double on_step_grid(double t, double dt) {
+  if (!(dt > 0.0) || !std::isfinite(t)) return t;
+  const double k = std::round(1.0 / dt);
+  if (k < 1.0 || k > 1e12 || 1.0 / k != dt) return t;  // dt is not 1/k
+  const double snapped = std::round(t * k) / k;
+  return std::fabs(snapped - t) <= 4.0 * std::numeric_limits<double>::epsilon() * std::fabs(t) ? snapped : t;
+}
 
 std::string format_number(double x) {
   if (std::isnan(x)) return "nan";

@@ -25,6 +25,12 @@ std::string csv_number(double x);
 std::string text_number(double x, int significant = 10);
 /// A number for a report table: text_number(x, significant), "n/a" where x is not finite.
 std::string report_number(double x, int significant = 4);
+/// A time t = n * dt of a fixed step dt = 1/k (k an integer: 0.01, 0.005, 0.001, ...) as the double
+/// nearest the decimal it stands for, n / k (a correctly rounded division), instead of the
+/// product's rounding: 5262 * 0.01 is 52.620000000000005, 5262 / 100 is 52.62. The two differ by
+/// an ulp or two; any other t (a step that is not 1/k, an adaptive scheme's instant) is returned
+/// unchanged. For the times a person reads (summaries, trajectory rows), not for the integration.
+double on_step_grid(double t, double dt);
 /// Append csv_number(x) to out (no allocation beyond out's growth).
 void append_csv_number(std::string& out, double x);
 

@@ -69,6 +69,15 @@ inline std::string quoted(std::string_view s) {
   return out + "'";
 }
 
+/// "1 flight", "2 flights", "0 flights": a count with its noun in the right number (`plural` for
+/// nouns that do not just add an s: count(n, "success", "successes")).
+inline std::string count(std::size_t n, std::string_view singular, std::string_view plural = {}) {
+  std::string s = std::to_string(n) + ' ';
+  if (n == 1) return s += singular;
+  if (plural.empty()) return (s += singular) += 's';
+  return s += plural;
+}
+
 /// The items joined by `sep`.
 inline std::string join(const std::vector<std::string>& v, std::string_view sep = ", ") {
   std::string s;

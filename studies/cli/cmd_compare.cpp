@@ -68,12 +68,10 @@ void print_summary(const studies::CompareResult& r, const std::filesystem::path&
 
 int compare_command(const Args& args) {
   return guarded("compare", [&]() -> int {
-    RunCommand cmd("compare", kSynopsis, kCompareAbout);
+    RunCommand cmd("compare", kSynopsis, kCompareAbout, ScenarioOption::not_offered);
     add_compare_options(cmd.own_options());
     add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
-    if (cmd.vm().count("scenario"))
-      throw ConfigError("--scenario: not used by compare (use --scenarios and --montecarlo-scenario)");
     const CommonStudyOptions common = read_common_options(cmd.vm());
     const std::filesystem::path out = cmd.require_out();
     const studies::CompareOptions o = read_compare_options(cmd, common);
@@ -82,6 +80,7 @@ int compare_command(const Args& args) {
       std::cerr << "varp compare: warning: " << w << "\n";
     studies::validate_compare(o, studies::compare_flights(o));
     OutputDir::check(out);  // refuse a bad --out before any flight
+    if (cmd.check_only()) return cmd.report_check();
 
     engine::Context ctx(common.jobs, !cmd.quiet());
     ctx.resume_in(out);

@@ -117,6 +117,7 @@ int converge_command(const Args& args) {
     const studies::ConvergeOptions o = read_converge_options(cmd.vm(), common);
     studies::check_converge(o, cmd.config());
     OutputDir::check(out);  // refuse a bad --out before any integration
+    if (cmd.check_only()) return cmd.report_check();
 
     engine::Context ctx(common.jobs, !cmd.quiet());
     ctx.resume_in(out);

@@ -44,6 +44,7 @@ int montecarlo_command(const Args& args) {
     const std::filesystem::path out = cmd.require_out();
     validate(cmd.config());
     OutputDir::check(out);  // refuse a bad --out before any flight
+    if (cmd.check_only()) return cmd.report_check();
 
     engine::Context ctx(common.jobs, !cmd.quiet());
     ctx.resume_in(out);

@@ -171,14 +171,12 @@ int optimize_command(const Args& args) {
   return guarded("optimize", [&]() -> int {
     RunCommand cmd("optimize",
                    "--out DIR [--params P[=LO:HI],...] [--scenarios S,...] [--algorithm A] [--budget N] [options]",
-                   kOptimizeAbout);
+                   kOptimizeAbout, ScenarioOption::not_offered);
     add_search_options(cmd.own_options());
     add_objective_options(cmd.own_options());
     add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     const po::variables_map& vm = cmd.vm();
-    if (vm.count("scenario"))
-      throw ConfigError("--scenario: not used by optimize (use --scenarios and --random-scenario)");
     const CommonStudyOptions common = read_common_options(vm);
     const std::filesystem::path out = cmd.require_out();
     studies::OptimizeOptions o = read_optimize_options(vm, common);
@@ -191,6 +189,7 @@ int optimize_command(const Args& args) {
     o.set.overrides = [&vm](Config& c) { apply_overrides(c, vm); };
     studies::check_optimize(o, base);
     OutputDir::check(out);  // refuse a bad --out before any flight
+    if (cmd.check_only()) return cmd.report_check();
     if (!cmd.quiet()) warn_about_the_plant(base);
 
     engine::Context ctx(common.jobs, !cmd.quiet());

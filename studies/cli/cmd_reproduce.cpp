@@ -210,9 +210,8 @@ class ScopedInvocation {
 /// directory each, summary.csv, summary.md, manifest.json and, with figures, their plots.
 void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunCommand& cmd, bool figures) {
   OutputDir paper(dir);
-  const auto cf = cmd.config_file();
   for (auto& r : rows) {
-    r.s = engine::write_flight(paper.path() / r.sc.name, r.cfg, engine::RunRecord{"reproduce", cli::invocation(), cf ? cf->string() : std::string()});
+    r.s = engine::write_flight(paper.path() / r.sc.name, r.cfg, cmd.run_record());
     r.eq26 = run_flight(with_eq26_spins(r.cfg));
     if (!cmd.quiet())
       std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
@@ -283,7 +282,8 @@ int reproduce_command(const std::vector<std::string>& args) {
                         "and the report DIR/README.md.\nParameter flags and --config apply to every "
                         "scenario, after its own defaults. DIR is updated as a whole: everything\nis "
                         "built beside it (DIR.tmp-<pid>) and moved in at the end; other entries of DIR "
-                        "are kept.");
+                        "are kept.",
+                        cli::ScenarioOption::not_offered);
     cmd.own_options().add_options()
         ("scenarios", cli::po::value<std::string>(),
          "comma-separated subset of the catalog (default: all, in the paper's order)")
@@ -292,7 +292,6 @@ int reproduce_command(const std::vector<std::string>& args) {
         ("quick", cli::po::bool_switch(),
          "shrunk studies (fewer samples and grid points; seconds instead of minutes), for tests");
     if (!cmd.parse(args)) return cli::exit_ok;
-    if (cmd.vm().count("scenario")) throw cli::UsageError("--scenario: not used by reproduce (see --scenarios)");
     const fs::path out = cmd.out().value_or(fs::path("results"));
 
     std::vector<Scenario> chosen;
@@ -321,6 +320,10 @@ int reproduce_command(const std::vector<std::string>& args) {
     const bool studies = !cmd.vm()["no-studies"].as<bool>();
     const bool quick = cmd.vm()["quick"].as<bool>();
 
+    if (cmd.check_only()) {
+      check_entries(out, studies);
+      return cmd.report_check();
+    }
     OutputTree tree(out);
     check_entries(tree.final_path(), studies);
     write_paper(tree.path() / "paper", rows, cmd, figures);
@@ -339,7 +342,7 @@ int reproduce_command(const std::vector<std::string>& args) {
     int failed = 0;
     for (const auto& r : rows) failed += r.s.status != FlightStatus::ok;
     if (!cmd.quiet())
-      std::cout << "reproduced " << rows.size() << " scenarios into " << (out / "paper").string()
+      std::cout << "reproduced " << text::count(rows.size(), "scenario") << " into " << (out / "paper").string()
                 << (failed ? " (" + std::to_string(failed) + " stopped early)" : "") << "\n";
     return failed ? cli::exit_flight_stopped : cli::exit_ok;
   });

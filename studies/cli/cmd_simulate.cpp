@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "commands.hpp"
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/flight.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/engine/run_record.hpp"
@@ -33,6 +34,12 @@ int simulate_command(const std::vector<std::string>& args) {
     const Config& cfg = cmd.config();
     const fs::path out = cmd.require_out();
     validate(cfg);
+    // An undisturbed flight from its target never moves: "ok, final distance 0" would be a result
+    // about nothing.
+    if (const std::string why = trivial_flight_reason(cfg); !why.empty())
+      throw ConfigError("the configuration measures nothing: " + why);
+    OutputDir::check(out);
+    if (cmd.check_only()) return cmd.report_check();
 
     OutputDir dir(out);
     const Summary s = engine::write_flight(dir.path(), cfg, cmd.run_record());

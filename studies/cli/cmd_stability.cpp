@@ -35,8 +35,8 @@ constexpr const char* kStabilityAbout =
     "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
     "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"
     "system's 6 states). A spectral abscissa within 1e-6 of 0 counts as marginal (no crossing).\n"
-    "Without --scenario and --config the base configuration is the scenario 'horizontal' (a flight\n"
-    "4 m sideways), so that the flights of dt, gains and basin go somewhere.\n"
+    "Without --scenario the base configuration is the scenario 'horizontal' (a flight 4 m sideways),\n"
+    "as for every command, so that the flights of dt, gains and basin go somewhere.\n"
     "Results do not depend on --jobs or the MPI rank count; an interrupted run resumes.";
 
 void add_stability_options(po::options_description& o) {
@@ -103,19 +103,13 @@ int stability_command(const Args& args) {
     RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kStabilityAbout);
     add_stability_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
-    if (!cmd.vm().count("scenario") && !cmd.vm().count("config")) {
-      // The default base: a flight that goes somewhere (see kStabilityAbout).
-      Config c;
-      apply_scenario(c, "horizontal");
-      apply_overrides(c, cmd.vm());
-      cmd.config() = c;
-    }
     const Config& base = cmd.config();
     validate(base);
     const std::filesystem::path out = cmd.require_out();
     const studies::StabilityOptions o = read_stability_options(cmd.vm());
     studies::validate_stability(o, base);
     OutputDir::check(out);  // refuse a bad --out before any flight
+    if (cmd.check_only()) return cmd.report_check();
 
     engine::Context ctx(read_common_options(cmd.vm()).jobs, !cmd.quiet());
     ctx.resume_in(out);

@@ -39,7 +39,7 @@ void add_sweep_options(po::options_description& opts) {
       ("partitions", po::value<std::string>()->value_name("a=n,...|n"), "grid: intervals per axis")
       ("responses", po::value<std::string>()->value_name("R,..."),
        ("metrics to record (default: all): " + text::join(metric_names())).c_str());
-  add_common_options(opts, 10);
+  add_common_options(opts, 10, "lhs: number of samples");
 }
 
 std::optional<std::string> text(const po::variables_map& vm, const std::string& name) {
@@ -69,12 +69,13 @@ void read_method_options(const po::variables_map& vm, studies::SweepOptions& o) 
   o.bounds = text(vm, "bounds");
   o.partitions = text(vm, "partitions");
   if (vm.count("samples")) o.samples = vm["samples"].as<std::size_t>();
+  o.samples_given = vm.count("samples") && !vm["samples"].defaulted();
 }
 
 void print_summary(const studies::SweepResult& r, const std::filesystem::path& written) {
   std::string names;
   for (const auto* p : r.plan.design.params) names += (names.empty() ? "" : ", ") + p->name;
-  std::cout << "sweep: " << r.points.size() << " evaluations (" << r.plan.options.method << " over " << names
+  std::cout << "sweep: " << text::count(r.points.size(), "evaluation") << " (" << r.plan.options.method << " over " << names
             << "), " << r.by_status.at("ok") << " ok; " << r.evaluated << " flown, " << r.resumed
             << " resumed; wrote " << written.string() << "\n";
 }
@@ -99,6 +100,7 @@ int sweep_command(const Args& args) {
     if (const std::string why = studies::sweep_usage_problem(o); !why.empty()) throw UsageError(why);
     const studies::SweepPlan plan = studies::plan_sweep(o, cmd.config());
     OutputDir::check(out);  // refuse a bad --out before any flight
+    if (cmd.check_only()) return cmd.report_check();
 
     engine::Context ctx(common.jobs, !cmd.quiet());
     ctx.resume_in(out);

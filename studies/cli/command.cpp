@@ -64,14 +64,21 @@ void set_invocation(int argc, const char* const* argv) {
 
 const std::vector<std::string>& invocation() { return invocation_storage(); }
 
-po::options_description config_options() {
-  po::options_description d("Configuration (defaults, then --scenario, then --config, then parameter flags)",
+po::options_description config_options(ScenarioOption scenario) {
+  const bool offered = scenario == ScenarioOption::offered;
+  po::options_description d(offered ? "Configuration, in layers: defaults, then --scenario, then each --config in "
+                                      "order, then parameter flags"
+                                    : "Configuration, in layers: each scenario's, then each --config in order, "
+                                      "then parameter flags",
                             kLineLength, kMinDescription);
+  if (offered)
+    d.add_options()("scenario", po::value<std::string>()->value_name("NAME"),
+                    (std::string("start from a catalog scenario (see 'varp scenarios'; default: ") +
+                     kDefaultScenario + ")").c_str());
   d.add_options()
-      ("scenario", po::value<std::string>()->value_name("NAME"),
-       "start from a catalog scenario (see 'varp scenarios')")
-      ("config", po::value<std::string>()->value_name("FILE"),
-       "INI file of parameters ([section] key = value), e.g. a run's config.ini");
+      ("config", po::value<std::vector<std::string>>()->composing()->value_name("FILE"),
+       "INI file of parameters ([section] key = value), e.g. a run's config.ini; may be repeated, later "
+       "files win (a vehicle file, then an optimiser's best_config.ini, ...)");
   return d;
 }
 
@@ -107,26 +114,28 @@ Config scenario_with_overrides(const std::string& name, const po::variables_map&
 }
 
 void apply_overrides(Config& cfg, const po::variables_map& vm) {
-  if (vm.count("config")) {
-    const std::string& file = vm["config"].as<std::string>();
-    if (file.empty()) throw ConfigError("--config: expected a file name, got ''");
-    load_ini(cfg, file);
-  }
+  if (vm.count("config"))
+    for (const std::string& file : vm["config"].as<std::vector<std::string>>()) {
+      if (file.empty()) throw ConfigError("--config: expected a file name, got ''");
+      load_ini(cfg, file);
+    }
   for (const auto& p : param_table())
     if (vm.count(p.name)) p.set(cfg, vm[p.name].as<std::string>());
 }
 
-Config build_config(const po::variables_map& vm) {
+Config build_config(const po::variables_map& vm, ScenarioOption scenario) {
   Config cfg;
-  if (vm.count("scenario")) apply_scenario(cfg, vm["scenario"].as<std::string>());
+  if (scenario == ScenarioOption::offered)
+    apply_scenario(cfg, vm.count("scenario") ? vm["scenario"].as<std::string>() : std::string(kDefaultScenario));
   apply_overrides(cfg, vm);
   return cfg;
 }
 
-RunCommand::RunCommand(std::string name, std::string synopsis, std::string about)
+RunCommand::RunCommand(std::string name, std::string synopsis, std::string about, ScenarioOption scenario)
     : name_(std::move(name)),
       synopsis_(std::move(synopsis)),
       about_(std::move(about)),
+      scenario_(scenario),
       common_("Options", kLineLength, kMinDescription),
       own_("Options of 'varp " + name_ + "'", kLineLength, kMinDescription),
       params_(parameter_options()) {
@@ -136,6 +145,7 @@ RunCommand::RunCommand(std::string name, std::string synopsis, std::string about
        "results directory (written under a temporary name, renamed when complete; an older "
        "output of this command of that name is replaced, another command's only with --force)")
       ("quiet,q", "print nothing on stdout")
+      ("check", "read and check every option and the configuration, then stop: nothing is flown or written")
       ("force", "replace an --out directory that another varp command wrote (without it, that is "
                 "refused: it would lose that command's results)");
 }
@@ -156,16 +166,26 @@ class UnknownOptionWithHint : public po::unknown_option {
 
 bool RunCommand::parse(const std::vector<std::string>& args) {
   po::options_description all;
-  all.add(common_).add(own_).add(config_options());
+  all.add(common_).add(own_).add(config_options(scenario_));
   for (const auto& g : params_) all.add(g);
   // Boost reads "---name=" as "--name" with an empty value and reports it under --name, "--=" as
   // an empty value of no option and "--=x" as the argument "x": refuse them as the unrecognised
   // options they are (anywhere: a "--" may be the value of an option rather than the end of them).
   for (const auto& a : args)
     if (a.rfind("---", 0) == 0 || a.rfind("--=", 0) == 0) throw po::unknown_option(a);
+  // "--name=" is the empty value of --name (how the help's "empty = ..." parameters are reset).
+  // Boost refuses an empty adjacent value: it parses a placeholder, replaced by "" afterwards.
+  const std::string kEmpty = "\x1f(empty)";
+  std::vector<std::string> words;
+  for (const auto& a : args) {
+    const po::option_description* d =
+        a.size() > 3 && a.rfind("--", 0) == 0 && a.back() == '=' ? all.find_nothrow(a.substr(2, a.size() - 3), false)
+                                                                 : nullptr;
+    words.push_back(d && d->semantic()->max_tokens() > 0 ? a + kEmpty : a);
+  }
   po::parsed_options parsed = [&] {
     try {
-      return po::command_line_parser(args).options(all).style(kStyle).run();
+      return po::command_line_parser(words).options(all).style(kStyle).run();
     } catch (const po::unknown_option& e) {
       std::vector<std::string> names;
       for (const auto& o : all.options()) names.push_back("--" + o->long_name());
@@ -173,6 +193,9 @@ bool RunCommand::parse(const std::vector<std::string>& args) {
       throw UnknownOptionWithHint(e, text::did_you_mean(opt.substr(0, opt.find('=')), names));
     }
   }();
+  for (auto& o : parsed.options)
+    for (auto& v : o.value)
+      if (v == kEmpty) v.clear();
   for (const auto& o : parsed.options)
     if (o.position_key != -1 && !o.value.empty())
       throw UsageError("unexpected argument " + text::quoted(o.value.front()) +
@@ -184,7 +207,7 @@ bool RunCommand::parse(const std::vector<std::string>& args) {
     std::cout << usage();
     return false;
   }
-  config_ = build_config(vm_);
+  config_ = build_config(vm_, scenario_);
   return true;
 }
 
@@ -231,16 +254,26 @@ std::filesystem::path RunCommand::require_out() const {
   return *o;
 }
 
-std::optional<std::filesystem::path> RunCommand::config_file() const {
-  if (!vm_.count("config")) return std::nullopt;
-  return std::filesystem::path(vm_["config"].as<std::string>());
+std::vector<std::filesystem::path> RunCommand::config_files() const {
+  std::vector<std::filesystem::path> files;
+  if (vm_.count("config"))
+    for (const auto& f : vm_["config"].as<std::vector<std::string>>()) files.emplace_back(f);
+  return files;
 }
 
 bool RunCommand::quiet() const { return vm_.count("quiet") > 0; }
 
+bool RunCommand::check_only() const { return vm_.count("check") > 0; }
+
+int RunCommand::report_check() const {
+  if (!quiet()) std::cout << "varp " << name_ << ": options and configuration valid; nothing run (--check)\n";
+  return exit_ok;
+}
+
 engine::RunRecord RunCommand::run_record() const {
-  const auto cf = config_file();
-  return {name_, invocation(), cf ? cf->string() : std::string()};
+  std::vector<std::string> files;
+  for (const auto& f : config_files()) files.push_back(f.string());
+  return {name_, invocation(), files};
 }
 
 std::string RunCommand::usage() const {
@@ -248,7 +281,7 @@ std::string RunCommand::usage() const {
   po::options_description all("", kLineLength, kMinDescription);
   all.add(common_);
   if (!own_.options().empty()) all.add(own_);
-  all.add(config_options());
+  all.add(config_options(scenario_));
   po::options_description params(
       "Parameters (--section.key=VALUE or --section.key VALUE; vectors x,y,z; lists separated by ';'\n"
       "(targets, impulses) or ',' (times); the same keys in a --config file under [section])",

@@ -43,22 +43,33 @@ struct UsageError : std::runtime_error {
 void set_invocation(int argc, const char* const* argv);
 const std::vector<std::string>& invocation();
 
-/// --config FILE and --scenario NAME.
-po::options_description config_options();
+/// The catalog scenario every command starts from when no --scenario is given: a flight that
+/// goes somewhere (4 m sideways), so that no default run measures an origin-to-origin flight.
+inline constexpr const char* kDefaultScenario = "horizontal";
+
+/// Whether a command starts from one base scenario (--scenario NAME) or flies a set of scenarios
+/// named by its own options (compare, optimize, reproduce: --scenarios), and so offers no --scenario.
+enum class ScenarioOption { offered, not_offered };
+
+/// --config FILE (repeatable) and, when offered, --scenario NAME.
+po::options_description config_options(ScenarioOption scenario = ScenarioOption::offered);
 
 /// One --section.key option per registry parameter (string values, parsed by set_param), one
 /// group per section; the descriptions show the defaults of a default Config.
 std::vector<po::options_description> parameter_options();
 
-/// The effective configuration: defaults, then the scenario (--scenario), then the config file
-/// (--config), then the parameter flags. Not validated. Throws ConfigError.
-Config build_config(const po::variables_map& vm);
+/// The effective configuration, in layers: the registry's defaults, then the scenario (--scenario,
+/// else kDefaultScenario), then each --config file in the order given (later files win), then the
+/// parameter flags. Not validated. Throws ConfigError. A command that offers no --scenario (it
+/// applies each of its scenarios per flight) gets no scenario layer: defaults, files, flags.
+Config build_config(const po::variables_map& vm, ScenarioOption scenario = ScenarioOption::offered);
 
-/// Apply the config file (--config), then the parameter flags, on top of cfg (for studies that
-/// start from their own base configurations, e.g. each catalog scenario). Throws ConfigError.
+/// Apply the config files (--config, in order), then the parameter flags, on top of cfg (for
+/// studies that start from their own base configurations, e.g. each catalog scenario). Throws
+/// ConfigError.
 void apply_overrides(Config& cfg, const po::variables_map& vm);
 
-/// The catalog scenario `name`, then the config file and the parameter flags of vm on top (the
+/// The catalog scenario `name`, then the config files and the parameter flags of vm on top (the
 /// configuration of one flight of a study over scenarios). An unknown scenario is reported under
 /// `option`: ConfigError("--scenarios: unknown scenario 'x' (valid: ...)").
 Config scenario_with_overrides(const std::string& name, const po::variables_map& vm, const std::string& option);
@@ -69,7 +80,8 @@ class RunCommand {
  public:
   /// name: "simulate"; synopsis: what follows "varp <name> " in the usage line; about: a short
   /// paragraph for --help.
-  RunCommand(std::string name, std::string synopsis, std::string about);
+  RunCommand(std::string name, std::string synopsis, std::string about,
+             ScenarioOption scenario = ScenarioOption::offered);
 
   /// The subcommand's own options: add them before parse().
   po::options_description& own_options() { return own_; }
@@ -88,10 +100,16 @@ class RunCommand {
   std::optional<std::filesystem::path> out() const;
   /// --out, or UsageError("--out DIR is required").
   std::filesystem::path require_out() const;
-  /// --config, if given.
-  std::optional<std::filesystem::path> config_file() const;
+  /// The --config files, in the order given (and applied).
+  std::vector<std::filesystem::path> config_files() const;
   bool quiet() const;
-  /// The record of this run for its manifest: the command, the process's command line, --config.
+  /// --check: every option and the configuration were read and checked (as for a run, up to the
+  /// first flight); nothing is to be flown or written.
+  bool check_only() const;
+  /// What a --check run ends with: says on stdout that the options are valid and that nothing was
+  /// run; returns exit_ok.
+  int report_check() const;
+  /// The record of this run for its manifest: the command, the process's command line, the --config files.
   engine::RunRecord run_record() const;
 
   /// The --help text.
@@ -100,6 +118,7 @@ class RunCommand {
 
  private:
   std::string name_, synopsis_, about_;
+  ScenarioOption scenario_;
   po::options_description common_, own_;
   std::vector<po::options_description> params_;
   po::variables_map vm_;

@@ -9,7 +9,7 @@ namespace varp::cli {
 
 // ---------------------------------------------------------------- options
 
-void add_common_options(po::options_description& opts, std::size_t samples_default) {
+void add_common_options(po::options_description& opts, std::size_t samples_default, const char* samples_doc) {
   opts.add_options()
       ("jobs,j", po::value<int>()->default_value(0)->value_name("N"),
        "threads per process (0 = all cores); results do not depend on it")
@@ -17,7 +17,7 @@ void add_common_options(po::options_description& opts, std::size_t samples_defau
        "study seed: per-evaluation seeds are derived from it and the evaluation index");
   if (samples_default > 0)
     opts.add_options()("samples", po::value<std::size_t>()->default_value(samples_default)->value_name("N"),
-                       "number of samples");
+                       samples_doc);
 }
 
 CommonStudyOptions read_common_options(const po::variables_map& vm) {

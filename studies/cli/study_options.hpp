@@ -16,8 +16,10 @@ struct CommonStudyOptions {
   std::uint64_t seed = 1;    // --seed S: the study seed
 };
 
-/// Adds --jobs and --seed to `opts` (and --samples N with the given default if samples_default > 0).
-void add_common_options(po::options_description& opts, std::size_t samples_default = 0);
+/// Adds --jobs and --seed to `opts` (and --samples N with the given default if samples_default > 0,
+/// described as samples_doc: say there when it applies to one mode only, e.g. "lhs: ...").
+void add_common_options(po::options_description& opts, std::size_t samples_default = 0,
+                        const char* samples_doc = "number of samples");
 /// Reads them back (validated: --jobs >= 0, --samples >= 1). Throws ConfigError naming the option.
 CommonStudyOptions read_common_options(const po::variables_map& vm);
 std::size_t read_samples(const po::variables_map& vm);

@@ -70,7 +70,7 @@ std::string time_table(const CompareResult& r) {
 
 void write_trajectories(const CompareResult& r, const engine::RunRecord& run,
                         const std::filesystem::path& dir) {
-  const engine::RunRecord flight_run{run.command, run.argv, ""};
+  const engine::RunRecord flight_run{run.command, run.argv, run.config_files};
   for (const auto& law : r.options.laws)
     for (const auto& f : r.flights) {
       if (f.random) continue;  // the random-initial-condition flights: table only

@@ -44,8 +44,9 @@ std::string manifest_json(const RunRecord& run, const Config& cfg, const std::ve
   string_or_null(j, cfg.scenario);
   j.key("seed").value(cfg.sim.seed);
   j.key("integrator").value(cfg.sim.integrator);
-  j.key("config_file");
-  string_or_null(j, run.config_file);
+  j.key("config_files").begin_array(true);
+  for (const auto& f : run.config_files) j.value(f);
+  j.end_array();
   j.key("files").begin_array(true);
   for (const auto& f : files) j.value(f);
   j.end_array();

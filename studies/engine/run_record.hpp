@@ -15,11 +15,11 @@ namespace varp::engine {
 struct RunRecord {
   std::string command;            // "simulate", "montecarlo", ...
   std::vector<std::string> argv;  // the command line that repeats the run ("varp", "montecarlo", ...)
-  std::string config_file;        // --config given ("" = none)
+  std::vector<std::string> config_files;  // the --config files given, in the order applied
 };
 
 /// manifest.json: tool, version, command, argv and command line, UTC time, scenario, seed,
-/// integrator, the config file given (or null), the files written and every parameter as
+/// integrator, the config files given (in order, [] for none), the files written and every parameter as
 /// "section.key": "canonical text".
 std::string manifest_json(const RunRecord& run, const Config& cfg, const std::vector<std::string>& files);
 

@@ -60,6 +60,7 @@ struct SweepOptions {
   std::optional<std::string> center, step_sizes, steps_per_axis;   // centered
   std::optional<std::string> bounds, partitions;                   // grid (both), lhs (bounds)
   std::size_t samples = 10;                                        // lhs
+  bool samples_given = false;  // --samples given by the user (refused for a method other than lhs)
   std::uint64_t seed = 1;                                          // lhs: the design's seed
   std::vector<std::string> responses = metric_names();             // recorded metrics, in order
 };

@@ -237,6 +237,8 @@ std::string sweep_usage_problem(const SweepOptions& o) {
     if ((o.*m.text).has_value() && !text::contains(m.users, o.method))
       return "--" + std::string(m.name) + " is not used by --method " + o.method + " (it is for --method " +
              text::join(m.users) + ")";
+  if (o.samples_given && o.method != "lhs")
+    return "--samples is not used by --method " + o.method + " (it is for --method lhs)";
   if (o.method == "list" && o.points.has_value() == o.points_file.has_value())
     return "--method list needs exactly one of --points and --points-file";
   for (const auto& name : needed_options(o.method))

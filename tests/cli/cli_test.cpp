@@ -223,6 +223,52 @@ TEST_F(cli_command, FlagOverridesTheSameKeyInAConfigFileWhichOverridesTheScenari
   EXPECT_NE(summary.find("\"t_end\": 1,"), std::string::npos) << summary;
 }
 
+TEST_F(cli_command, ConfigFilesLayerInTheOrderGivenLaterFilesWinAndFlagsWinOverAll) {
+  write("vehicle.ini", "[model]\nmass = 0.7\n[gains]\nC1 = 2\nC2 = 0.02\n");
+  write("gains.ini", "[gains]\nC1 = 3\n");
+  const Result r = run("simulate --scenario above --config vehicle.ini --config gains.ini --gains.C2=0.03 "
+                       "--sim.tf=1 --out run --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  Config c;
+  load_ini(c, dir_ / "run/config.ini");
+  EXPECT_EQ(get_param(c, "model.mass"), "0.7");  // first file over the scenario and defaults
+  EXPECT_EQ(get_param(c, "gains.C1"), "3");      // the later file over the earlier
+  EXPECT_EQ(get_param(c, "gains.C2"), "0.03");   // the flag over both files
+  EXPECT_EQ(get_param(c, "target.q"), get_param(scenario_config("above"), "target.q"));  // scenario kept
+  const std::string m = read_file(dir_ / "run/manifest.json");
+  EXPECT_NE(m.find("\"config_files\": [\"vehicle.ini\", \"gains.ini\"]"), std::string::npos) << m;
+  // The other order: the earlier file's C1 loses to the later one.
+  ASSERT_EQ(run("simulate --scenario above --config gains.ini --config vehicle.ini --sim.tf=1 --out run2 --quiet").code, 0);
+  Config c2;
+  load_ini(c2, dir_ / "run2/config.ini");
+  EXPECT_EQ(get_param(c2, "gains.C1"), "2");
+}
+
+TEST_F(cli_command, AReplayOfARunsConfigKeepsItsScenarioName) {
+  ASSERT_EQ(run("simulate --scenario below --sim.tf=2 --out a --quiet").code, 0);
+  EXPECT_NE(read_file(dir_ / "a/config.ini").find("# scenario: below\n"), std::string::npos);
+  ASSERT_EQ(run("simulate --config a/config.ini --out b --quiet").code, 0);
+  EXPECT_NE(read_file(dir_ / "b/summary.json").find("\"scenario\": \"below\""), std::string::npos)
+      << read_file(dir_ / "b/summary.json");
+  EXPECT_NE(read_file(dir_ / "b/manifest.json").find("\"scenario\": \"below\""), std::string::npos);
+  // A file without the header keeps the scenario given on the command line.
+  write("gains.ini", "[gains]\nC1 = 3\n");
+  ASSERT_EQ(run("simulate --scenario above --config gains.ini --sim.tf=1 --out c --quiet").code, 0);
+  EXPECT_NE(read_file(dir_ / "c/summary.json").find("\"scenario\": \"above\""), std::string::npos);
+}
+
+TEST_F(cli_command, CommandsOverScenarioSetsOfferNoScenarioOptionAndPointToTheirOwn) {
+  for (const char* cmd : {"compare", "optimize", "reproduce"}) {
+    const Result help = run(std::string(cmd) + " --help");
+    ASSERT_EQ(help.code, 0);
+    EXPECT_EQ(help.out.find("--scenario NAME"), std::string::npos) << cmd;
+    const Result r = run(std::string(cmd) + " --scenario above --out o");
+    EXPECT_EQ(r.code, 2) << cmd;
+    EXPECT_NE(r.err.find("unrecognised option '--scenario'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("did you mean '--scenarios'"), std::string::npos) << r.err;
+  }
+}
+
 TEST_F(cli_command, RerunReplacesAnEarlierOutputDirectory) {
   ASSERT_EQ(run("simulate --scenario above --sim.tf=2 --out run").code, 0);
   write("run/stale.txt", "old\n");

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "varp/sim/flight.hpp"
 #include "varp/sim/flight_limits.hpp"
 #include "json_number.hpp"
 #include "run_varp.hpp"
@@ -96,16 +97,17 @@ class optimize_command : public VarpCommandTest {};
 TEST_F(optimize_command, HoverFlightMarginsAreTheClosedFormOfTheHoverSpeed) {
   // Start at the target, at rest: every allocated speed is the hover speed sqrt(m g / (2 b)) at
   // every instant (3048 rpm, docs/model.md), so the margins are closed forms.
-  const auto r = run("simulate --sim.tf=5 --out hover --quiet");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string s = file("hover/summary.json");
+  // (`varp simulate` refuses this flight, which measures nothing else: fly it in-process.)
+  Config c;
+  c.sim.tf = 5.0;
+  const Summary s = run_flight(c);
   const VehicleParams v;
   const double wh = std::sqrt(v.mass * v.g / (2.0 * v.b));
   EXPECT_NEAR(wh, 3048.0 * 2.0 * so3::kPi / 60.0, 0.05);
-  EXPECT_NEAR(json_number(s, "band_violation"), std::max(v.w_min - wh, wh - v.w_max), 1e-9);
-  EXPECT_NEAR(json_number(s, "min_w2"), wh * wh, 1e-7);
-  EXPECT_DOUBLE_EQ(json_number(s, "min_r33"), 1.0);
-  EXPECT_DOUBLE_EQ(json_number(s, "itae"), 0.0);
+  EXPECT_NEAR(s.limits.band_violation, std::max(v.w_min - wh, wh - v.w_max), 1e-9);
+  EXPECT_NEAR(s.limits.min_w2, wh * wh, 1e-7);
+  EXPECT_DOUBLE_EQ(s.limits.min_r33, 1.0);
+  EXPECT_DOUBLE_EQ(s.itae, 0.0);
 }
 
 TEST_F(optimize_command, StartRowConstraintsAggregateTheFlightsWorstCase) {

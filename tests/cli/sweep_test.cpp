@@ -201,6 +201,7 @@ TEST_F(sweep, BadInputIsRefusedWithANamedMessageAndNoOutputDirectory) {
       {"--method grid --bounds 'C1=1:5' --partitions 0", "--partitions: must be at least 1"},
       {"--method grid --bounds 'C1=1:5'", "--method grid needs --partitions"},
       {"--method lhs --bounds 'C1=1:5' --steps 3", "--steps is not used by --method lhs"},
+      {"--method list --points 'C1=2' --samples 5", "--samples is not used by --method list (it is for --method lhs)"},
       {"--method list --points 'C1=1; C2=0.1'", "must name the same parameters"},
       {"--method list --points 'C1=abc'", "--gains.C1: expected a number, got 'abc'"},
       {"--method list --points 'C1=-1'", "--gains.C1: must be positive"},

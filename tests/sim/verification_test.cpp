@@ -166,9 +166,41 @@ TEST_F(Verify, AStepCountThatDoesNotFitIsRefusedNamingBothOptions) {
   EXPECT_NE(adaptive.err.find("--sim.dt_max"), std::string::npos) << adaptive.err;
 }
 
-TEST_F(Verify, StudiesRefuseADefaultConfigurationThatMeasuresNothing) {
-  for (const char* cmd : {"converge", "montecarlo --samples 3", "sweep --method list --points 'C1=2;C1=4'"}) {
-    const CommandResult res = run(std::string(cmd) + " --out o");
+TEST_F(Verify, WithoutAScenarioEveryCommandFliesTheDefaultScenario) {
+  // The default base is the catalog's 'horizontal' (4 m sideways), never the origin-to-origin
+  // flight of a default Config: the flight goes somewhere and its summary says where it came from.
+  const CommandResult sim = run("simulate --quiet --out s");
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const std::string s = file("s/summary.json");
+  EXPECT_NE(s.find("\"scenario\": \"horizontal\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"first_arrival\": "), std::string::npos);
+  EXPECT_EQ(s.find("\"first_arrival\": null"), std::string::npos) << "the default flight arrives";
+  for (const char* cmd : {"montecarlo --samples 2 --sim.tf=5", "sweep --method list --points 'C1=2' --sim.tf=5"}) {
+    const CommandResult res = run(std::string(cmd) + " --quiet --out o");
+    ASSERT_EQ(res.code, 0) << cmd << ": " << res.err;
+    EXPECT_NE(file("o/manifest.json").find("\"scenario\": \"horizontal\""), std::string::npos) << cmd;
+    fs::remove_all(path("o"));
+  }
+}
+
+TEST_F(Verify, SummaryAndTrajectoryTimesAreTheDecimalsOfTheStepGrid) {
+  // horizontal arrives after 5262 steps of 0.01 s: 52.62 s, not the product's 52.620000000000005.
+  ASSERT_EQ(run("simulate --scenario horizontal --quiet --out h").code, 0);
+  const std::string s = file("h/summary.json");
+  EXPECT_NE(s.find("\"time_to_target\": 52.62,"), std::string::npos) << s;
+  const auto rows = lines(file("h/trajectory.csv"));
+  ASSERT_GT(rows.size(), 100u);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::string t = rows[i].substr(0, rows[i].find(','));
+    const std::size_t dot = t.find('.');
+    EXPECT_TRUE(dot == std::string::npos || t.size() - dot - 1 <= 2) << "row " << i << ": t = " << t;
+  }
+}
+
+TEST_F(Verify, StudiesRefuseAConfigurationThatMeasuresNothing) {
+  // The start moved onto the target, undisturbed: every result would be zero.
+  for (const char* cmd : {"simulate", "converge", "montecarlo --samples 3", "sweep --method list --points 'C1=2;C1=4'"}) {
+    const CommandResult res = run(std::string(cmd) + " --target.q=0,0,0 --out o");
     EXPECT_EQ(res.code, 2) << cmd << ": " << res.err;
     EXPECT_NE(res.err.find("equilibrium"), std::string::npos) << cmd << ": " << res.err;
     EXPECT_NE(res.err.find("--scenario"), std::string::npos) << cmd << ": " << res.err;

@@ -333,7 +333,7 @@ TEST_F(CompareRun, WritesTheBinarysFilesAndTrajectoriesOfTheCatalogFlightsOnly) 
   o.trajectories = true;
   engine::Context ctx(2);
   const auto r = studies::run_compare(o, ctx);
-  const auto written = studies::write_compare(r, engine::RunRecord{"compare", {"varp", "compare"}, ""},
+  const auto written = studies::write_compare(r, engine::RunRecord{"compare", {"varp", "compare"}, {}},
                                               path("api") / "");
   EXPECT_EQ(written, path("api"));  // the directory, without the trailing separator it was given
   for (const auto& f : studies::compare_files(o)) EXPECT_TRUE(std::filesystem::exists(path("api") / f)) << f;

@@ -345,7 +345,7 @@ TEST_F(optimize_run, StartsAtTheBaseStaysWithinBudgetAndBoundsAndWritesWhatTheCo
   EXPECT_LE(r.best_evaluation().objective, r.start().objective);
   EXPECT_EQ(r.validation.best.size(), 2u);
 
-  write_optimize(r, {"optimize", {"varp", "optimize"}, ""}, path("api"));
+  write_optimize(r, {"optimize", {"varp", "optimize"}, {}}, path("api"));
   const auto cli = run("optimize --params gains.C1=1:9,gains.C2 --scenarios horizontal,horizontal --random 1 "
                        "--validate 2 --algorithm LN_COBYLA --budget 6 --seed 4 --jobs 1 --quiet --out cli");
   ASSERT_EQ(cli.code, 0) << cli.err;

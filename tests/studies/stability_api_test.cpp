@@ -573,7 +573,7 @@ TEST_F(stability_api_command, DefaultOptionsWriteTheFilesOfTheCommandsDefaults) 
   o.drag = SweepRange{0.0, 0.2, 5, false};
   engine::Context ctx(1);
   const StabilityResult r = run_stability(o, horizontal(), ctx);
-  write_stability(r, engine::RunRecord{"stability", {"varp", "stability"}, ""}, path("api"));
+  write_stability(r, engine::RunRecord{"stability", {"varp", "stability"}, {}}, path("api"));
   for (const char* f : {"hover.json", "drag_sweep.csv", "drag_crossing.json", "config.ini"})
     EXPECT_EQ(file(std::string("api/") + f), file(std::string("cli/") + f)) << f;
   std::string lines;

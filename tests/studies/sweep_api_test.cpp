@@ -256,7 +256,7 @@ TEST_F(SweepFiles, WriteSweepWritesWhatTheCommandWrites) {
   engine::Context ctx(1);
   const SweepResult r = run_sweep(o, short_horizontal(), ctx);
   EXPECT_EQ(r.evaluated, 0u) << "without resume_in nothing is logged";
-  const fs::path written = write_sweep(r, {"sweep", {"varp", "sweep"}, ""}, path("api/"));
+  const fs::path written = write_sweep(r, {"sweep", {"varp", "sweep"}, {}}, path("api/"));
   EXPECT_EQ(written, path("api"));
   const auto res = run("sweep --method grid --bounds 'C1=2:6,mu=0.3:2' --partitions 2 --scenario horizontal "
                        "--sim.tf=6 --quiet --out cli");
