@@ -22,8 +22,10 @@ constexpr const char* kOptimizeAbout =
     "initial-condition flights with fixed seeds), subject to every allocated rotor speed staying in\n"
     "[vehicle.w_min, vehicle.w_max], w^2 >= 0, R33 > 0, no stopped flight and optionally a tilt\n"
     "bound. The start is the base configuration (defaults, --config, parameter flags). Writes\n"
-    "DIR/history.csv, best.ini, best_flights.csv, validation.csv, validation.md, optimize.md,\n"
-    "summary.json, config.ini, manifest.json (and pareto.csv with --pareto K). README \"Optimisation\".";
+    "DIR/history.csv, best.ini, best_config.ini (the complete configuration: `varp simulate --config\n"
+    "DIR/best_config.ini --scenario X` replays the search's flight X), best_flights.csv,\n"
+    "validation.csv, validation.md, optimize.md, summary.json, config.ini, manifest.json (and\n"
+    "pareto.csv with --pareto K). README \"Optimisation\".";
 
 void add_search_options(po::options_description& d) {
   d.add_options()

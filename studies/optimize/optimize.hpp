@@ -15,7 +15,9 @@
 // Context::begin, so the flights of an evaluation are never logged (a resume_in is ignored).
 //
 // Outputs (write_optimize): history.csv (every evaluation), best.ini (the best feasible values, a
-// config for varp simulate/reproduce --config), best_flights.csv (the set at the best point),
+// config for varp simulate/reproduce --config), best_config.ini (the complete configuration of the
+// search at that point: `varp simulate --config best_config.ini --scenario X` replays the search's
+// flight X), best_flights.csv (the set at the best point),
 // validation.csv / validation.md (start and best on the held-out flights), pareto.csv (Pareto
 // levels), optimize.md, summary.json, config.ini, manifest.json.
 //

@@ -1,5 +1,6 @@
-// write_optimize (optimize.hpp): history.csv, best.ini, best_flights.csv, validation.csv,
-// validation.md, pareto.csv, optimize.md, summary.json, config.ini, manifest.json.
+// write_optimize (optimize.hpp): history.csv, best.ini, best_config.ini, best_flights.csv,
+// validation.csv, validation.md, pareto.csv, optimize.md, summary.json, config.ini, manifest.json.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -8,6 +9,7 @@
 #include "varp/sim/files.hpp"
 #include "varp/sim/json_writer.hpp"
 #include "varp/sim/number_text.hpp"
+#include "varp/sim/replay_ini.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/optimize/optimize.hpp"
@@ -83,7 +85,8 @@ std::string best_ini(const OptimizeResult& r) {
                   "point, evaluation " + std::to_string(r.history[r.best].index) + " of history.csv, objective " +
                   format_number(e.objective) + "\n# algorithm " + r.options.search.algorithm + ", controller.law = " +
                   r.base.controller.law + ", controller.plant = " + r.base.controller.plant +
-                  "\n# (apply with --config; the law and plant are not set here)\n";
+                  "\n# (the searched values only, to apply on any configuration with --config; best_config.ini is\n"
+                  "# the complete configuration the search flew)\n";
   const auto& vars = r.variables;
   std::map<std::string, std::vector<std::size_t>> by_section;
   std::vector<std::string> order;
@@ -99,6 +102,41 @@ std::string best_ini(const OptimizeResult& r) {
            format_number(e.x[j]) + "\n";
   }
   return s;
+}
+
+/// The configuration of the search's catalog flights at the best point, without their scenario:
+/// the defaults, the overrides (the flags and config files) and the best values. Every parameter
+/// a scenario does not set has the value of every flight of the search.
+Config best_configuration(const OptimizeResult& r) {
+  Config c;
+  if (r.options.set.overrides) r.options.set.overrides(c);
+  for (std::size_t j = 0; j < r.variables.size(); ++j) r.variables[j].set(c, r.best_evaluation().x[j]);
+  return c;
+}
+
+/// best_config.ini: best_configuration, less the scenario parameters the search did not fly with on
+/// every scenario (those the overrides set and the decision variables are kept), so that
+/// `varp simulate --config best_config.ini --scenario X` (the scenario first, then the file) flies
+/// what the search evaluated on X.
+std::string best_config_ini(const OptimizeResult& r) {
+  std::vector<std::string> keep = scenario_parameters_set_by(r.options.set.overrides);
+  for (const auto& v : r.variables) keep.push_back(v.spec->name);
+  const Evaluation& e = r.best_evaluation();
+  std::string left_out;
+  for (const auto& name : scenario_parameters())
+    if (std::find(keep.begin(), keep.end(), name) == keep.end()) left_out += (left_out.empty() ? "" : ", ") + name;
+  const std::string header =
+      "# varp optimize: the complete configuration of the search at its best " +
+      std::string(e.feasible() ? "feasible " : "(INFEASIBLE) ") + "point\n# (evaluation " +
+      std::to_string(r.history[r.best].index) + " of history.csv, objective " + format_number(e.objective) +
+      "): the law, the plant, the vehicle,\n# the constraints, the integrator and the searched values.\n"
+      "# Replay a flight of the search (its numbers are in best_flights.csv) with\n"
+      "#   varp simulate --config best_config.ini --scenario X --out DIR\n"
+      "# and a random flight of the set (or a held-out one, validation.csv) with\n"
+      "#   varp simulate --config best_config.ini --scenario " + r.set.random_scenario +
+      " --init.random=true --sim.seed=SEED --out DIR\n"
+      "# The parameters a scenario sets are left to it: " + (left_out.empty() ? "(none)" : left_out) + ".\n";
+  return replay_ini(best_configuration(r), keep, header);
 }
 
 std::string validation_csv(const OptimizeResult& r) {
@@ -250,7 +288,8 @@ std::string summary_json(const OptimizeResult& r) {
 }  // namespace
 
 std::vector<std::string> optimize_files(const OptimizeResult& r) {
-  std::vector<std::string> files{"history.csv", "best.ini", "best_flights.csv", "optimize.md", "summary.json"};
+  std::vector<std::string> files{"history.csv", "best.ini", "best_config.ini", "best_flights.csv", "optimize.md",
+                                 "summary.json"};
   if (!r.set.held_out.empty()) files.insert(files.end(), {"validation.csv", "validation.md"});
   if (r.options.pareto.levels > 0) files.push_back("pareto.csv");
   files.insert(files.end(), {"config.ini", "manifest.json"});
@@ -262,6 +301,7 @@ std::filesystem::path write_optimize(const OptimizeResult& r, const engine::RunR
   OutputDir dir(out);
   write_file_atomic(dir.path() / "history.csv", history_csv(r));
   write_file_atomic(dir.path() / "best.ini", best_ini(r));
+  write_file_atomic(dir.path() / "best_config.ini", best_config_ini(r));
   write_file_atomic(dir.path() / "best_flights.csv", best_flights_csv(r));
   if (!r.set.held_out.empty()) {
     write_file_atomic(dir.path() / "validation.csv", validation_csv(r));

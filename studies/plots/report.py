@@ -480,6 +480,7 @@ def section_optimize(out, lines):
         lines += figures(out, [f"{name}/history.png", f"{name}/pareto.png", f"{name}/validation.png"],
                          f"optimisation ({plant})")
         files = [x for x in (link(out, f"{name}/history.csv", "history.csv"), link(out, f"{name}/best.ini", "best.ini"),
+                             link(out, f"{name}/best_config.ini", "best_config.ini"),
                              link(out, f"{name}/validation.csv", "validation.csv")) if x]
         if files:
             lines += ["Files: " + ", ".join(files) + ".", ""]
