@@ -156,15 +156,19 @@ void warn_about_the_plant(const Config& base) {
 }
 
 void report(const studies::OptimizeResult& r, const std::filesystem::path& written, bool quiet) {
-  const studies::Evaluation& start = r.start();
   const studies::Evaluation& best = r.best_evaluation();
   if (!best.feasible())
     std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
               << " evaluations; best.ini holds the least violation (" << text_number(best.violation(), 4) << ")\n";
-  if (!quiet)
-    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << text_number(start.objective, 4)
-              << " -> " << text_number(best.objective, 4) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
-              << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
+  // The held-out verdict is never silenced: with --quiet it goes to stderr as a warning.
+  const std::string warning = studies::held_out_warning(r);
+  if (quiet) {
+    if (!warning.empty()) std::cerr << "varp optimize: warning: " << warning << "\n";
+    return;
+  }
+  std::cout << "optimize: " << r.search_evaluations << " evaluations, " << studies::result_line(r) << "; "
+            << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
+  if (!warning.empty()) std::cout << "optimize: " << warning << "\n";
 }
 
 }  // namespace

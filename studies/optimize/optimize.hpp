@@ -101,6 +101,17 @@ struct OptimizeResult {
 /// rethrows an exception of a flight.
 OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine::Context& ctx);
 
+/// The in-sample and the held-out result in one line, for stdout and the top of optimize.md (lower
+/// is better for both): "objective 52.6 -> 51.02 in-sample (2 flights, feasible); held-out 84.27 ->
+/// 136.5 (20 random flights of horizontal, 20 -> 20 within the limits)", or "...; no held-out
+/// flights (--validate 0)".
+std::string result_line(const OptimizeResult& r);
+
+/// When the best point is worse than the start on the held-out flights (a higher objective, or
+/// fewer flights within the limits): the sentence saying so, by how much, and what to do about it
+/// (more scenarios, random flights); empty otherwise and without held-out flights.
+std::string held_out_warning(const OptimizeResult& r);
+
 /// The files write_optimize writes, in order (validation.* with held-out flights, pareto.csv with
 /// Pareto levels).
 std::vector<std::string> optimize_files(const OptimizeResult& r);

@@ -182,6 +182,19 @@ std::string pareto_csv(const OptimizeResult& r) {
   return csv;
 }
 
+/// "1 flight", "2 flights".
+std::string count_of(std::size_t n, const char* what) {
+  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+/// How much higher the held-out objective is at the best point than at the start: "+62 %" (a
+/// whole percent from 1 % up), or both values where the start's is 0.
+std::string increase(const SetSummary& start, const SetSummary& best) {
+  const double percent = 100.0 * (best.objective - start.objective) / std::fabs(start.objective);
+  if (!std::isfinite(percent)) return text_number(best.objective, 4) + " against " + text_number(start.objective, 4);
+  return "+" + text_number(percent >= 1.0 ? std::round(percent) : percent, percent >= 1.0 ? 6 : 1) + " %";
+}
+
 /// optimize.md's first paragraph: the problem and the run.
 std::string md_problem(const OptimizeResult& r) {
   const auto& o = r.options;
@@ -220,7 +233,9 @@ std::string md_points(const OptimizeResult& r) {
 }
 
 std::string optimize_md(const OptimizeResult& r) {
-  std::string md = "# varp optimize\n\n" + md_problem(r) + md_points(r);
+  const std::string warning = held_out_warning(r);
+  std::string md = "# varp optimize\n\n**Result:** " + result_line(r) + ".\n\n" +
+                   (warning.empty() ? "" : "**Warning:** " + warning + ".\n\n") + md_problem(r) + md_points(r);
   if (!r.set.held_out.empty()) md += "## Validation\n\n" + validation_md(r) + "\n";
   if (r.options.pareto.levels > 0)
     md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
@@ -286,6 +301,36 @@ std::string summary_json(const OptimizeResult& r) {
 }
 
 }  // namespace
+
+std::string result_line(const OptimizeResult& r) {
+  const Evaluation& start = r.start();
+  const Evaluation& best = r.best_evaluation();
+  std::string line = "objective " + text_number(start.objective, 4) + " -> " + text_number(best.objective, 4) +
+                     " in-sample (" + count_of(r.set.flights.size(), "flight") + ", " +
+                     (best.feasible() ? "feasible" : "infeasible") + "); ";
+  if (r.set.held_out.empty()) return line + "no held-out flights (--validate 0)";
+  const SetSummary& vs = r.validation.start_summary;
+  const SetSummary& vb = r.validation.best_summary;
+  return line + "held-out " + text_number(vs.objective, 4) + " -> " + text_number(vb.objective, 4) + " (" +
+         count_of(r.set.held_out.size(), "random flight") + " of " + r.set.random_scenario + ", " +
+         std::to_string(vs.within_limits) + " -> " + std::to_string(vb.within_limits) + " within the limits)";
+}
+
+std::string held_out_warning(const OptimizeResult& r) {
+  if (r.set.held_out.empty()) return "";
+  const SetSummary& vs = r.validation.start_summary;
+  const SetSummary& vb = r.validation.best_summary;
+  const bool worse = vb.objective > vs.objective, fewer = vb.within_limits < vs.within_limits;
+  if (!worse && !fewer) return "";
+  std::string how = worse ? "is WORSE on the held-out flights (" + increase(vs, vb) + ")" : "";
+  if (fewer)
+    how += std::string(worse ? " and keeps fewer of them" : "keeps fewer held-out flights") + " within the limits (" +
+           std::to_string(vb.within_limits) + " of " + std::to_string(vb.n) + ", the start " +
+           std::to_string(vs.within_limits) + ")";
+  return "the best point " + how +
+         ": it fits the search's flights only; search over more scenarios (--scenarios S,... or all) or "
+         "add random flights (--random N)";
+}
 
 std::vector<std::string> optimize_files(const OptimizeResult& r) {
   std::vector<std::string> files{"history.csv", "best.ini", "best_config.ini", "best_flights.csv", "optimize.md",
