@@ -44,8 +44,8 @@ std::vector<std::string> scenario_parameters_set_by(const std::function<void(Con
   std::vector<std::string> set;
   for (const auto& name : scenario_parameters()) {
     const std::string first = get_param(configs.front(), name);
-    if (std::all_of(configs.begin(), configs.end(), [&](const Config& c) { return get_param(c, name) == first; }))
-      set.push_back(name);
+    const auto same = [&](const Config& c) { return get_param(c, name) == first; };
+    if (std::all_of(configs.begin(), configs.end(), same)) set.push_back(name);
   }
   return set;
 }

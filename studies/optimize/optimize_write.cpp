@@ -85,8 +85,8 @@ std::string best_ini(const OptimizeResult& r) {
                   "point, evaluation " + std::to_string(r.history[r.best].index) + " of history.csv, objective " +
                   format_number(e.objective) + "\n# algorithm " + r.options.search.algorithm + ", controller.law = " +
                   r.base.controller.law + ", controller.plant = " + r.base.controller.plant +
-                  "\n# (the searched values only, to apply on any configuration with --config; best_config.ini is\n"
-                  "# the complete configuration the search flew)\n";
+                  "\n# (the searched values only, to apply on any configuration with --config;\n"
+                  "# best_config.ini is the complete configuration the search flew)\n";
   const auto& vars = r.variables;
   std::map<std::string, std::vector<std::size_t>> by_section;
   std::vector<std::string> order;
@@ -124,7 +124,8 @@ std::string best_config_ini(const OptimizeResult& r) {
   const Evaluation& e = r.best_evaluation();
   std::string left_out;
   for (const auto& name : scenario_parameters())
-    if (std::find(keep.begin(), keep.end(), name) == keep.end()) left_out += (left_out.empty() ? "" : ", ") + name;
+    if (std::find(keep.begin(), keep.end(), name) == keep.end())
+      left_out += (left_out.empty() ? "" : ", ") + name;
   const std::string header =
       "# varp optimize: the complete configuration of the search at its best " +
       std::string(e.feasible() ? "feasible " : "(INFEASIBLE) ") + "point\n# (evaluation " +
@@ -191,7 +192,8 @@ std::string count_of(std::size_t n, const char* what) {
 /// whole percent from 1 % up), or both values where the start's is 0.
 std::string increase(const SetSummary& start, const SetSummary& best) {
   const double percent = 100.0 * (best.objective - start.objective) / std::fabs(start.objective);
-  if (!std::isfinite(percent)) return text_number(best.objective, 4) + " against " + text_number(start.objective, 4);
+  if (!std::isfinite(percent))
+    return text_number(best.objective, 4) + " against " + text_number(start.objective, 4);
   return "+" + text_number(percent >= 1.0 ? std::round(percent) : percent, percent >= 1.0 ? 6 : 1) + " %";
 }
 
@@ -324,9 +326,9 @@ std::string held_out_warning(const OptimizeResult& r) {
   if (!worse && !fewer) return "";
   std::string how = worse ? "is WORSE on the held-out flights (" + increase(vs, vb) + ")" : "";
   if (fewer)
-    how += std::string(worse ? " and keeps fewer of them" : "keeps fewer held-out flights") + " within the limits (" +
-           std::to_string(vb.within_limits) + " of " + std::to_string(vb.n) + ", the start " +
-           std::to_string(vs.within_limits) + ")";
+    how += std::string(worse ? " and keeps fewer of them" : "keeps fewer held-out flights") +
+           " within the limits (" + std::to_string(vb.within_limits) + " of " + std::to_string(vb.n) +
+           ", the start " + std::to_string(vs.within_limits) + ")";
   return "the best point " + how +
          ": it fits the search's flights only; search over more scenarios (--scenarios S,... or all) or "
          "add random flights (--random N)";

@@ -51,12 +51,12 @@ bool lists(const std::vector<std::string>& v, const std::string& name) {
 TEST(replay_ini, ScenarioParametersAreThoseTheCatalogSets) {
   const auto& keys = scenario_parameters();
   // The catalog's entries set the target, the targets' list and mode, the impulses, the random
-  // initial conditions with their seeds, and gain set 2's steering gain.
+  // initial conditions with their seeds, the flight time and gain set 2's steering gain.
   for (const char* k : {"target.q", "target.list", "target.mode", "disturbance.impulses", "init.random", "sim.seed",
-                        "gains.C2"})
+                        "sim.tf", "gains.C2"})
     EXPECT_TRUE(lists(keys, k)) << k;
   // No entry changes the vehicle, the law or the other gains.
-  for (const char* k : {"vehicle.w_max", "vehicle.M", "controller.law", "controller.plant", "gains.C1"})
+  for (const char* k : {"vehicle.w_max", "vehicle.mass", "controller.law", "controller.plant", "gains.C1"})
     EXPECT_FALSE(lists(keys, k)) << k;
 }
 
@@ -109,7 +109,8 @@ TEST_F(optimize_replay, BestConfigReplaysEveryFlightOfTheSearchUnderANonDefaultB
     const bool random = f.at("flight").find("/rand") != std::string::npos;
     const std::string sim = "sim" + std::to_string(i);
     const std::string extra = random ? " --init.random=true --sim.seed=" + f.at("seed") : "";
-    const auto r = run("simulate --config o/best_config.ini --scenario " + f.at("scenario") + extra + " --quiet --out " + sim);
+    const auto r =
+        run("simulate --config o/best_config.ini --scenario " + f.at("scenario") + extra + " --quiet --out " + sim);
     ASSERT_EQ(r.code, 0) << r.err;
     const std::string s = file(sim + "/summary.json");
     const std::string& name = f.at("flight");
@@ -123,7 +124,8 @@ TEST_F(optimize_replay, BestConfigReplaysEveryFlightOfTheSearchUnderANonDefaultB
     }
     // The band is [w_min, 420]: the violation is the worse of its two signed margins.
     const double w_min = Config{}.vehicle.w_min;
-    const double margin = std::max(w_min - json_number(s, "min_rotor_speed"), json_number(s, "max_rotor_speed") - 420.0);
+    const double margin =
+        std::max(w_min - json_number(s, "min_rotor_speed"), json_number(s, "max_rotor_speed") - 420.0);
     EXPECT_NEAR(json_number(s, "band_violation"), margin, 1e-9) << name;
   }
 }

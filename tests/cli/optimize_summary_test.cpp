@@ -55,8 +55,10 @@ TEST(optimize_summary, SaysPlainlyThatAnOverfittedBestIsWorseOnHeldOutFlightsAnd
   const std::string slightly = studies::held_out_warning(held_out_result(52.6, 51.02, 100.0, 100.4, 20, 20));
   EXPECT_EQ(slightly.rfind("the best point is WORSE on the held-out flights (+0.4 %)", 0), 0u) << slightly;
   const std::string fewer = studies::held_out_warning(held_out_result(52.6, 51.02, 84.27, 80.0, 20, 17));
-  EXPECT_EQ(fewer.rfind("the best point keeps fewer held-out flights within the limits (17 of 20, the start 20): ", 0),
-            0u) << fewer;
+  EXPECT_EQ(fewer.rfind("the best point keeps fewer held-out flights within the limits (17 of 20, the start 20): ",
+                        0),
+            0u)
+      << fewer;
   const std::string both = studies::held_out_warning(held_out_result(52.6, 51.02, 84.27, 136.5, 20, 17));
   EXPECT_EQ(both.rfind("the best point is WORSE on the held-out flights (+62 %) and keeps fewer of them within the "
                        "limits (17 of 20, the start 20): ", 0),
@@ -88,7 +90,8 @@ TEST_F(optimize_verdict, StdoutAndTheReportStateTheHeldOutVerdict) {
   const std::string s = file("o/summary.json");
   const double hs = validation_number(s, "start_objective"), hb = validation_number(s, "best_objective");
   ASSERT_TRUE(std::isfinite(hs) && std::isfinite(hb)) << s;
-  const std::string held_out = "held-out " + text_number(hs, 4) + " -> " + text_number(hb, 4) + " (20 random flights";
+  const std::string held_out =
+      "held-out " + text_number(hs, 4) + " -> " + text_number(hb, 4) + " (20 random flights";
   EXPECT_NE(o.out.find(held_out), std::string::npos) << o.out;
   const std::string md = file("o/optimize.md");
   const std::string top = md.substr(0, md.find("Law "));
@@ -102,7 +105,8 @@ TEST_F(optimize_verdict, StdoutAndTheReportStateTheHeldOutVerdict) {
 
 /// --quiet silences stdout, not the verdict: it goes to stderr as a warning.
 TEST_F(optimize_verdict, AQuietRunStillWarnsOfAWorseHeldOutResultOnStderr) {
-  const auto o = run("optimize --scenarios above,horizontal --vehicle.w_max=420 --budget 50 --jobs 2 --quiet --out o");
+  const auto o =
+      run("optimize --scenarios above,horizontal --vehicle.w_max=420 --budget 50 --jobs 2 --quiet --out o");
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_EQ(o.out, "");
   EXPECT_NE(o.err.find("varp optimize: warning: the best point is WORSE on the held-out flights"), std::string::npos)
