@@ -22,8 +22,10 @@ constexpr const char* kOptimizeAbout =
     "initial-condition flights with fixed seeds), subject to every allocated rotor speed staying in\n"
     "[vehicle.w_min, vehicle.w_max], w^2 >= 0, R33 > 0, no stopped flight and optionally a tilt\n"
     "bound. The start is the base configuration (defaults, --config, parameter flags). Writes\n"
-    "DIR/history.csv, best.ini, best_flights.csv, validation.csv, validation.md, optimize.md,\n"
-    "summary.json, config.ini, manifest.json (and pareto.csv with --pareto K). README \"Optimisation\".";
+    "DIR/history.csv, best.ini, best_config.ini (the complete configuration: `varp simulate --config\n"
+    "DIR/best_config.ini --scenario X` replays the search's flight X), best_flights.csv,\n"
+    "validation.csv, validation.md, optimize.md, summary.json, config.ini, manifest.json (and\n"
+    "pareto.csv with --pareto K). README \"Optimisation\".";
 
 void add_search_options(po::options_description& d) {
   d.add_options()
@@ -154,15 +156,19 @@ void warn_about_the_plant(const Config& base) {
 }
 
 void report(const studies::OptimizeResult& r, const std::filesystem::path& written, bool quiet) {
-  const studies::Evaluation& start = r.start();
   const studies::Evaluation& best = r.best_evaluation();
   if (!best.feasible())
     std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
               << " evaluations; best.ini holds the least violation (" << text_number(best.violation(), 4) << ")\n";
-  if (!quiet)
-    std::cout << "optimize: " << r.search_evaluations << " evaluations, objective " << text_number(start.objective, 4)
-              << " -> " << text_number(best.objective, 4) << (best.feasible() ? " (feasible)" : " (infeasible)") << ", "
-              << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
+  // The held-out verdict is never silenced: with --quiet it goes to stderr as a warning.
+  const std::string warning = studies::held_out_warning(r);
+  if (quiet) {
+    if (!warning.empty()) std::cerr << "varp optimize: warning: " << warning << "\n";
+    return;
+  }
+  std::cout << "optimize: " << r.search_evaluations << " evaluations, " << studies::result_line(r) << "; "
+            << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
+  if (!warning.empty()) std::cout << "optimize: " << warning << "\n";
 }
 
 }  // namespace

@@ -15,7 +15,9 @@
 // Context::begin, so the flights of an evaluation are never logged (a resume_in is ignored).
 //
 // Outputs (write_optimize): history.csv (every evaluation), best.ini (the best feasible values, a
-// config for varp simulate/reproduce --config), best_flights.csv (the set at the best point),
+// config for varp simulate/reproduce --config), best_config.ini (the complete configuration of the
+// search at that point: `varp simulate --config best_config.ini --scenario X` replays the search's
+// flight X), best_flights.csv (the set at the best point),
 // validation.csv / validation.md (start and best on the held-out flights), pareto.csv (Pareto
 // levels), optimize.md, summary.json, config.ini, manifest.json.
 //
@@ -98,6 +100,17 @@ struct OptimizeResult {
 /// variables (make_variables) or flights (make_scenario_set) before any flight is flown, and
 /// rethrows an exception of a flight.
 OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine::Context& ctx);
+
+/// The in-sample and the held-out result in one line, for stdout and the top of optimize.md (lower
+/// is better for both): "objective 52.6 -> 51.02 in-sample (2 flights, feasible); held-out 84.27 ->
+/// 136.5 (20 random flights of horizontal, 20 -> 20 within the limits)", or "...; no held-out
+/// flights (--validate 0)".
+std::string result_line(const OptimizeResult& r);
+
+/// When the best point is worse than the start on the held-out flights (a higher objective, or
+/// fewer flights within the limits): the sentence saying so, by how much, and what to do about it
+/// (more scenarios, random flights); empty otherwise and without held-out flights.
+std::string held_out_warning(const OptimizeResult& r);
 
 /// The files write_optimize writes, in order (validation.* with held-out flights, pareto.csv with
 /// Pareto levels).
