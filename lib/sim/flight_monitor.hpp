@@ -37,7 +37,8 @@ class FlightMonitor {
   using state_type = typename Sys::state_type;
 
   FlightMonitor(const Config& cfg, const Sys& sys, TrajectorySink* sink, Summary& sum)
-      : cfg_(cfg), sys_(sys), sink_(sink), sum_(sum), reached_(sys.targets.size(), false) {}
+      : cfg_(cfg), sys_(sys), sink_(sink), sum_(sum), reached_(sys.targets.size(), false),
+        w_hover_(sys.vehicle.hover_speed()) {}
 
   bool operator()(double t, const state_type& x) {
     FlightSample& s = slots_[cur_];  // the previous instant's sample is slots_[cur_ ^ 1]
@@ -73,6 +74,7 @@ class FlightMonitor {
     s.saturated = o.saturated;
 
     update_metrics(s, o.w_alloc, o.hdot_torque);
+    add_rotor_deviation(o, t);
     update_max_tilt(x.R);
     recorded_last_ = n_ % static_cast<std::size_t>(cfg_.sim.record_every) == 0 || t >= cfg_.sim.tf;
     tilt_pending_ = true;  // the row's tilt, computed only for a row that is written
@@ -203,6 +205,19 @@ class FlightMonitor {
     }
   }
 
+  /// integrated_rotor_deviation, trapezoidal like integrated_effort, of rotor_deviation over the
+  /// speeds trajectory.csv reports (applied on the rotors plant, allocated on the ideal one); an
+  /// allocation with w^2 < 0 (NaN speed) counts as its signed speed -sqrt|w^2|, so the integral
+  /// stays finite and grows with how unrealizable the command was.
+  void add_rotor_deviation(const StepOutputs& o, double t) {
+    Vec4 w = o.w;
+    for (int i = 0; i < 4; ++i)
+      if (std::isnan(w[i])) w[i] = FlightLimits::signed_speed(o.w2[i]);
+    const double dev = rotor_deviation(w, w_hover_);
+    if (!first_) sum_.integrated_rotor_deviation += 0.5 * (dev + dev_prev_) * (t - t_prev_);
+    dev_prev_ = dev;
+  }
+
   const Config& cfg_;
   const Sys& sys_;
   TrajectorySink* sink_;
@@ -213,6 +228,7 @@ class FlightMonitor {
   int cur_ = 0;
   ReportMemory mem_;
   double t_prev_ = 0.0;
+  double w_hover_, dev_prev_ = 0.0;  // add_rotor_deviation
   double tilt_r33_ = std::numeric_limits<double>::infinity(), tilt_col_ = 0.0;  // update_max_tilt
   std::size_t n_ = 0;
   bool first_ = true, first_speed_ = true, recorded_last_ = false, tilt_pending_ = false;

@@ -508,8 +508,10 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("vehicle.g", vehicle.g, "gravitational acceleration g (m/s^2)", positive),
       VARP_VEC3("vehicle.drag", vehicle.drag, "translational drag diag(Gamma) x,y,z (kg/s)",
                 non_negative_components),
-      VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s)", non_negative),
-      VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s)", any),  // > w_min
+      VARP_NUM("vehicle.w_min", vehicle.w_min, "lowest realizable rotor speed (rad/s; rpm = 9.549 x rad/s)",
+               non_negative),
+      VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s; rpm = 9.549 x rad/s)",
+               any),  // > w_min
       VARP_NUM("vehicle.motor_tau", vehicle.motor_tau,
                "first-order motor time constant of the rotors plant (s); 0 = instantaneous",
                non_negative),

@@ -58,6 +58,9 @@ const std::vector<MetricDef>& metric_defs() {
       {"band_violation", [](const Summary& s) { return O(s.limits.band_violation); }},
       {"min_w2", [](const Summary& s) { return O(s.limits.min_w2); }},
       {"min_r33", [](const Summary& s) { return O(s.limits.min_r33); }},
+      {"integrated_rotor_deviation", [](const Summary& s) { return O(s.integrated_rotor_deviation); }},
+      {"min_rpm", [](const Summary& s) { return O(s.min_rpm()); }},
+      {"max_rpm", [](const Summary& s) { return O(s.max_rpm()); }},
   };
   return defs;
 }
@@ -88,6 +91,10 @@ bool succeeded(const Summary& s, Success rule) {
 const char* success_definition(Success rule) {
   return rule == Success::met_target ? "status ok and settled (time_to_target set)"
                                      : "status ok, time_to_target set (settled) and realizable";
+}
+
+const char* to_string(Success rule) {
+  return rule == Success::met_target ? "met_target" : "met_target_within_limits";
 }
 
 }  // namespace varp

@@ -5,15 +5,24 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "varp/integrators/options.hpp"
 #include "varp/lie/types.hpp"
+#include "varp/model/vehicle.hpp"
 #include "varp/sim/flight_limits.hpp"
 
 namespace varp {
+
+/// The root-mean-square deviation of the four rotor speeds w (rad/s) from the hover speed w_hover,
+/// sqrt(mean_i (w_i - w_hover)^2) (rad/s): 0 exactly when every rotor turns at hover speed; a
+/// collective change (thrust) and a differential one (torque) both count.
+inline double rotor_deviation(const Vec4& w, double w_hover) {
+  return std::sqrt(0.25 * (w.array() - w_hover).square().sum());
+}
 
 enum class FlightStatus { ok, diverged, undefined_state, integrator_failure };
 const char* to_string(FlightStatus s);
@@ -31,8 +40,12 @@ struct Summary {
   int targets_reached = 0;      // targets visited (within arrive_tol, or shifted on approach)
   double max_tilt_deg = 0.0;
   double peak_effort = 0.0;        // (rad/s^2)
-  double integrated_effort = 0.0;  // int effort dt (rad/s)
+  double integrated_effort = 0.0;  // int effort dt (rad/s): attitude only, 0 on a level flight
+  // int rotor_deviation(w, w_hover) dt (rad/s s = rad): thrust and attitude (docs/metrics.md).
+  double integrated_rotor_deviation = 0.0;
   double min_rotor_speed = 0.0, max_rotor_speed = 0.0;  // over realizable instants (rad/s)
+  double min_rpm() const { return rad_to_rpm(min_rotor_speed); }
+  double max_rpm() const { return rad_to_rpm(max_rotor_speed); }
   bool realizable = true;  // every instant: all w^2 >= 0, w in [w_min, w_max], R33 > 0
   double unrealizable_time = 0.0;  // (s)
   double max_hdot_torque = 0.0;    // |hdot| of eq. (69): size of the rotor-inertia term (N m)
@@ -65,7 +78,8 @@ struct Summary {
 /// integrated_effort, min_rotor_speed, max_rotor_speed, realizable (0/1), unrealizable_time,
 /// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals,
 /// saturation_time_1..4, saturation_time (their max), max_torque_error, max_thrust_error,
-/// met_target (0/1), itae, band_violation, min_w2, min_r33 (flight_limits.hpp).
+/// met_target (0/1), itae, band_violation, min_w2, min_r33 (flight_limits.hpp),
+/// integrated_rotor_deviation, min_rpm, max_rpm (the rotor speeds' rpm twins).
 const std::vector<std::string>& metric_names();
 /// The metric's value (empty for a time that never happened). Throws std::invalid_argument for an
 /// unknown name (the message lists the valid ones).
@@ -80,5 +94,7 @@ enum class Success { met_target, met_target_within_limits };
 bool succeeded(const Summary& s, Success rule);
 /// "status ok and settled", "status ok, settled and realizable": the rule in words (outputs).
 const char* success_definition(Success rule);
+/// "met_target", "met_target_within_limits": the rule's name, as outputs name it (success_rule).
+const char* to_string(Success rule);
 
 }  // namespace varp

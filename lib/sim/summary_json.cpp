@@ -33,8 +33,11 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("max_tilt_deg").value(s.max_tilt_deg);
   j.key("peak_effort").value(s.peak_effort);
   j.key("integrated_effort").value(s.integrated_effort);
+  j.key("integrated_rotor_deviation").value(s.integrated_rotor_deviation);
   j.key("min_rotor_speed").value(s.min_rotor_speed);
   j.key("max_rotor_speed").value(s.max_rotor_speed);
+  j.key("min_rpm").value(s.min_rpm());
+  j.key("max_rpm").value(s.max_rpm());
   j.key("realizable").value(s.realizable);
   j.key("unrealizable_time").value(s.unrealizable_time);
   j.key("max_hdot_torque").value(s.max_hdot_torque);
@@ -49,6 +52,7 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("met_target").value(s.met_target());
   j.key("itae").value(s.itae);
   j.key("band_violation").value(s.limits.band_violation);
+  j.key("band_violation_rpm").value(rad_to_rpm(s.limits.band_violation));
   j.key("min_w2").value(s.limits.min_w2);
   j.key("min_r33").value(s.limits.min_r33);
   j.key("steps").value(s.steps);
