@@ -94,8 +94,10 @@ std::string compare_markdown(const CompareResult& r) {
   md += "Plant: " + plant_description(r.base) + ". " + std::to_string(F) + " flights per law (" +
         std::to_string(F - n_mc) + " catalog scenarios" +
         (n_mc ? ", " + std::to_string(n_mc) + " random-initial-condition flights" : std::string()) + ").\n";
-  md += "Success: status ok and settled within sim.arrive_tol of the final target";
-  const bool within_limits = compare_success_rule(r.options.plant) == Success::met_target_within_limits;
+  const Success rule = compare_success_rule(r.options.plant);
+  md += std::string("Success (`") + to_string(rule) + "`, docs/metrics.md): status ok and settled within "
+        "sim.arrive_tol of the final target";
+  const bool within_limits = rule == Success::met_target_within_limits;
   md += within_limits ? ", with realizable rotor speeds.\n" : ".\n";
   md += "Medians over every flight of the law, except time to target: over the settled flights.\n\n";
   md += summary_table(r);

@@ -2,7 +2,9 @@
 // the distribution of config.hpp); flight i has sim.seed = derive_seed(seed, i), so its initial
 // state and its random impulses (disturbance.random_*) are a pure function of the study seed and i.
 //
-// Success of a flight: met_target_within_limits (summary.hpp: status ok, settled, realizable). The
+// Success of a flight: kMonteCarloSuccess = met_target_within_limits (summary.hpp: status ok,
+// settled, realizable): the random initial conditions probe the band too, so a flight that settled
+// only through unrealizable rotor speeds (or clipped ones) is a failure here. The
 // study reports the success rate with its 95 % Wilson score interval, the distributions of time to
 // target (settled flights), peak effort, max tilt, min and max rotor speed (every flight), and the
 // failures with a `varp simulate` command line that replays each one exactly.
@@ -30,6 +32,9 @@
 #include "varp/studies/engine/statistics.hpp"
 
 namespace varp::studies {
+
+/// The success rule of every Monte Carlo flight (summary.json names it: success_rule).
+inline constexpr Success kMonteCarloSuccess = Success::met_target_within_limits;
 
 struct MonteCarloOptions {
   std::size_t samples = 1000;

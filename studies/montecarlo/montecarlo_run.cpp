@@ -64,7 +64,7 @@ MonteCarloSample MonteCarloSample::of(std::size_t index, std::uint64_t seed, con
   m.index = index;
   m.seed = seed;
   m.status = s.status;
-  m.success = succeeded(s, Success::met_target_within_limits);
+  m.success = succeeded(s, kMonteCarloSuccess);
   m.time_to_target = s.time_to_target;
   m.first_arrival = s.first_arrival;
   m.final_distance = s.final_distance;

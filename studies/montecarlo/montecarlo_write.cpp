@@ -82,7 +82,8 @@ std::string summary_json(const MonteCarloResult& r) {
   j.key("samples").value(r.samples.size());
   j.key("seed").value(r.options.seed);
   j.key("flight_seeds").value("sim.seed of flight i = derive_seed(seed, i)");
-  j.key("success_definition").value(success_definition(Success::met_target_within_limits));
+  j.key("success_rule").value(to_string(kMonteCarloSuccess));
+  j.key("success_definition").value(success_definition(kMonteCarloSuccess));
   write_statistics(j, r);
   j.key("replay").value(montecarlo_replay_command(r.base, "SEED"));
   j.key("files").begin_array(true);
