@@ -107,7 +107,8 @@ def plot(d, out_dir):
                 ax.axvline(r, color="black", lw=1.2, linestyle=":", label="%s %.0f RPM" % (name, r))
     ax.set_xlabel("allocated rotor speed (RPM)")
     ax.set_ylabel("flights")
-    ax.set_title("rotor speeds (band [%g, %g] rad/s)" % (wmin, wmax))
+    ax.set_title("rotor speeds (band [%g, %g] rad/s = [%.0f, %.0f] RPM)"
+                 % (wmin, wmax, float(pc.rad_s_to_rpm(wmin)), float(pc.rad_s_to_rpm(wmax))))
     ax.legend(loc="upper right")
 
     ax = axes[1][1]
