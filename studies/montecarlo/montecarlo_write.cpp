@@ -29,6 +29,14 @@ std::string failures_csv(const MonteCarloResult& r) {
   return s;
 }
 
+/// A distribution of rotor speeds (rad/s) in rpm: every statistic scales with the unit (the
+/// quantiles interpolate linearly).
+engine::Distribution in_rpm(engine::Distribution d) {
+  for (auto* x : {&d.min, &d.q05, &d.q25, &d.median, &d.q75, &d.q95, &d.max, &d.mean})
+    if (*x) **x = rad_to_rpm(**x);
+  return d;
+}
+
 void write_distribution(JsonWriter& j, const engine::Distribution& d, const char* population) {
   j.begin_object();
   j.key("over").value(population);
@@ -65,6 +73,11 @@ void write_statistics(JsonWriter& j, const MonteCarloResult& r) {
   for (const auto& c : montecarlo_distribution_columns()) {
     j.key(c);
     write_distribution(j, r.distributions.at(c), c == "time_to_target" ? "settled flights" : "all flights");
+  }
+  for (const auto& [rad, rpm] :
+       {std::pair{"min_rotor_speed", "min_rpm"}, std::pair{"max_rotor_speed", "max_rpm"}}) {
+    j.key(rpm);
+    write_distribution(j, in_rpm(r.distributions.at(rad)), "all flights");
   }
   j.end_object();
 }

@@ -2,7 +2,9 @@
 // counted, and its count is that rule applied to its own rows; the rotor band's help gives rpm.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <regex>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -52,6 +54,31 @@ TEST_F(vocabulary_command, MonteCarloNamesItsSuccessRuleAndCountsByIt) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(json, m, std::regex("\"successes\": ([0-9]+)"))) << json;
   EXPECT_EQ(std::stoi(m[1].str()), successes);
+}
+
+/// The number at "key": { ... "stat": x } in a JSON text, where key opens an object (NaN if absent).
+double stat_of(const std::string& json, const std::string& key, const std::string& stat) {
+  const std::size_t at = json.find("\"" + key + "\": {");
+  if (at == std::string::npos) return std::nan("");
+  std::smatch m;
+  const std::string rest = json.substr(at, json.find('}', at) - at);
+  if (!std::regex_search(rest, m, std::regex("\"" + stat + "\": (-?[0-9.eE+-]+)"))) return std::nan("");
+  return std::stod(m[1].str());
+}
+
+// Monte Carlo's rotor-speed distributions come in rpm too: each statistic is the rad/s one times
+// 60 / (2 pi).
+TEST_F(vocabulary_command, MonteCarloGivesTheRotorSpeedDistributionsInRpmToo) {
+  const auto r = run("montecarlo --scenario horizontal-random --samples 5 --quiet --out mc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = file("mc/summary.json");
+  for (const auto& [rad, rpm] :
+       {std::pair{"min_rotor_speed", "min_rpm"}, std::pair{"max_rotor_speed", "max_rpm"}})
+    for (const char* stat : {"min", "q05", "median", "q95", "max", "mean"}) {
+      const double w = stat_of(json, rad, stat), n = stat_of(json, rpm, stat);
+      ASSERT_TRUE(std::isfinite(w) && std::isfinite(n)) << rad << " " << stat << " in " << json;
+      EXPECT_NEAR(n, w * 60.0 / (2.0 * 3.141592653589793), 1e-9 * n) << rpm << " " << stat;
+    }
 }
 
 // compare.md names the rule of its plant: met_target where the rotors act, with the realizable
