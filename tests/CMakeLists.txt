@@ -12,7 +12,7 @@ include(GoogleTest)
 # name (stem). The rule is inclusive: a new *_test.cpp is unit or cli by its source, and runs under
 # the sanitizers unless it is added to VARP_HEAVY_TESTS.
 set(VARP_HEAVY_TESTS reproduce_report_test golden_test converge_test stability_test montecarlo_test
-    sweep_test compare_test optimize_test optimize_objective_test)
+    sweep_test compare_test optimize_test optimize_objective_test plot_test)
 
 # Per test case; sanitized code runs 10-30 times slower than Release.
 set(VARP_TEST_TIMEOUT 600)

@@ -6,15 +6,13 @@
 // in a temporary tree beside OUT and moved into OUT when complete (see run_reproduce).
 
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <sstream>
-
-#include <sys/wait.h>
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
 #include "varp/studies/cli/commands.hpp"
+#include "varp/studies/cli/figure_scripts.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/sim/ini.hpp"
@@ -105,35 +103,16 @@ std::string summary_md(const std::vector<Row>& rows) {
   return out;
 }
 
-/// The directory of the plotting scripts: studies/plots of the source tree (compiled in), or the
-/// environment variable VARP_PLOTS_DIR if set (tests use it to substitute a failing script).
-fs::path plots_dir() {
-  const char* env = std::getenv("VARP_PLOTS_DIR");
-  return fs::path(env && *env ? env : VARP_PLOTS_DIR);
-}
-
-/// Run a plotting script of studies/plots with /usr/bin/python3 (the plotting path: Debian's
-/// matplotlib, README). Throws, naming the script, if it fails.
-void run_plot(const std::string& script, const std::vector<std::string>& args) {
-  const fs::path path = plots_dir() / script;
-  std::string cmd = "/usr/bin/python3 " + text::shell_join({path.string()});
-  for (const auto& a : args) {
-    cmd += ' ';
-    cmd += text::shell_join({a});
-  }
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    const std::string how = rc == -1 ? std::string("could not be started")
-                            : WIFEXITED(rc) ? "exit status " + std::to_string(WEXITSTATUS(rc))
-                            : WIFSIGNALED(rc) ? "killed by signal " + std::to_string(WTERMSIG(rc))
-                                              : "wait status " + std::to_string(rc);
-    throw std::runtime_error("the figure script " + script + " failed (" + how + "): " + cmd +
-                             " (--no-figures skips the figures)");
-  }
+/// Run a figure script of studies/plots (figure_scripts.hpp) with /usr/bin/python3; what it prints
+/// goes to stderr with the progress (stdout keeps the one summary line), nothing with --quiet.
+/// Throws, naming the script, if it fails.
+void run_plot(const std::string& script, const std::vector<std::string>& args, bool quiet) {
+  cli::run_figure_script(script, args, quiet ? nullptr : &std::cerr, " (--no-figures skips the figures)");
 }
 
 /// The studies of the report: each a `varp` command line (argv after "varp") as a user would type
-/// it, an output directory under --out, its plotting script (run as `plot DIR`; "" for none) and
+/// it, an output directory under --out, its figure script (run as `plot DIR --png-out DIR`: the
+/// figures beside the study's files, where the report links them; "" for none) and
 /// the command line of its --quick variant (empty: the same). Both lines are written out in full,
 /// so what a study's manifest records is what this table says. Full sizes fit in a few minutes on
 /// 2 cores; --quick (the report test) in seconds. Adding a study is one entry; report.py gets one
@@ -227,7 +206,7 @@ void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunComm
   for (const auto& r : rows) j.value(r.sc.name);
   j.end_array().end_object();
   write_file_atomic(paper.path() / "manifest.json", j.str());
-  if (figures) run_plot("plot_flight.py", {"--all", paper.path().string()});
+  if (figures) run_plot("plot_flight.py", {"--all", paper.path().string(), "--png-out", paper.path().string()}, cmd.quiet());
   paper.commit();
 }
 
@@ -327,12 +306,13 @@ int reproduce_command(const std::vector<std::string>& args) {
     if (studies) {
       for (const auto& st : reproduce_studies()) {
         run_study(st, quick, tree.path() / st.dir, out / st.dir, cmd.quiet());
-        if (figures && !st.plot.empty()) run_plot(st.plot, {(tree.path() / st.dir).string()});
+        const std::string dir = (tree.path() / st.dir).string();
+        if (figures && !st.plot.empty()) run_plot(st.plot, {dir, "--png-out", dir}, cmd.quiet());
       }
     }
     if (figures) {
       tree.link_other_entries();  // the report covers OUT as it will be, bench/ included
-      run_plot("report.py", {tree.path().string()});
+      run_plot("report.py", {tree.path().string()}, cmd.quiet());
     }
     tree.commit();
 

@@ -20,5 +20,6 @@ int montecarlo_command(const Args& args);  // cmd_montecarlo.cpp
 int sweep_command(const Args& args);       // cmd_sweep.cpp
 int compare_command(const Args& args);     // cmd_compare.cpp
 int optimize_command(const Args& args);    // cmd_optimize.cpp
+int plot_command(const Args& args);        // cmd_plot.cpp
 
 }  // namespace varp::cli

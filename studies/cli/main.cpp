@@ -29,6 +29,7 @@ const std::vector<Command>& commands() {
       {"sweep", "parameter studies (list, vector, centered, grid, lhs) over any parameters", varp::cli::sweep_command},
       {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::cli::compare_command},
       {"optimize", "NLopt search of the gains: time to target and effort under rotor limits", varp::cli::optimize_command},
+      {"plot", "draw the figures of a varp output directory (its command's figure script)", varp::cli::plot_command},
   };
   return list;
 }

@@ -1,11 +1,14 @@
-"""Shared helpers for the varp plotting scripts (plot_flight.py, plot_converge.py,
-plot_stability.py, plot_montecarlo.py, plot_compare.py).
+"""Shared helpers for the varp figure scripts (plot_flight.py, plot_converge.py,
+plot_stability.py, plot_montecarlo.py, plot_sweep.py, plot_compare.py, plot_optimize.py).
 
-Input loading (CSV, INI, JSON) with errors that name the offending file, the common
-matplotlib style (Agg backend), and a deterministic, atomic PNG writer.
+The arguments every figure script takes (figure_parser: DIR [--png-out PNG_DIR], PNG_DIR
+defaulting to DIR/figures), input loading (CSV, INI, JSON) with errors that name the offending
+file, the common matplotlib style (Agg backend), a deterministic, atomic PNG writer, and the
+report of what was written (one `wrote PATH` line per figure: `varp plot` reads them).
 Needs only the Debian packages python3-numpy and python3-matplotlib.
 """
 
+import argparse
 import configparser
 import csv
 import json
@@ -14,11 +17,18 @@ import os
 import sys
 import tempfile
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
-import numpy as np  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
+    import numpy as np  # noqa: E402
+except ImportError as _missing:
+    # Without them no script can run, --help included: say which module and which interpreter.
+    sys.stderr.write("%s: error: %s: the figures need matplotlib and numpy for %s (Debian: apt-get "
+                     "install python3-matplotlib python3-numpy, as scripts/setup.sh does)\n"
+                     % (os.path.basename(sys.argv[0]) or "plot_common.py", _missing, sys.executable))
+    sys.exit(1)
 
 HOVER_RPM = 3048.0  # paper, Section 3.4: RPM_ss = 3048 (from its reference [32])
 HOVER_COLOR = "#f2b705"  # the paper's yellow, dark enough to see on white
@@ -39,6 +49,38 @@ def run_main(prog, main):
         sys.stderr.write("%s: error: %s\n" % (prog, e))
         sys.exit(1)
     sys.exit(status or 0)
+
+
+EXIT_STATUS = ("Exit status: 0 on success, 1 if an input is missing or malformed (the message names "
+               "the file), 2 on a usage error.")
+
+
+def figure_parser(prog, doc, dir_help):
+    """The command line every figure script takes: DIR [--png-out PNG_DIR] (--out is the same
+    option), --help. doc is the script's docstring (shown by --help)."""
+    ap = argparse.ArgumentParser(prog=prog, description=doc.strip(), epilog=EXIT_STATUS,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir", metavar="DIR", help=dir_help)
+    ap.add_argument("--png-out", "--out", dest="png_out", metavar="PNG_DIR",
+                    help="directory for the PNGs (default: DIR/figures; created if missing)")
+    return ap
+
+
+def png_dir(args):
+    """The PNG directory of parsed figure_parser arguments: --png-out, else DIR/figures."""
+    return args.png_out if args.png_out else os.path.join(args.dir, "figures")
+
+
+def require_dir(path):
+    if not os.path.isdir(path):
+        raise InputError("missing directory %s" % path)
+    return path
+
+
+def report_written(paths):
+    """One `wrote PATH` line per figure written, on stdout (what `varp plot` lists)."""
+    for p in paths:
+        print("wrote %s" % p)
 
 
 def warn(prog, msg):

@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Figures for the output of `varp compare`.
 
-  plot_compare.py DIR [--out PNG_DIR]
-      DIR holds compare.csv (config.ini optional, for the title). Writes into DIR or PNG_DIR:
+  plot_compare.py DIR [--png-out PNG_DIR]
+      DIR holds compare.csv (config.ini optional, for the title). Writes into PNG_DIR (default
+      DIR/figures):
         compare.png: per control law, the successes out of the flights, and the distributions over
             the flights of the time to target (s, settled flights), the peak control effort
             (rad/s^2, log scale), the maximum tilt (deg), the final distance (m, log scale) and the
@@ -10,12 +11,8 @@
         overlay_<scenario>.png for every DIR/flights/<scenario>/ written by
             `varp compare --trajectories`: the laws' trajectories overlaid (two 3D views, distance
             to the target and inclination against time; plot_flight.py --overlay).
-
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
 """
 
-import argparse
 import os
 import sys
 
@@ -122,16 +119,10 @@ def plot_overlays(d, out_dir):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="a varp compare output directory")
-    ap.add_argument("--out", help="directory for the PNGs (default: DIR)")
-    a = ap.parse_args()
-    if not os.path.isdir(a.dir):
-        raise InputError("missing directory %s" % a.dir)
-    od = a.out or a.dir
-    wrote = [plot_table(a.dir, od)] + plot_overlays(a.dir, od)
-    print("wrote %s" % ", ".join(wrote))
+    a = pc.figure_parser(PROG, __doc__, "a varp compare output directory").parse_args()
+    od = pc.png_dir(a)
+    wrote = [plot_table(pc.require_dir(a.dir), od)] + plot_overlays(a.dir, od)
+    pc.report_written(wrote)
     return 0
 
 

@@ -1,18 +1,14 @@
 #!/usr/bin/python3
 """Convergence and work-precision figures for the output of `varp converge`.
 
-  plot_converge.py DIR [--out PNG_DIR]
+  plot_converge.py DIR [--png-out PNG_DIR]
       DIR holds convergence.csv, orders.json and work_precision.csv (reference.json optional,
       for the title and the error floor). Writes convergence.png (error against dt for the
       fixed-step schemes, with reference slopes; error against tolerance for the adaptive ones)
       and work_precision.png (error against right-hand-side evaluations and against wall time,
-      every scheme) into DIR, or into PNG_DIR.
-
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
+      every scheme) into PNG_DIR (default DIR/figures).
 """
 
-import argparse
 import math
 import os
 import sys
@@ -265,18 +261,12 @@ def plot_work_precision(st, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="output directory of `varp converge`")
-    ap.add_argument("--out", help="directory for the PNGs (default: DIR)")
-    a = ap.parse_args()
-    if not os.path.isdir(a.dir):
-        raise InputError("missing directory %s" % a.dir)
-    st = Study(a.dir)
-    od = a.out or a.dir
+    a = pc.figure_parser(PROG, __doc__, "output directory of `varp converge`").parse_args()
+    st = Study(pc.require_dir(a.dir))
+    od = pc.png_dir(a)
     c = plot_convergence(st, os.path.join(od, "convergence.png"))
     w = plot_work_precision(st, os.path.join(od, "work_precision.png"))
-    print("wrote %s, %s" % (c, w))
+    pc.report_written([c, w])
     return 0
 
 

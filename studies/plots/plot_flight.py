@@ -1,19 +1,19 @@
 #!/usr/bin/python3
 """Figure panels of the double-VARP paper (Section 3.3) for varp flight results.
 
-  plot_flight.py DIR [--out PNG_DIR] [--window T0,T1]
+  plot_flight.py DIR [--png-out PNG_DIR] [--window T0,T1]
       DIR holds trajectory.csv and config.ini (summary.json optional) as written by
-      `varp reproduce` / `varp simulate`; writes trajectory.png (panel a: the path in 3D from two
+      `varp simulate` / `varp reproduce`; writes trajectory.png (panel a: the path in 3D from two
       viewpoints) and control.png (panel b: effort, torques, distance, inclination, rotor speeds)
-      into DIR, or into PNG_DIR.
-  plot_flight.py --all PAPER_DIR [--out PNG_DIR]
-      every scenario subdirectory of PAPER_DIR (e.g. results/paper); with --out, the figures of
-      scenario S go to PNG_DIR/S/.
-  plot_flight.py --overlay DIR1 DIR2 ... [--labels a,b,...] --out F.png
-      overlays the trajectories (two 3D views, distance and inclination against time).
+      into PNG_DIR (default DIR/figures).
+  plot_flight.py --all PAPER_DIR [--png-out PNG_DIR]
+      every scenario subdirectory of PAPER_DIR (e.g. results/paper): the figures of scenario S
+      go to PNG_DIR/S/ (default PAPER_DIR/figures/S/).
+  plot_flight.py --overlay DIR1 DIR2 ... [--labels a,b,...] --png-out PNG_DIR
+      overlays the trajectories (two 3D views, distance and inclination against time) in
+      PNG_DIR/overlay.png (a --png-out ending in .png names the file itself).
 
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
+--out is the same option as --png-out.
 """
 
 import argparse
@@ -561,12 +561,11 @@ def plot_overlay(flights, labels, out):
 
 
 # -- driver ---------------------------------------------------------------------------------------
-def plot_dir(d, out_dir, window):
+def plot_dir(d, od, window):
     fl = Flight(d)
-    od = out_dir or d
     a = plot_trajectory(fl, os.path.join(od, "trajectory.png"))
     b = plot_control(fl, os.path.join(od, "control.png"), window)
-    print("%s: wrote %s, %s" % (fl.name, a, b))
+    pc.report_written([a, b])
 
 
 def parse_window(text):
@@ -580,29 +579,32 @@ def parse_window(text):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.strip(), epilog=pc.EXIT_STATUS,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("dir", nargs="?", help="one flight directory (trajectory.csv, config.ini)")
+    g.add_argument("dir", nargs="?", metavar="DIR", help="one flight directory (trajectory.csv, config.ini)")
     g.add_argument("--all", metavar="PAPER_DIR",
                    help="plot every scenario subdirectory of PAPER_DIR")
     g.add_argument("--overlay", nargs="+", metavar="DIR", help="overlay these flights")
     ap.add_argument("--labels", help="comma-separated legend labels for --overlay")
-    ap.add_argument("--out", help="output directory (DIR/--all) or PNG file (--overlay)")
+    ap.add_argument("--png-out", "--out", dest="png_out", metavar="PNG_DIR",
+                    help="directory for the PNGs (default: DIR/figures, PAPER_DIR/figures; "
+                         "required with --overlay)")
     ap.add_argument("--window", type=parse_window,
                     help="time window T0,T1 (s) of the early rotor-speed panels "
                          "(default: first 10 s, or from 2 s before the first impulse/shift)")
     a = ap.parse_args()
 
     if a.overlay:
-        if not a.out:
-            ap.error("--overlay needs --out F.png")
+        if not a.png_out:
+            ap.error("--overlay needs --png-out PNG_DIR")
         labels = a.labels.split(",") if a.labels else [
             os.path.basename(os.path.normpath(d)) for d in a.overlay]
         if len(labels) != len(a.overlay):
             ap.error("--labels has %d label(s) for %d directories" % (len(labels), len(a.overlay)))
         flights = [Flight(d) for d in a.overlay]
-        print("wrote %s" % plot_overlay(flights, labels, a.out))
+        out = a.png_out if a.png_out.endswith(".png") else os.path.join(a.png_out, "overlay.png")
+        pc.report_written([plot_overlay(flights, labels, out)])
         return 0
     if a.labels:
         ap.error("--labels is only for --overlay")
@@ -618,10 +620,10 @@ def main():
             raise InputError("%s has no scenario subdirectory (none holds trajectory.csv)"
                              % a.all)
         failed = []
+        od = a.png_out or os.path.join(a.all, "figures")
         for s in subs:
             try:
-                plot_dir(os.path.join(a.all, s), os.path.join(a.out, s) if a.out else None,
-                         a.window)
+                plot_dir(os.path.join(a.all, s), os.path.join(od, s), a.window)
             except InputError as e:
                 sys.stderr.write("%s: error: %s\n" % (PROG, e))
                 failed.append(s)
@@ -631,9 +633,7 @@ def main():
             return 1
         return 0
 
-    if not os.path.isdir(a.dir):
-        raise InputError("missing directory %s" % a.dir)
-    plot_dir(a.dir, a.out, a.window)
+    plot_dir(pc.require_dir(a.dir), a.png_out or os.path.join(a.dir, "figures"), a.window)
     return 0
 
 

@@ -1,20 +1,16 @@
 #!/usr/bin/python3
 """Distributions of a `varp montecarlo` study.
 
-  plot_montecarlo.py DIR [--out PNG_DIR]
+  plot_montecarlo.py DIR [--png-out PNG_DIR]
       DIR holds samples.csv and config.ini (summary.json optional, for the title: success rate
-      and its Wilson interval). Writes montecarlo.png into DIR or PNG_DIR: histograms of the time to
+      and its Wilson interval). Writes montecarlo.png into PNG_DIR (default DIR/figures): histograms of the time to
       target (s, settled flights), the peak control effort (rad/s^2), the maximum tilt (deg), the
       rotor speeds (lowest and highest allocated speed per flight, RPM, with the hover speed and
       the band [w_min, w_max]) and the final distance (m, log scale, with sim.arrive_tol), and the
       time to target against the initial tilt (deg), coloured by the initial angular speed
       (rad/s), failures marked. Each histogram shows the median and the 5 % and 95 % quantiles.
-
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
 """
 
-import argparse
 import math
 import os
 import sys
@@ -155,14 +151,8 @@ def plot(d, out_dir):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="a varp montecarlo output directory")
-    ap.add_argument("--out", help="directory for the PNG (default: DIR)")
-    a = ap.parse_args()
-    if not os.path.isdir(a.dir):
-        raise InputError("missing directory %s" % a.dir)
-    print("wrote %s" % plot(a.dir, a.out or a.dir))
+    a = pc.figure_parser(PROG, __doc__, "a varp montecarlo output directory").parse_args()
+    pc.report_written([plot(pc.require_dir(a.dir), pc.png_dir(a))])
     return 0
 
 

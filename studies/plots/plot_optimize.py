@@ -1,33 +1,28 @@
 #!/usr/bin/python3
 """Figures of a `varp optimize` output directory.
 
-Usage: plot_optimize.py DIR [DIR ...]
-
-For each DIR (written by `varp optimize --out DIR`) writes into DIR:
-  history.png     objective of every evaluation (feasible / infeasible) and the best feasible
-                  objective so far, against the evaluation number, phases shaded
-  pareto.png      the Pareto front (aggregated time against aggregated effort) of pareto.csv,
-                  with the start and best points (only if pareto.csv exists)
-  validation.png  start against best gains on the held-out flights: time and effort per flight
-                  (only if validation.csv exists)
+  plot_optimize.py DIR [--png-out PNG_DIR]
+      DIR (written by `varp optimize --out DIR`) holds history.csv (pareto.csv, summary.json and
+      validation.csv used when present). Writes into PNG_DIR (default DIR/figures):
+        history.png     objective of every evaluation (feasible / infeasible) and the best
+                        feasible objective so far, against the evaluation number, phases shaded;
+        pareto.png      the Pareto front (aggregated time against aggregated effort) of
+                        pareto.csv, with the start and best points (only if pareto.csv exists);
+        validation.png  start against best gains on the held-out flights: time and effort per
+                        flight (only if validation.csv exists).
 """
-import math
 import os
 import sys
 
-import plot_common as pc
-from plot_common import np, plt
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
+from plot_common import np, plt  # noqa: E402
 
 PROG = "plot_optimize.py"
 
 
-def history_columns(path):
-    with open(pc.require_file(path), encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-    return header
-
-
-def plot_history(d):
+def plot_history(d, od):
     path = os.path.join(d, "history.csv")
     h = pc.load_csv(path, ["eval", "objective", "feasible", "best_objective", "time", "effort"],
                     text=["phase"])
@@ -58,13 +53,13 @@ def plot_history(d):
     ax.set_title("varp optimize: objective history (%d evaluations)" % len(ev), pad=14)
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
-    pc.save_png(fig, os.path.join(d, "history.png"))
+    return pc.save_png(fig, os.path.join(od, "history.png"))
 
 
-def plot_pareto(d):
+def plot_pareto(d, od):
     path = os.path.join(d, "pareto.csv")
     if not os.path.isfile(path):
-        return
+        return None
     p = pc.load_csv(path, ["level", "effort_bound", "time", "effort"], min_rows=0)
     h = pc.load_csv(os.path.join(d, "history.csv"), ["eval", "objective", "feasible", "time", "effort"],
                     text=["phase"])
@@ -97,13 +92,13 @@ def plot_pareto(d):
         ax.set_xscale("log")  # efforts span decades between gentle and aggressive gains
         hi = max(np.quantile(pos, 0.95), p["effort"].max() if len(p["effort"]) else 0.0, h["effort"][0])
         ax.set_xlim(0.7 * min(pos.min(), p["effort"].min() if len(p["effort"]) else pos.min()), 1.5 * hi)
-    pc.save_png(fig, os.path.join(d, "pareto.png"))
+    return pc.save_png(fig, os.path.join(od, "pareto.png"))
 
 
-def plot_validation(d):
+def plot_validation(d, od):
     path = os.path.join(d, "validation.csv")
     if not os.path.isfile(path):
-        return
+        return None
     v = pc.load_csv(path, ["time", "effort", "met_target"], text=["gains", "flight"])
     g = np.array(v["gains"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
@@ -122,18 +117,15 @@ def plot_validation(d):
         ax.legend(fontsize=8, loc="upper left")
     n = int((g == "start").sum())
     fig.suptitle("Default (start) against optimised gains on %d held-out random flights" % n)
-    pc.save_png(fig, os.path.join(d, "validation.png"))
+    return pc.save_png(fig, os.path.join(od, "validation.png"))
 
 
 def main():
-    if len(sys.argv) < 2:
-        sys.stderr.write("usage: %s DIR [DIR ...]\n" % PROG)
-        return 2
+    a = pc.figure_parser(PROG, __doc__, "a varp optimize output directory").parse_args()
+    d, od = pc.require_dir(a.dir), pc.png_dir(a)
     pc.apply_style()
-    for d in sys.argv[1:]:
-        plot_history(d)
-        plot_pareto(d)
-        plot_validation(d)
+    wrote = [plot_history(d, od), plot_pareto(d, od), plot_validation(d, od)]
+    pc.report_written([w for w in wrote if w])
     return 0
 
 

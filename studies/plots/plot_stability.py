@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Figures for the output of `varp stability`.
 
-  plot_stability.py DIR [--out PNG_DIR]
+  plot_stability.py DIR [--png-out PNG_DIR]
       DIR is a `varp stability --out DIR` directory (config.ini required). Draws a figure for each
-      analysis whose output is there, into DIR or PNG_DIR:
+      analysis whose output is there, into PNG_DIR (default DIR/figures):
         drag_sweep.csv (+ drag_crossing.json)  -> drag.png: spectral abscissa of the hover Jacobian
             against the isotropic drag gamma (kg/s), per controller variant, the zero line, the
             bisected crossing marked, the configured drag marked; full sweep and a zoom on the
@@ -17,12 +17,8 @@
         basin.csv                               -> basin.png: time to target (s) over initial tilt
             (deg) x initial angular speed (rad/s), per variant and yaw; failures marked.
       A directory with none of these files is an error.
-
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
 """
 
-import argparse
 import math
 import os
 import sys
@@ -401,16 +397,10 @@ def plot_basin(d, out_dir, sub):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="a varp stability output directory")
-    ap.add_argument("--out", help="directory for the PNGs (default: DIR)")
-    a = ap.parse_args()
-    d = a.dir
-    if not os.path.isdir(d):
-        raise InputError("missing directory %s" % d)
+    a = pc.figure_parser(PROG, __doc__, "a varp stability output directory").parse_args()
+    d = pc.require_dir(a.dir)
     ini, ini_path, sub = _subtitle(d)
-    od = a.out or d
+    od = pc.png_dir(a)
     wrote = []
     ex = lambda f: os.path.exists(os.path.join(d, f))  # noqa: E731
     if ex("drag_sweep.csv"):
@@ -425,7 +415,7 @@ def main():
         wrote.append(plot_basin(d, od, sub))
     if not wrote:
         raise InputError("%s has none of drag_sweep.csv, hover.json, max_dt.csv, gain_map.csv, basin.csv" % d)
-    print("wrote %s" % ", ".join(wrote))
+    pc.report_written(wrote)
     return 0
 
 

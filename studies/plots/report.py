@@ -1,11 +1,13 @@
 #!/usr/bin/python3
 """Write OUT/README.md, the results report of `varp reproduce`, from the files the studies wrote.
 
-Usage: report.py OUT
+  report.py OUT
+      OUT is a `varp reproduce --out OUT` tree (OUT/bench/ of scripts/bench.sh used when present).
 
 Every table is read from the studies' CSV/JSON outputs; every figure is linked only if it exists.
 The text paragraphs state what each study shows; numbers in them are read from the outputs too.
 """
+import argparse
 import csv
 import math
 import json
@@ -561,10 +563,12 @@ SECTIONS = [
 
 
 def main():
-    if len(sys.argv) != 2:
-        print("usage: report.py OUT", file=sys.stderr)
-        sys.exit(2)
-    out = sys.argv[1]
+    ap = argparse.ArgumentParser(prog="report.py", description=__doc__.strip(),
+                                 epilog="Exit status: 0 on success, 1 if an input is missing or malformed "
+                                        "(the message names the file), 2 on a usage error.",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("out", metavar="OUT", help="the results tree of `varp reproduce --out OUT`")
+    out = ap.parse_args().out
     if not os.path.isdir(out):
         die(f"{out}: not a directory")
     lines = [
