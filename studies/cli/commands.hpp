@@ -21,5 +21,6 @@ int sweep_command(const Args& args);       // cmd_sweep.cpp
 int compare_command(const Args& args);     // cmd_compare.cpp
 int optimize_command(const Args& args);    // cmd_optimize.cpp
 int plot_command(const Args& args);        // cmd_plot.cpp
+int diff_command(const Args& args);        // cmd_diff.cpp
 
 }  // namespace varp::cli

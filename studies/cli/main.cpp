@@ -30,6 +30,7 @@ const std::vector<Command>& commands() {
       {"compare", "control laws side by side over the catalog (and random flights) on a plant", varp::cli::compare_command},
       {"optimize", "NLopt search of the gains: time to target and effort under rotor limits", varp::cli::optimize_command},
       {"plot", "draw the figures of a varp output directory (its command's figure script)", varp::cli::plot_command},
+      {"diff", "what differs between two runs: their configurations and summaries side by side", varp::cli::diff_command},
   };
   return list;
 }
