@@ -87,7 +87,8 @@ bool same_value(const engine::JsonEntry& x, const engine::JsonEntry& y) {
 
 /// The keys of the two summaries whose values differ or that only one has: A's order, then B's
 /// own keys.
-std::vector<DiffRow> summary_rows(const std::vector<engine::JsonEntry>& a, const std::vector<engine::JsonEntry>& b) {
+std::vector<DiffRow> summary_rows(const std::vector<engine::JsonEntry>& a,
+                                  const std::vector<engine::JsonEntry>& b) {
   std::map<std::string, const engine::JsonEntry*> in_b;
   for (const auto& e : b) in_b.emplace(e.key, &e);
   std::map<std::string, bool> in_a;
@@ -119,7 +120,8 @@ DiffGroup run_group(const fs::path& a, const fs::path& b) {
   DiffGroup g{"run (manifest.json)", {}, {}};
   const std::string oa = engine::read_manifest_owner(a), ob = engine::read_manifest_owner(b);
   if (oa != ob)
-    g.rows.push_back({"command", oa.empty() ? std::nullopt : std::optional(oa), ob.empty() ? std::nullopt : std::optional(ob)});
+    g.rows.push_back({"command", oa.empty() ? std::nullopt : std::optional(oa),
+                      ob.empty() ? std::nullopt : std::optional(ob)});
   return g;
 }
 
@@ -133,7 +135,8 @@ void pad(std::ostream& os, const std::string& s, std::size_t width) {
 }
 
 /// The table: a header `key  A  B` (the directories), then each group that differs with its rows.
-void print_table(std::ostream& os, const fs::path& a, const fs::path& b, const std::vector<DiffGroup>& groups) {
+void print_table(std::ostream& os, const fs::path& a, const fs::path& b,
+                 const std::vector<DiffGroup>& groups) {
   std::size_t wk = 3, wa = a.string().size();
   for (const auto& g : groups)
     for (const auto& r : g.rows) {
@@ -199,7 +202,8 @@ int diff_runs(const std::vector<std::string>& args) {
   check_run(a, "A");
   check_run(b, "B");
   const std::vector<DiffGroup> groups{run_group(a, b), config_group(a, b), summary_group(a, b)};
-  const bool differs = std::any_of(groups.begin(), groups.end(), [](const DiffGroup& g) { return g.differs(); });
+  const bool differs =
+      std::any_of(groups.begin(), groups.end(), [](const DiffGroup& g) { return g.differs(); });
   if (vm.count("quiet")) return differs ? kDifferent : kSame;
   if (differs)
     print_table(std::cout, a, b, groups);

@@ -49,7 +49,8 @@ void take_line(std::string line, std::ostream* echo, std::vector<fs::path>& wrot
   if (!line.empty() && line.back() == '\n') line.pop_back();
   if (echo) *echo << line << '\n';
   const std::string prefix = "wrote ";
-  if (line.rfind(prefix, 0) == 0 && line.size() > prefix.size()) wrote.emplace_back(line.substr(prefix.size()));
+  if (line.rfind(prefix, 0) == 0 && line.size() > prefix.size())
+    wrote.emplace_back(line.substr(prefix.size()));
 }
 
 }  // namespace
@@ -114,7 +115,8 @@ struct ScriptCall {
 ScriptCall script_for(const fs::path& dir, const std::string& owner, const fs::path& png) {
   const std::vector<std::string> out{"--png-out", png.string()};
   std::error_code ec;
-  if (fs::is_regular_file(dir / "trajectory.csv", ec)) return {"plot_flight.py", {dir.string(), out[0], out[1]}};
+  if (fs::is_regular_file(dir / "trajectory.csv", ec))
+    return {"plot_flight.py", {dir.string(), out[0], out[1]}};
   if (owner == "reproduce") return {"plot_flight.py", {"--all", dir.string(), out[0], out[1]}};  // paper/
   for (const auto& [command, script] : scripts_by_command())
     if (command == owner) return {script, {dir.string(), out[0], out[1]}};
@@ -138,7 +140,8 @@ std::string owner_of(const fs::path& dir) {
 /// Every figure's file must exist: a script that reports one it did not write is a failure.
 void check_written(const std::string& script, const fs::path& dir, const std::vector<fs::path>& wrote) {
   if (wrote.empty())
-    throw std::runtime_error("the figure script " + script + " wrote no figure for " + text::quoted(dir.string()));
+    throw std::runtime_error("the figure script " + script + " wrote no figure for " +
+                             text::quoted(dir.string()));
   for (const auto& f : wrote) {
     std::error_code ec;
     if (!fs::is_regular_file(f, ec) || fs::file_size(f, ec) == 0)
@@ -168,7 +171,8 @@ std::vector<fs::path> tree_entries(const fs::path& dir) {
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(dir)) {
     std::error_code ec;
-    if (e.is_directory(ec) && fs::is_regular_file(e.path() / "manifest.json", ec)) entries.push_back(e.path());
+    if (e.is_directory(ec) && fs::is_regular_file(e.path() / "manifest.json", ec))
+      entries.push_back(e.path());
   }
   std::sort(entries.begin(), entries.end());
   return entries;
@@ -218,7 +222,8 @@ int plot_command(const Args& args) {
     const fs::path dir = dirs.front();
     std::error_code ec;
     if (!fs::is_directory(dir, ec))
-      throw ConfigError(text::quoted(dir.string()) + (fs::exists(dir, ec) ? " is not a directory" : ": no such directory"));
+      throw ConfigError(text::quoted(dir.string()) +
+                        (fs::exists(dir, ec) ? " is not a directory" : ": no such directory"));
     const fs::path png = vm.count("png-out") ? fs::path(vm["png-out"].as<std::string>()) : dir / "figures";
     if (png.empty()) throw UsageError("--png-out: expected a directory, got ''");
     std::ostream* echo = vm.count("quiet") ? nullptr : &std::cout;
@@ -240,8 +245,8 @@ int plot_command(const Args& args) {
       what = "the 'varp " + owner + "' output";
     }
     if (echo)
-      std::cout << "plotted " << what << " " << text::quoted(dir.string()) << ": " << plural(wrote.size(), "figure")
-                << " in " << text::quoted(png.string()) << "\n";
+      std::cout << "plotted " << what << " " << text::quoted(dir.string()) << ": "
+                << plural(wrote.size(), "figure") << " in " << text::quoted(png.string()) << "\n";
     return exit_ok;
   });
 }

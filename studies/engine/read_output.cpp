@@ -79,7 +79,8 @@ class FlatJsonReader {
   using Kind = JsonEntry::Kind;
 
   [[noreturn]] void fail(const std::string& what) const {
-    const auto line = 1 + std::count(t_.begin(), t_.begin() + static_cast<std::ptrdiff_t>(std::min(pos_, t_.size())), '\n');
+    const auto end = t_.begin() + static_cast<std::ptrdiff_t>(std::min(pos_, t_.size()));
+    const auto line = 1 + std::count(t_.begin(), end, '\n');
     throw std::runtime_error(source_ + ":" + std::to_string(line) + ": " + what);
   }
   char peek() const { return pos_ < t_.size() ? t_[pos_] : '\0'; }
@@ -153,7 +154,8 @@ class FlatJsonReader {
     } else {
       for (const std::string_view lit : {"true", "false", "null"})
         if (t_.substr(pos_, lit.size()) == lit) text = lit;
-      if (text.empty()) fail("expected a value" + (key.empty() ? std::string() : " for " + text::quoted(key)));
+      if (text.empty())
+        fail("expected a value" + (key.empty() ? std::string() : " for " + text::quoted(key)));
       pos_ += text.size();
     }
     if (record) out_.push_back({key, std::move(text), kind});

@@ -135,7 +135,8 @@ TEST_F(diff, SaysWhichRunLacksAFileAndWhichCommandWroteEach) {
   fs::remove(path("b/summary.json"));
   Result r = run("diff a b");
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.out.find("summary (summary.json): only A has summary.json (B has none)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("summary (summary.json): only A has summary.json (B has none)\n"), std::string::npos)
+      << r.out;
   EXPECT_TRUE(group_rows(r.out, "configuration").empty()) << r.out;
 
   ASSERT_EQ(run("montecarlo --scenario horizontal-random --samples=2 --sim.tf=5 --quiet --out mc").code, 0);

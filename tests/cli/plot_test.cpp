@@ -31,8 +31,8 @@ const fs::path kPlots = fs::path(VARP_SOURCE_DIR) / "studies" / "plots";
 const std::vector<std::pair<std::string, std::string>>& small_runs() {
   static const std::vector<std::pair<std::string, std::string>> runs{
       {"simulate", "simulate --scenario horizontal --sim.tf=5"},
-      {"converge", "converge --problem rigid-body --init.omega=1,0.5,2 --sim.tf=0.5 --schemes lie-euler,rkmk4 "
-                   "--dts 0.02,0.01 --tols 1e-4,1e-5 --repeats 1"},
+      {"converge", "converge --problem rigid-body --init.omega=1,0.5,2 --sim.tf=0.5 "
+                   "--schemes lie-euler,rkmk4 --dts 0.02,0.01 --tols 1e-4,1e-5 --repeats 1"},
       {"stability", "stability --scenario horizontal --analyses hover,drag,dt --drag-sweep=0:0.2:5"},
       {"montecarlo", "montecarlo --scenario horizontal-random --samples=4"},
       {"sweep", "sweep --scenario horizontal --sim.tf=5 --method vector --from C1=2 --to C1=6 --steps 2"},
@@ -203,7 +203,8 @@ TEST_F(plot, AScriptThatReportsAFigureItDidNotWriteFails) {
   write("fake/plot_flight.py", "print('wrote sim/figures/ghost.png')\n");
   Result r = run("plot sim", "VARP_PLOTS_DIR='" + path("fake").string() + "'");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("reported 'sim/figures/ghost.png', which it did not write"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reported 'sim/figures/ghost.png', which it did not write"), std::string::npos)
+      << r.err;
   write("fake/plot_flight.py", "pass\n");
   r = run("plot sim", "VARP_PLOTS_DIR='" + path("fake").string() + "'");
   EXPECT_EQ(r.code, 1);
