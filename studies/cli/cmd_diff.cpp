@@ -182,7 +182,7 @@ std::string diff_usage(const po::options_description& opts) {
 }
 
 int diff_runs(const std::vector<std::string>& args) {
-  po::options_description opts("Options");
+  po::options_description opts("Options", 100, 50);
   opts.add_options()("help,h", "print this help and exit")("quiet,q", "print nothing; only the exit status");
   po::options_description all;
   all.add(opts).add_options()("run", po::value<std::vector<std::string>>());

@@ -199,7 +199,7 @@ std::string plot_usage(const po::options_description& opts) {
 
 int plot_command(const Args& args) {
   return guarded("plot", [&]() -> int {
-    po::options_description opts("Options");
+    po::options_description opts("Options", 100, 50);
     opts.add_options()
         ("help,h", "print this help and exit")
         ("png-out", po::value<std::string>()->value_name("PNG_DIR"),

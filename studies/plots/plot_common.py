@@ -344,6 +344,13 @@ def save_png(fig, path):
     return path
 
 
+def legend(ax, **kw):
+    """ax.legend(**kw) if anything on ax has a label (a histogram of no settled flight has none;
+    matplotlib would warn and draw an empty box)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
+
+
 def scheme_colors(names):
     """A stable colour per scheme name, in the order given."""
     cmap = plt.get_cmap("tab10")

@@ -70,7 +70,7 @@ def plot(d, out_dir):
     ax.set_xlabel("time to target (s)")
     ax.set_ylabel("flights")
     ax.set_title("time to target: %d of %d flights settle" % (int(settled.sum()), n))
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[0][1]
     _hist(ax, tab["peak_effort"], color=col)
@@ -78,7 +78,7 @@ def plot(d, out_dir):
     ax.set_xlabel(r"peak control effort (rad/s$^2$)")
     ax.set_ylabel("flights")
     ax.set_title("peak control effort (eq. 50)")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     ax = axes[0][2]
     _hist(ax, tab["max_tilt_deg"], color=col)
@@ -86,7 +86,7 @@ def plot(d, out_dir):
     ax.set_xlabel(r"maximum inclination $\theta$ (deg)")
     ax.set_ylabel("flights")
     ax.set_title("maximum tilt over the flight")
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[1][0]
     lo = pc.rad_s_to_rpm(tab["min_rotor_speed"])
@@ -104,7 +104,7 @@ def plot(d, out_dir):
     ax.set_xlabel("allocated rotor speed (RPM)")
     ax.set_ylabel("flights")
     ax.set_title("rotor speeds (band [%g, %g] rad/s)" % (wmin, wmax))
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[1][1]
     fd = tab["final_distance"]
@@ -120,7 +120,7 @@ def plot(d, out_dir):
     ax.set_xlabel("final distance to the target (m, log scale)")
     ax.set_ylabel("flights")
     ax.set_title("final distance at t_f")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     ax = axes[1][2]
     sc = ax.scatter(tab["init_tilt_deg"][settled], tab["time_to_target"][settled], c=tab["init_omega"][settled],
@@ -136,7 +136,7 @@ def plot(d, out_dir):
     ax.set_xlabel("initial tilt (deg)")
     ax.set_ylabel("time to target (s)")
     ax.set_title("time to target against the initial condition")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     rate = ""
     if "successes" in summ and "samples" in summ:
