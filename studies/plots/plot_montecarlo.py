@@ -1,20 +1,16 @@
 #!/usr/bin/python3
 """Distributions of a `varp montecarlo` study.
 
-  plot_montecarlo.py DIR [--out PNG_DIR]
+  plot_montecarlo.py DIR [--png-out PNG_DIR]
       DIR holds samples.csv and config.ini (summary.json optional, for the title: success rate
-      and its Wilson interval). Writes montecarlo.png into DIR or PNG_DIR: histograms of the time to
+      and its Wilson interval). Writes montecarlo.png into PNG_DIR (default DIR/figures): histograms of the time to
       target (s, settled flights), the peak control effort (rad/s^2), the maximum tilt (deg), the
       rotor speeds (lowest and highest allocated speed per flight, RPM, with the hover speed and
       the band [w_min, w_max]) and the final distance (m, log scale, with sim.arrive_tol), and the
       time to target against the initial tilt (deg), coloured by the initial angular speed
       (rad/s), failures marked. Each histogram shows the median and the 5 % and 95 % quantiles.
-
-Exit status: 0 on success, 1 if an input is missing or malformed (the message names the file),
-2 on a usage error.
 """
 
-import argparse
 import math
 import os
 import sys
@@ -74,7 +70,7 @@ def plot(d, out_dir):
     ax.set_xlabel("time to target (s)")
     ax.set_ylabel("flights")
     ax.set_title("time to target: %d of %d flights settle" % (int(settled.sum()), n))
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[0][1]
     _hist(ax, tab["peak_effort"], color=col)
@@ -82,7 +78,7 @@ def plot(d, out_dir):
     ax.set_xlabel(r"peak control effort (rad/s$^2$)")
     ax.set_ylabel("flights")
     ax.set_title("peak control effort (eq. 50)")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     ax = axes[0][2]
     _hist(ax, tab["max_tilt_deg"], color=col)
@@ -90,7 +86,7 @@ def plot(d, out_dir):
     ax.set_xlabel(r"maximum inclination $\theta$ (deg)")
     ax.set_ylabel("flights")
     ax.set_title("maximum tilt over the flight")
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[1][0]
     lo = pc.rad_s_to_rpm(tab["min_rotor_speed"])
@@ -109,7 +105,7 @@ def plot(d, out_dir):
     ax.set_ylabel("flights")
     ax.set_title("rotor speeds (band [%g, %g] rad/s = [%.0f, %.0f] RPM)"
                  % (wmin, wmax, float(pc.rad_s_to_rpm(wmin)), float(pc.rad_s_to_rpm(wmax))))
-    ax.legend(loc="upper right")
+    pc.legend(ax, loc="upper right")
 
     ax = axes[1][1]
     fd = tab["final_distance"]
@@ -125,7 +121,7 @@ def plot(d, out_dir):
     ax.set_xlabel("final distance to the target (m, log scale)")
     ax.set_ylabel("flights")
     ax.set_title("final distance at t_f")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     ax = axes[1][2]
     sc = ax.scatter(tab["init_tilt_deg"][settled], tab["time_to_target"][settled], c=tab["init_omega"][settled],
@@ -141,7 +137,7 @@ def plot(d, out_dir):
     ax.set_xlabel("initial tilt (deg)")
     ax.set_ylabel("time to target (s)")
     ax.set_title("time to target against the initial condition")
-    ax.legend(loc="upper left")
+    pc.legend(ax, loc="upper left")
 
     rate = ""
     if "successes" in summ and "samples" in summ:
@@ -156,14 +152,8 @@ def plot(d, out_dir):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="a varp montecarlo output directory")
-    ap.add_argument("--out", help="directory for the PNG (default: DIR)")
-    a = ap.parse_args()
-    if not os.path.isdir(a.dir):
-        raise InputError("missing directory %s" % a.dir)
-    print("wrote %s" % plot(a.dir, a.out or a.dir))
+    a = pc.figure_parser(PROG, __doc__, "a varp montecarlo output directory").parse_args()
+    pc.report_written([plot(pc.require_dir(a.dir), pc.png_dir(a))])
     return 0
 
 
