@@ -59,8 +59,8 @@ studies::CompareOptions read_compare_options(const RunCommand& cmd, const Common
 }
 
 void print_summary(const studies::CompareResult& r, const std::filesystem::path& out) {
-  std::cout << "compare: " << r.options.laws.size() << " laws x " << r.flights.size() << " flights on the "
-            << r.options.plant << " plant, " << r.successes << " successes; " << r.evaluated << " flown, "
+  std::cout << "compare: " << text::count(r.options.laws.size(), "law") << " x " << text::count(r.flights.size(), "flight")
+            << " on the " << r.options.plant << " plant, " << text::count(r.successes, "success", "successes") << "; " << r.evaluated << " flown, "
             << r.resumed << " resumed; wrote " << out.string() << "\n";
 }
 

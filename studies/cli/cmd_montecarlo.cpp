@@ -9,6 +9,7 @@
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/montecarlo/montecarlo.hpp"
 #include "varp/sim/number_text.hpp"
+#include "varp/sim/text.hpp"
 
 namespace varp::cli {
 
@@ -25,7 +26,8 @@ constexpr const char* kMontecarloAbout =
     "results for any count; an interrupted run resumes from DIR.partial when rerun.";
 
 void print_summary(const studies::MonteCarloResult& r, const std::filesystem::path& out) {
-  std::cout << "montecarlo: " << r.samples.size() << " flights, " << r.successes << " successes: success rate "
+  std::cout << "montecarlo: " << text::count(r.samples.size(), "flight") << ", "
+            << text::count(r.successes, "success", "successes") << ": success rate "
             << text_number(r.rate, 4) << " (95% Wilson interval [" << text_number(r.interval.first, 4) << ", " << text_number(r.interval.second, 4)
             << "]); " << r.evaluated << " flown, " << r.resumed << " resumed; wrote " << out.string() << "\n";
 }

@@ -158,16 +158,16 @@ void warn_about_the_plant(const Config& base) {
 void report(const studies::OptimizeResult& r, const std::filesystem::path& written, bool quiet) {
   const studies::Evaluation& best = r.best_evaluation();
   if (!best.feasible())
-    std::cerr << "varp optimize: warning: no feasible point found in " << r.search_evaluations
-              << " evaluations; best.ini holds the least violation (" << text_number(best.violation(), 4) << ")\n";
+    std::cerr << "varp optimize: warning: no feasible point found in " << text::count(r.search_evaluations, "evaluation")
+              << "; best.ini holds the least violation (" << text_number(best.violation(), 4) << ")\n";
   // The held-out verdict is never silenced: with --quiet it goes to stderr as a warning.
   const std::string warning = studies::held_out_warning(r);
   if (quiet) {
     if (!warning.empty()) std::cerr << "varp optimize: warning: " << warning << "\n";
     return;
   }
-  std::cout << "optimize: " << r.search_evaluations << " evaluations, " << studies::result_line(r) << "; "
-            << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
+  std::cout << "optimize: " << text::count(r.search_evaluations, "evaluation") << ", " << studies::result_line(r)
+            << "; " << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
   if (!warning.empty()) std::cout << "optimize: " << warning << "\n";
 }
 

@@ -10,6 +10,7 @@
 #include "varp/sim/parameters.hpp"
 #include "varp/sim/suggest.hpp"
 #include "varp/sim/text.hpp"
+#include "varp/studies/engine/read_output.hpp"
 
 namespace varp::cli {
 
@@ -216,41 +217,25 @@ std::optional<std::filesystem::path> RunCommand::out() const {
   return std::filesystem::path(vm_["out"].as<std::string>());
 }
 
-namespace {
-/// The string value of `"key": "..."` in a manifest's text, or "" (our manifests are flat objects
-/// written by JsonWriter; the names looked up here hold no escaped quotes).
-std::string manifest_string(const std::string& text, const std::string& key) {
-  const std::string k = "\"" + key + "\": \"";
-  const std::size_t at = text.find(k);
-  if (at == std::string::npos) return {};
-  const std::size_t begin = at + k.size(), end = text.find('"', begin);
-  return end == std::string::npos ? std::string() : text.substr(begin, end - begin);
-}
-
-/// The subcommand that wrote the varp output `dir`, from its manifest.json: "study" where the
-/// manifest has one (the convergence study, whose "command" is the whole command line), else
-/// "command" (the subcommand's name); "" if there is no manifest.
-std::string output_owner(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "manifest.json");
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  const std::string study = manifest_string(text, "study");
-  return study.empty() ? manifest_string(text, "command") : study;
-}
-}  // namespace
 
 std::filesystem::path RunCommand::require_out() const {
   auto o = out();
   if (!o || o->empty()) throw UsageError("--out DIR is required");
   // Replacing another command's results loses them: only with --force. (`varp reproduce` updates a
   // results tree entry by entry, and its entries are its own studies.)
-  if (name_ != "reproduce" && !vm_.count("force"))
-    if (const std::string owner = output_owner(*o); !owner.empty() && owner != name_)
+  if (name_ != "reproduce" && !vm_.count("force")) {
+    std::string owner;
+    try {
+      owner = engine::read_manifest_owner(*o);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError("--out: " + text::quoted(o->string()) + " holds a manifest varp cannot read (" + e.what() +
+                        "); choose another --out, or pass --force to replace it");
+    }
+    if (!owner.empty() && owner != name_)
       throw ConfigError("--out: " + text::quoted(o->string()) + " holds the output of 'varp " + owner +
                         "'; replacing it would lose those results: choose another --out, or pass "
                         "--force to replace it");
+  }
   return *o;
 }
 

@@ -183,11 +183,6 @@ std::string pareto_csv(const OptimizeResult& r) {
   return csv;
 }
 
-/// "1 flight", "2 flights".
-std::string count_of(std::size_t n, const char* what) {
-  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
-}
-
 /// How much higher the held-out objective is at the best point than at the start: "+62 %" (a
 /// whole percent from 1 % up), or both values where the start's is 0.
 std::string increase(const SetSummary& start, const SetSummary& best) {
@@ -308,13 +303,13 @@ std::string result_line(const OptimizeResult& r) {
   const Evaluation& start = r.start();
   const Evaluation& best = r.best_evaluation();
   std::string line = "objective " + text_number(start.objective, 4) + " -> " + text_number(best.objective, 4) +
-                     " in-sample (" + count_of(r.set.flights.size(), "flight") + ", " +
+                     " in-sample (" + text::count(r.set.flights.size(), "flight") + ", " +
                      (best.feasible() ? "feasible" : "infeasible") + "); ";
   if (r.set.held_out.empty()) return line + "no held-out flights (--validate 0)";
   const SetSummary& vs = r.validation.start_summary;
   const SetSummary& vb = r.validation.best_summary;
   return line + "held-out " + text_number(vs.objective, 4) + " -> " + text_number(vb.objective, 4) + " (" +
-         count_of(r.set.held_out.size(), "random flight") + " of " + r.set.random_scenario + ", " +
+         text::count(r.set.held_out.size(), "random flight") + " of " + r.set.random_scenario + ", " +
          std::to_string(vs.within_limits) + " -> " + std::to_string(vb.within_limits) + " within the limits)";
 }
 

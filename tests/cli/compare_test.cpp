@@ -105,7 +105,7 @@ TEST_F(compare_command, SummaryLineNamesTheDirectoryWrittenWithoutATrailingSlash
   const auto r = run("compare --laws double-varp --scenarios vertical --sim.tf=2 --out cmp/");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out,
-            "compare: 1 laws x 1 flights on the rotors plant, 0 successes; 1 flown, 0 resumed; wrote cmp\n");
+            "compare: 1 law x 1 flight on the rotors plant, 0 successes; 1 flown, 0 resumed; wrote cmp\n");
 }
 
 TEST_F(compare_command, AKilledRunResumesToTheFilesOfAnUninterruptedOne) {

@@ -131,7 +131,9 @@ TEST_P(help_matches_behaviour, EveryOptionTheHelpListsIsAccepted) {
     const CommandResult r = run(line);
     EXPECT_EQ(r.code, 0) << "varp " << command << " --help lists --" << o.name << ", but `varp " << line
                          << "` refuses it:\n" << r.err;
-    if (o.name != "quiet") EXPECT_NE(r.out.find("nothing run (--check)"), std::string::npos) << line << "\n" << r.out;
+    if (o.name != "quiet") {
+      EXPECT_NE(r.out.find("nothing run (--check)"), std::string::npos) << line << "\n" << r.out;
+    }
     ++tried;
   }
   EXPECT_GT(tried, static_cast<int>(param_table().size()));
