@@ -180,6 +180,11 @@ foreach(exe ${VARP_TEST_EXES})
   varp_add_tests(${exe}_tests ${VARP_TEST_SOURCES_${exe}})
 endforeach()
 
+# The nine everyday tasks of a new user, through the command line (tests/cli/first_hour.sh): a few
+# seconds, so it runs under the sanitizers too.
+add_test(NAME first_hour.TheNineTasksOfANewUser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/first_hour.sh $<TARGET_FILE:varp>)
+set_tests_properties(first_hour.TheNineTasksOfANewUser PROPERTIES LABELS "cli" TIMEOUT ${VARP_TEST_TIMEOUT})
+
 # The installable package: install this tree, build examples/custom_law against it, compare its
 # numbers with varp's (tests/package/custom_law_test.sh). Builds a project: heavy.
 add_test(NAME package.CustomLawExampleBuildsAgainstTheInstalledTreeAndMatchesVarp
