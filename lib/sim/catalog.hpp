@@ -22,6 +22,11 @@ const std::vector<Scenario>& scenario_catalog();
 /// The names of the catalog, in its order.
 std::vector<std::string> scenario_names();
 
+/// The catalog scenario a command starts from when none is given (`varp simulate` without
+/// --scenario, and every command that takes one): a flight that goes somewhere (4 m sideways), so
+/// that no default run measures an origin-to-origin flight.
+inline constexpr const char* kDefaultScenario = "horizontal";
+
 /// Apply the scenario's defaults to cfg (files and flags applied afterwards override them).
 /// Throws ConfigError("<option>: unknown scenario 'x' (valid: ...)") for an unknown name, under the
 /// option that named it (--scenario, or a study's --scenarios, --random-scenario, ...).

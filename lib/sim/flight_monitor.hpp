@@ -278,6 +278,7 @@ Summary fly(const Config& cfg, Sys& sys, typename Sys::state_type x, TrajectoryS
   monitor.flush();
   // The times a person reads, as the decimals of the step grid (52.62 s, not 52.620000000000005).
   sum.t_end = on_step_grid(sum.t_end, cfg.sim.dt);
+  sum.stats.t_end = on_step_grid(sum.stats.t_end, cfg.sim.dt);
   for (std::optional<double>* t : {&sum.first_arrival, &sum.time_to_target})
     if (*t) **t = on_step_grid(**t, cfg.sim.dt);
   return sum;

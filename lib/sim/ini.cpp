@@ -62,8 +62,10 @@ void load_ini_text(Config& cfg, std::string_view text, const std::string& source
     if (section.empty() && line.substr(0, kScenarioComment.size()) == kScenarioComment) {
       // The scenario a run came from (to_ini's header): its name only, so that a replay reports it.
       const std::string name(trim(line.substr(kScenarioComment.size())));
+      // "(none)" (a run from no scenario) or a name the catalog no longer has: no name, rather
+      // than the name of a layer underneath that the file's parameters have overridden.
       const std::vector<std::string> known = scenario_names();
-      if (std::find(known.begin(), known.end(), name) != known.end()) c.scenario = name;
+      c.scenario = std::find(known.begin(), known.end(), name) != known.end() ? name : std::string();
       continue;
     }
     if (line.empty() || line.front() == '#' || line.front() == ';') continue;
@@ -115,12 +117,10 @@ void load_ini(Config& cfg, const std::filesystem::path& file) {
   load_ini_text(cfg, ss.str(), file.string());
 }
 
-std::string to_ini(const Config& cfg) {
-  std::string out;
-  out += "# varp configuration (varp " VARP_VERSION "): every parameter; use with --config FILE.\n";
-  out += std::string(kScenarioComment) + " " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
-  std::string section;
+std::string ini_parameters(const Config& cfg, const std::function<bool(const ParamSpec&)>& include) {
+  std::string out, section;
   for (const auto& p : param_table()) {
+    if (!include(p)) continue;
     if (p.section() != section) {
       section = p.section();
       out += "\n[" + section + "]\n";
@@ -130,6 +130,13 @@ std::string to_ini(const Config& cfg) {
     out += p.key() + (value.empty() ? " =\n" : " = " + value + "\n");
   }
   return out;
+}
+
+std::string to_ini(const Config& cfg) {
+  std::string out;
+  out += "# varp configuration (varp " VARP_VERSION "): every parameter; use with --config FILE.\n";
+  out += std::string(kScenarioComment) + " " + (cfg.scenario.empty() ? std::string("(none)") : cfg.scenario) + "\n";
+  return out + ini_parameters(cfg, [](const ParamSpec&) { return true; });
 }
 
 }  // namespace varp

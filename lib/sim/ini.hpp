@@ -3,10 +3,12 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
 #include "varp/sim/config.hpp"
+#include "varp/sim/parameters.hpp"
 
 namespace varp {
 
@@ -15,8 +17,9 @@ namespace varp {
 /// file is valid. Errors (ConfigError): `FILE: cannot open config file`,
 /// `FILE:LINE: unknown key 'sim.foo'`, `FILE:LINE: <setter message>`, a key outside a section,
 /// an unknown section, a duplicate key, a line that is not `key = value`. The header comment
-/// `# scenario: NAME` that to_ini writes (before any section, NAME a catalog scenario) sets
-/// cfg.scenario to NAME, and nothing else: a replay of a run's config.ini keeps its scenario's name.
+/// `# scenario: NAME` that to_ini writes (before any section) sets cfg.scenario to NAME if it is a
+/// catalog scenario, else ("(none)") to "", and nothing else: a replay of a run's config.ini keeps
+/// its scenario's name, and a file without the header keeps the name of the layers before it.
 void load_ini(Config& cfg, const std::filesystem::path& file);
 
 /// As load_ini, from text; `source` names it in messages (FILE above).
@@ -26,5 +29,9 @@ void load_ini_text(Config& cfg, std::string_view text, const std::string& source
 /// the scenario is written as the comment `# scenario: NAME`. load_ini(to_ini(c)) reproduces every
 /// parameter of c exactly, and its scenario name.
 std::string to_ini(const Config& cfg);
+
+/// The parameters of cfg for which include(p) holds, as to_ini writes them (grouped by section,
+/// each key preceded by its doc as a comment), without to_ini's header.
+std::string ini_parameters(const Config& cfg, const std::function<bool(const ParamSpec&)>& include);
 
 }  // namespace varp

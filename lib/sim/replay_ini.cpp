@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/ini.hpp"
 #include "varp/sim/parameters.hpp"
 
 namespace varp {
@@ -51,19 +52,10 @@ std::vector<std::string> scenario_parameters_set_by(const std::function<void(Con
 }
 
 std::string replay_ini(const Config& cfg, const std::vector<std::string>& keep, const std::string& header) {
-  std::string out = header, section;
   const auto& scenario_keys = scenario_parameters();
-  for (const auto& p : param_table()) {
-    if (contains(scenario_keys, p.name) && !contains(keep, p.name)) continue;
-    if (p.section() != section) {
-      section = p.section();
-      out += "\n[" + section + "]\n";
-    }
-    out += "# " + p.doc + "\n";
-    const std::string value = p.get(cfg);
-    out += p.key() + (value.empty() ? " =\n" : " = " + value + "\n");
-  }
-  return out;
+  return header + ini_parameters(cfg, [&](const ParamSpec& p) {
+           return !contains(scenario_keys, p.name) || contains(keep, p.name);
+         });
 }
 
 }  // namespace varp

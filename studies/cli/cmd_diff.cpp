@@ -87,6 +87,10 @@ bool same_value(const engine::JsonEntry& x, const engine::JsonEntry& y) {
 
 /// The keys of the two summaries whose values differ or that only one has: A's order, then B's
 /// own keys.
+/// Entries that differ between any two runs of the same work (optimize's timing.wall_s, ...):
+/// not compared, or no two runs would ever be the same.
+bool run_dependent(const std::string& key) { return key.rfind("timing.", 0) == 0; }
+
 std::vector<DiffRow> summary_rows(const std::vector<engine::JsonEntry>& a,
                                   const std::vector<engine::JsonEntry>& b) {
   std::map<std::string, const engine::JsonEntry*> in_b;
@@ -95,12 +99,13 @@ std::vector<DiffRow> summary_rows(const std::vector<engine::JsonEntry>& a,
   std::vector<DiffRow> rows;
   for (const auto& e : a) {
     in_a.emplace(e.key, true);
+    if (run_dependent(e.key)) continue;
     const auto it = in_b.find(e.key);
     if (it == in_b.end()) rows.push_back({e.key, e.text, std::nullopt});
     else if (!same_value(e, *it->second)) rows.push_back({e.key, e.text, it->second->text});
   }
   for (const auto& e : b)
-    if (!in_a.count(e.key)) rows.push_back({e.key, std::nullopt, e.text});
+    if (!in_a.count(e.key) && !run_dependent(e.key)) rows.push_back({e.key, std::nullopt, e.text});
   return rows;
 }
 

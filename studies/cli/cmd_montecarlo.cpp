@@ -45,6 +45,7 @@ int montecarlo_command(const Args& args) {
     o.seed = common.seed;
     const std::filesystem::path out = cmd.require_out();
     validate(cmd.config());
+    studies::check_montecarlo(o, cmd.config());
     OutputDir::check(out);  // refuse a bad --out before any flight
     if (cmd.check_only()) return cmd.report_check();
 

@@ -178,10 +178,6 @@ std::vector<fs::path> tree_entries(const fs::path& dir) {
   return entries;
 }
 
-std::string plural(std::size_t n, const std::string& word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
-}
-
 std::string plot_usage(const po::options_description& opts) {
   std::ostringstream os;
   os << "usage: varp plot DIR [--png-out PNG_DIR]\n\n"
@@ -246,7 +242,7 @@ int plot_command(const Args& args) {
     }
     if (echo)
       std::cout << "plotted " << what << " " << text::quoted(dir.string()) << ": "
-                << plural(wrote.size(), "figure") << " in " << text::quoted(png.string()) << "\n";
+                << text::count(wrote.size(), "figure") << " in " << text::quoted(png.string()) << "\n";
     return exit_ok;
   });
 }

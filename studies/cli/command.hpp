@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/studies/engine/run_record.hpp"
 
@@ -43,10 +44,6 @@ struct UsageError : std::runtime_error {
 void set_invocation(int argc, const char* const* argv);
 const std::vector<std::string>& invocation();
 
-/// The catalog scenario every command starts from when no --scenario is given: a flight that
-/// goes somewhere (4 m sideways), so that no default run measures an origin-to-origin flight.
-inline constexpr const char* kDefaultScenario = "horizontal";
-
 /// Whether a command starts from one base scenario (--scenario NAME) or flies a set of scenarios
 /// named by its own options (compare, optimize, reproduce: --scenarios), and so offers no --scenario.
 enum class ScenarioOption { offered, not_offered };
@@ -59,7 +56,7 @@ po::options_description config_options(ScenarioOption scenario = ScenarioOption:
 std::vector<po::options_description> parameter_options();
 
 /// The effective configuration, in layers: the registry's defaults, then the scenario (--scenario,
-/// else kDefaultScenario), then each --config file in the order given (later files win), then the
+/// else the catalog's kDefaultScenario), then each --config file in the order given (later files win), then the
 /// parameter flags. Not validated. Throws ConfigError. A command that offers no --scenario (it
 /// applies each of its scenarios per flight) gets no scenario layer: defaults, files, flags.
 Config build_config(const po::variables_map& vm, ScenarioOption scenario = ScenarioOption::offered);

@@ -84,8 +84,12 @@ const std::vector<std::string>& montecarlo_distribution_columns();
 /// Everything that changes the results of run_montecarlo (for Context::resume_in).
 std::string montecarlo_fingerprint(const MonteCarloOptions& o, const Config& base);
 
+/// Refuse, before any flight, what run_montecarlo would refuse: no samples, or a base that measures
+/// nothing (an undisturbed flight from its target: trivial_flight_reason). Throws ConfigError.
+void check_montecarlo(const MonteCarloOptions& o, const Config& base);
+
 /// Fly the N flights of base (validated by the caller) with random initial conditions. Throws
-/// ConfigError if base measures nothing (an undisturbed flight from its target: trivial_flight_reason).
+/// what check_montecarlo throws.
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o, const Config& base, engine::Context& ctx);
 
 /// The `varp simulate` command that replays flight `seed` of the study.

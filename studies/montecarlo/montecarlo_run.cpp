@@ -173,12 +173,16 @@ void tally(MonteCarloResult& r) {
 
 }  // namespace
 
-MonteCarloResult run_montecarlo(const MonteCarloOptions& o, const Config& base, engine::Context& ctx) {
+void check_montecarlo(const MonteCarloOptions& o, const Config& base) {
   if (o.samples == 0) throw ConfigError("--samples: must be at least 1, got 0");
   // Random initial conditions around a start that is the target, at rest, measure nothing but a
-  // hover: refuse the default origin-to-origin flight.
+  // hover: refuse an origin-to-origin flight.
   if (const std::string why = trivial_flight_reason(base); !why.empty())
     throw ConfigError("the base configuration measures nothing: " + why);
+}
+
+MonteCarloResult run_montecarlo(const MonteCarloOptions& o, const Config& base, engine::Context& ctx) {
+  check_montecarlo(o, base);
   MonteCarloResult r;
   r.options = o;
   r.base = base;
@@ -197,22 +201,16 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o, const Config& base, 
 }
 
 std::string montecarlo_replay_command(const Config& base, const std::string& seed) {
-  Config ref;
-  std::vector<std::string> argv{"varp", "simulate"};
-  if (!base.scenario.empty()) {
-    apply_scenario(ref, base.scenario);
-    argv.push_back("--scenario=" + base.scenario);
-  }
+  // `varp simulate` starts from kDefaultScenario when no scenario is named: name one always, so
+  // that every parameter that differs from it becomes a flag.
+  const std::string scenario = base.scenario.empty() ? std::string(kDefaultScenario) : base.scenario;
+  const Config ref = varp::scenario_config(scenario);
+  std::vector<std::string> argv{"varp", "simulate", "--scenario=" + scenario};
   for (const auto& p : param_table()) {
     if (p.name == "init.random" || p.name == "sim.seed") continue;
     const std::string v = p.get(base);
     if (v == p.get(ref)) continue;
-    if (v.empty()) {  // an empty list: "--name=" is not accepted, "--name ''" is
-      argv.push_back("--" + p.name);
-      argv.push_back("");
-    } else {
-      argv.push_back("--" + p.name + "=" + v);
-    }
+    argv.push_back("--" + p.name + "=" + v);  // "--name=" is the empty value
   }
   argv.insert(argv.end(), {"--init.random=true", "--sim.seed=" + seed, "--out", "replay"});
   return text::shell_join(argv);

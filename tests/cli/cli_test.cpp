@@ -251,6 +251,15 @@ TEST_F(cli_command, AReplayOfARunsConfigKeepsItsScenarioName) {
   EXPECT_NE(read_file(dir_ / "b/summary.json").find("\"scenario\": \"below\""), std::string::npos)
       << read_file(dir_ / "b/summary.json");
   EXPECT_NE(read_file(dir_ / "b/manifest.json").find("\"scenario\": \"below\""), std::string::npos);
+  // A run from no scenario ("(none)": compare's and optimize's config.ini) names none, not the
+  // default scenario the file's parameters have overridden.
+  std::string none = read_file(dir_ / "a/config.ini");
+  none.replace(none.find("# scenario: below"), 17, "# scenario: (none)");
+  write("none.ini", none);
+  ASSERT_EQ(run("simulate --config none.ini --out n --quiet").code, 0);
+  EXPECT_NE(read_file(dir_ / "n/summary.json").find("\"scenario\": null"), std::string::npos)
+      << read_file(dir_ / "n/summary.json");
+  EXPECT_EQ(read_file(dir_ / "n/trajectory.csv"), read_file(dir_ / "b/trajectory.csv"));  // the same flight
   // A file without the header keeps the scenario given on the command line.
   write("gains.ini", "[gains]\nC1 = 3\n");
   ASSERT_EQ(run("simulate --scenario above --config gains.ini --sim.tf=1 --out c --quiet").code, 0);

@@ -90,7 +90,6 @@ TEST_F(diff, OneGainChangedShowsThatParameterAndExactlyTheSummaryEntriesThatChan
     EXPECT_NE(sb.find("\"" + key.substr(key.rfind('.') + 1) + "\": " + values[1]), std::string::npos) << key;
   }
   EXPECT_EQ(shown, changed) << r.out;
-  EXPECT_EQ(summary.size(), changed.size()) << r.out;
   EXPECT_EQ(r.out.find("run (manifest.json)"), std::string::npos) << "same command";
 }
 

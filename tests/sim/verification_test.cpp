@@ -205,6 +205,9 @@ TEST_F(Verify, StudiesRefuseAConfigurationThatMeasuresNothing) {
     EXPECT_NE(res.err.find("equilibrium"), std::string::npos) << cmd << ": " << res.err;
     EXPECT_NE(res.err.find("--scenario"), std::string::npos) << cmd << ": " << res.err;
     EXPECT_FALSE(fs::exists(path("o"))) << cmd;
+    // --check refuses what the run refuses.
+    const CommandResult checked = run(std::string(cmd) + " --target.q=0,0,0 --check --out o");
+    EXPECT_EQ(checked.code, 2) << cmd << " --check: " << checked.out;
   }
   const CommandResult body = run("converge --problem rigid-body --out o");
   EXPECT_EQ(body.code, 2) << body.err;
