@@ -25,7 +25,8 @@ constexpr const char* kOptimizeAbout =
     "DIR/history.csv, best.ini, best_config.ini (the complete configuration: `varp simulate --config\n"
     "DIR/best_config.ini --scenario X` replays the search's flight X), best_flights.csv,\n"
     "validation.csv, validation.md, optimize.md, summary.json, config.ini, manifest.json (and\n"
-    "pareto.csv with --pareto K). README \"Optimisation\".";
+    "pareto.csv with --pareto K); optimize.md and summary.json also hold the objective's local\n"
+    "sensitivities at the best point (--sensitivities). README \"Optimisation\".";
 
 void add_search_options(po::options_description& d) {
   d.add_options()
@@ -67,7 +68,15 @@ void add_objective_options(po::options_description& d) {
       ("pareto-range", po::value<std::string>()->default_value("0.5:1.5")->value_name("LO:HI"),
        "effort bounds of the levels, as multiples of the best point's effort")
       ("pareto-budget", po::value<long long>()->default_value(60)->value_name("N"),
-       "evaluations per Pareto level (LN_COBYLA from the best point)");
+       "evaluations per Pareto level (LN_COBYLA from the best point)")
+      ("sensitivities", po::value<std::string>()->default_value("auto")->value_name("M"),
+       "auto | on | off: the objective's normalised gradient and Hessian (with its eigenvectors) at the "
+       "best point, into optimize.md and summary.json; they cost 2 n^2 + 1 more evaluations for n "
+       "variables (6 gains: 73, 4: 33), outside --budget and history.csv; auto: on when that is at most "
+       "--budget")
+      ("sensitivity-step", po::value<double>()->default_value(studies::kSensitivityStep)->value_name("H"),
+       "their central-difference step, in ln p for a log-scaled variable (0.01: 1 %) and in units of the "
+       "range for a linear one");
 }
 
 std::string trimmed(const po::variables_map& vm, const char* name) {
@@ -125,6 +134,14 @@ studies::ParetoOptions read_pareto(const po::variables_map& vm) {
   return o;
 }
 
+studies::SensitivityOptions read_sensitivity(const po::variables_map& vm) {
+  studies::SensitivityOptions o;
+  o.mode = studies::parse_sensitivity_mode(vm["sensitivities"].as<std::string>());
+  o.step = vm["sensitivity-step"].as<double>();
+  studies::check_sensitivity_options(o);
+  return o;
+}
+
 /// --scenarios: a list, 'all' or 'none'.
 std::vector<std::string> read_scenarios(const po::variables_map& vm) {
   const std::string s = trimmed(vm, "scenarios");
@@ -140,6 +157,7 @@ studies::OptimizeOptions read_optimize_options(const po::variables_map& vm, cons
   o.search = read_search(vm);
   o.objective = read_objective(vm);
   o.pareto = read_pareto(vm);
+  o.sensitivity = read_sensitivity(vm);
   o.set.random = vm["random"].as<std::size_t>();
   o.set.validate = vm["validate"].as<std::size_t>();
   o.set.random_scenario = vm["random-scenario"].as<std::string>();

@@ -19,7 +19,8 @@
 // search at that point: `varp simulate --config best_config.ini --scenario X` replays the search's
 // flight X), best_flights.csv (the set at the best point),
 // validation.csv / validation.md (start and best on the held-out flights), pareto.csv (Pareto
-// levels), optimize.md, summary.json, config.ini, manifest.json.
+// levels), optimize.md, summary.json (both with the objective's sensitivities at the best point,
+// sensitivity.hpp), config.ini, manifest.json.
 //
 //   OptimizeOptions o;  o.set.scenarios = {"horizontal"};  o.search.budget = 20;
 //   engine::Context ctx(2);
@@ -40,6 +41,7 @@
 #include "varp/studies/optimize/phase.hpp"
 #include "varp/studies/optimize/scenario_set.hpp"
 #include "varp/studies/optimize/search.hpp"
+#include "varp/studies/optimize/sensitivity.hpp"
 #include "varp/studies/optimize/validation.hpp"
 #include "varp/studies/optimize/variables.hpp"
 
@@ -52,12 +54,13 @@ struct OptimizeOptions {
   SearchOptions search;                 // --algorithm, --budget, --max-time, --population
   ObjectiveSpec objective;              // --w-time, --w-effort, --aggregate, --time-measure, --max-tilt
   ParetoOptions pareto;                 // --pareto, --pareto-range, --pareto-budget
+  SensitivityOptions sensitivity;       // --sensitivities, --sensitivity-step
   std::uint64_t seed = 1;               // --seed: the random flights' seeds and nlopt::srand
 };
 
 /// Refuse options out of range: ConfigError naming the option (--algorithm, --budget, --max-time,
 /// --w-time, --w-effort, --max-tilt, --pareto, --pareto-budget, --pareto-range, --random,
-/// --validate).
+/// --validate, --sensitivity-step).
 void check_optimize_options(const OptimizeOptions& o);
 
 /// Every check run_optimize makes before the first flight: the options, base (validate), the
@@ -87,6 +90,7 @@ struct OptimizeResult {
   std::vector<PhaseResult> nlopt_results;     // per phase
   ParetoFront pareto;
   Validation validation;
+  ObjectiveSensitivities sensitivities;       // at the best point of the search (or why not)
   OptimizeTiming timing;
 
   const Evaluation& start() const { return history.front().e; }

@@ -16,6 +16,7 @@ void check_optimize_options(const OptimizeOptions& o) {
   check_search_options(o.search);
   check_objective(o.objective);
   check_pareto(o.pareto);
+  check_sensitivity_options(o.sensitivity);
   check_scenario_options(o.set);
 }
 
@@ -47,6 +48,12 @@ OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine
   if (o.pareto.levels > 0) r.pareto = pareto_front(ev, r.history, o.pareto, best, r.nlopt_results, progress);
   r.timing.wall_s = seconds_since(t0);
   r.validation = validate_points(ev, r.set.held_out, r.start(), best, base.vehicle.w_min);
+  // After the search and outside history.csv: the probes are not points of the search.
+  r.sensitivities.reason = sensitivities_skipped(o.sensitivity, r.variables.size(), o.search.budget);
+  r.sensitivities.step = o.sensitivity.step;
+  if (r.sensitivities.reason.empty())
+    r.sensitivities = objective_sensitivities(ctx, r.set.flights, r.variables, o.objective, base.vehicle.w_min, best.x,
+                                              o.sensitivity.step);
   r.timing.evaluation_s = ev.seconds();
   r.timing.evaluations = ev.count();
   r.timing.jobs = ctx.threads();

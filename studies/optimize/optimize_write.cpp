@@ -1,6 +1,7 @@
 // write_optimize (optimize.hpp): history.csv, best.ini, best_config.ini, best_flights.csv,
 // validation.csv, validation.md, pareto.csv, optimize.md, summary.json, config.ini, manifest.json.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -229,6 +230,122 @@ std::string md_points(const OptimizeResult& r) {
   return md + line("start", start) + line("best", best) + "\n";
 }
 
+/// A weight of an eigenvector, signed: "+0.71", "-0.05".
+std::string weight_text(double w) { return (w >= 0.0 ? "+" : "") + text_number(w, 2); }
+
+/// An eigenvector as its weights of magnitude 0.05 or more, largest first: "+0.71 gains.C1, +0.7
+/// gains.mu".
+std::string direction_text(const OptimizeResult& r, const Eigen::VectorXd& v) {
+  std::vector<std::size_t> order(r.variables.size());
+  for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
+  const auto w = [&](std::size_t j) { return v(static_cast<Eigen::Index>(j)); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return std::fabs(w(a)) > std::fabs(w(b)); });
+  std::vector<std::string> parts;
+  for (const std::size_t j : order)
+    if (std::fabs(w(j)) >= 0.05) parts.push_back(weight_text(w(j)) + " " + r.variables[j].name);
+  return text::join(parts);
+}
+
+/// The index of the eigenvalue of least magnitude (the first of equal ones).
+Eigen::Index flattest(const Sensitivities& s) {
+  Eigen::Index f = 0;
+  for (Eigen::Index i = 1; i < s.eigenvalues.size(); ++i)
+    if (std::fabs(s.eigenvalues(i)) < std::fabs(s.eigenvalues(f))) f = i;
+  return f;
+}
+
+/// The sentences about the directions: the flattest (with the change of J a step of 0.1 along it
+/// predicts), a negative eigenvalue, and the variables at a bound whose gradient points outward.
+std::string md_directions(const OptimizeResult& r) {
+  const Sensitivities& s = r.sensitivities.s;
+  const Eigen::Index f = flattest(s);
+  const Eigen::VectorXd v = s.eigenvectors.col(f);
+  const double t = 0.1, change = 100.0 * (s.gradient_rel.dot(v) * t + 0.5 * s.eigenvalues(f) * t * t);
+  std::string md = "The flattest direction is " + direction_text(r, v) + " (eigenvalue " +
+                   report_number(s.eigenvalues(f)) + "): a step of 0.1 along it (about 10 % in the log-scaled "
+                   "variables) changes the objective by about " + report_number(change, 2) + " %.";
+  // A negative eigenvalue that is not round-off or noise against the largest one.
+  if (s.eigenvalues(0) < -0.01 * s.eigenvalues.cwiseAbs().maxCoeff())
+    md += " H has a negative eigenvalue (" + report_number(s.eigenvalues(0)) + ", " +
+          direction_text(r, s.eigenvectors.col(0)) + "): the best point is not a local minimum of the "
+          "objective along it (a constraint or the end of the search holds it there).";
+  const Evaluation& best = r.best_evaluation();
+  for (std::size_t j = 0; j < r.variables.size(); ++j) {
+    const Variable& var = r.variables[j];
+    const double g = s.gradient_rel(static_cast<Eigen::Index>(j));
+    const bool upper = best.x[j] >= var.hi && g < 0.0, lower = best.x[j] <= var.lo && g > 0.0;
+    if (upper || lower)
+      md += std::string(" ") + var.name + " is at its " + (upper ? "upper" : "lower") + " bound and the objective still "
+            "falls beyond it (g = " + report_number(g) + "): a wider bound may lower it.";
+  }
+  return md + "\n\n";
+}
+
+/// The variables whose one-sided slopes have opposite signs, ", "-separated.
+std::string turning_variables(const OptimizeResult& r) {
+  const Sensitivities& s = r.sensitivities.s;
+  std::vector<std::string> names;
+  for (std::size_t j = 0; j < r.variables.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    if (s.forward_rel(i) * s.backward_rel(i) < 0.0) names.push_back(r.variables[j].name);
+  }
+  return text::join(names);
+}
+
+/// The paragraph above the tables: what was computed, how, at what cost, what "normalised" means.
+std::string md_sensitivity_method(const OptimizeResult& r) {
+  const ObjectiveSensitivities& z = r.sensitivities;
+  const std::size_t n = z.s.evaluations;
+  std::string md =
+      "Central finite differences of the objective J = " + report_number(z.s.f0) + " around the best point, on the "
+      "search's flights (the same flights and seeds), with a step h = " + report_number(z.step) +
+      " in each variable's coordinate z: ln p for a log-scaled variable (p times e^(+-h)), p / range for a linear "
+      "one; " + std::to_string(n) + " evaluations (2 n^2 + 1), not in history.csv. Normalised: g = (1/J) dJ/dz and "
+      "H = (1/J) d2J/dz dz, so that for a log-scaled variable a 1 % change changes J by about g %. The backward "
+      "and forward slopes are the one-sided differences (1/J) (J(z) - J(z - h)) / h and (1/J) (J(z + h) - J(z)) / h. "
+      "The constraints do not enter: " + std::to_string(z.infeasible_probes) + " of the " + std::to_string(n) +
+      " probes violate one; " + std::to_string(z.outside_box) + " lie outside the search box (flown all the same: "
+      "the box is the search's choice, not a physical limit).";
+  if (r.options.objective.measure == TimeMeasure::settling)
+    md += " The settling time makes J piecewise constant in the gains (it jumps where a flight leaves or enters "
+          "the arrival tolerance): these differences measure its jumps over the step as much as its slope "
+          "(--time-measure itae is smoother).";
+  return md + "\n\n";
+}
+
+/// optimize.md's "Sensitivities at the best point" (sensitivity.hpp), or why they are missing.
+std::string md_sensitivities(const OptimizeResult& r) {
+  const ObjectiveSensitivities& z = r.sensitivities;
+  std::string md = "## Sensitivities at the best point\n\n";
+  if (!z.computed) {
+    std::string why = z.reason;
+    if (!why.empty()) why[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(why[0])));
+    return md + why + ".\n\n";
+  }
+  const Sensitivities& s = z.s;
+  md += md_sensitivity_method(r) +
+        "| variable | coordinate | best | g | backward slope | forward slope | H (diagonal) |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (std::size_t j = 0; j < r.variables.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    md += "| " + r.variables[j].name + " | " + coordinate_name(r.variables[j]) + " | " +
+          report_number(r.best_evaluation().x[j]) + " | " + report_number(s.gradient_rel(i)) + " | " +
+          report_number(s.backward_rel(i)) + " | " + report_number(s.forward_rel(i)) + " | " +
+          report_number(s.hessian_rel(i, i)) + " |\n";
+  }
+  md += "\nThe eigenvalues of H, ascending, with their unit eigenvectors (weights of 0.05 or more, largest "
+        "first):\n\n| eigenvalue | eigenvector |\n|---|---|\n";
+  for (Eigen::Index i = 0; i < s.eigenvalues.size(); ++i)
+    md += "| " + report_number(s.eigenvalues(i)) + " | " + direction_text(r, s.eigenvectors.col(i)) + " |\n";
+  md += "\n" + md_directions(r);
+  const std::string turning = turning_variables(r);
+  if (!turning.empty())
+    md += "The one-sided slopes have opposite signs along " + turning + ": J turns within the step there (a "
+          "minimum, or a kink where a flight's settling time or an event jumps). A curvature keeps H when the step "
+          "changes (--sensitivity-step), a kink makes it grow as 1/h.\n\n";
+  return md;
+}
+
 std::string optimize_md(const OptimizeResult& r) {
   const std::string warning = held_out_warning(r);
   std::string md = "# varp optimize\n\n**Result:** " + result_line(r) + ".\n\n" +
@@ -237,6 +354,7 @@ std::string optimize_md(const OptimizeResult& r) {
   if (r.options.pareto.levels > 0)
     md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
           std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
+  md += md_sensitivities(r);
   md += "Throughput: " + report_number(r.timing.evaluations_per_s()) + " evaluations per second (" +
         std::to_string(r.set.flights.size()) + " flights each, --jobs " + std::to_string(r.timing.jobs) + ", " +
         std::to_string(r.timing.ranks) + " rank(s)).\n";
@@ -256,6 +374,49 @@ void json_points(JsonWriter& j, const OptimizeResult& r) {
   j.end_object();
   j.key("constraints").begin_object();
   for (std::size_t k = 0; k < best.c.size(); ++k) j.key(r.constraint_names[k]).value(best.c[k]);
+  j.end_object();
+}
+
+/// summary.json's "sensitivities": normalised (sensitivity.hpp); the Hessian's rows and columns and
+/// each eigenvector in the order of "coordinates".
+void json_sensitivities(JsonWriter& j, const OptimizeResult& r) {
+  const ObjectiveSensitivities& z = r.sensitivities;
+  j.key("sensitivities").begin_object();
+  j.key("computed").value(z.computed);
+  if (!z.computed) {
+    j.key("reason").value(z.reason).end_object();
+    return;
+  }
+  const Sensitivities& s = z.s;
+  j.key("step").value(z.step).key("evaluations").value(s.evaluations).key("objective").value(s.f0);
+  j.key("infeasible_probes").value(z.infeasible_probes).key("probes_outside_box").value(z.outside_box);
+  j.key("coordinates").begin_object();
+  for (const auto& v : r.variables) j.key(v.name).value(coordinate_name(v));
+  j.end_object();
+  const auto by_name = [&](const char* key, const Eigen::VectorXd& x) {
+    j.key(key).begin_object();
+    for (std::size_t k = 0; k < r.variables.size(); ++k) j.key(r.variables[k].name).value(x(static_cast<Eigen::Index>(k)));
+    j.end_object();
+  };
+  by_name("gradient", s.gradient_rel);
+  by_name("backward_slope", s.backward_rel);
+  by_name("forward_slope", s.forward_rel);
+  j.key("hessian").begin_array();
+  for (Eigen::Index i = 0; i < s.hessian_rel.rows(); ++i) {
+    const Eigen::VectorXd row = s.hessian_rel.row(i);
+    j.numbers(row.data(), static_cast<std::size_t>(row.size()));
+  }
+  j.end_array();
+  j.key("eigenvalues").numbers(s.eigenvalues.data(), static_cast<std::size_t>(s.eigenvalues.size()));
+  j.key("eigenvectors").begin_array();
+  for (Eigen::Index i = 0; i < s.eigenvectors.cols(); ++i) {
+    j.begin_object();
+    for (std::size_t k = 0; k < r.variables.size(); ++k)
+      j.key(r.variables[k].name).value(s.eigenvectors(static_cast<Eigen::Index>(k), i));
+    j.end_object();
+  }
+  j.end_array();
+  j.key("flattest").value(static_cast<std::size_t>(flattest(s)));
   j.end_object();
 }
 
@@ -292,6 +453,7 @@ std::string summary_json(const OptimizeResult& r) {
   for (const auto& p : r.nlopt_results) j.key(p.phase).value(p.result);
   j.end_object();
   json_points(j, r);
+  json_sensitivities(j, r);
   json_validation_and_timing(j, r);
   j.end_object();
   return j.str();

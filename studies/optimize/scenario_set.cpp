@@ -67,11 +67,24 @@ ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, c
 std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& flights,
                               const std::vector<Variable>& vars, const std::vector<double>& x,
                               const ObjectiveSpec& o) {
-  return ctx.map<FlightResult>("flights", flights.size(), [&](std::size_t i) {
-    Config c = flights[i].cfg;
+  return fly_points(ctx, flights, vars, {x}, o).front();
+}
+
+std::vector<std::vector<FlightResult>> fly_points(engine::Context& ctx, const std::vector<Flight>& flights,
+                                                  const std::vector<Variable>& vars,
+                                                  const std::vector<std::vector<double>>& points,
+                                                  const ObjectiveSpec& o) {
+  const std::size_t m = flights.size();
+  const std::vector<FlightResult> all = ctx.map<FlightResult>("flights", points.size() * m, [&](std::size_t i) {
+    Config c = flights[i % m].cfg;
+    const std::vector<double>& x = points[i / m];
     for (std::size_t j = 0; j < vars.size(); ++j) vars[j].set(c, x[j]);
     return FlightResult::of(run_flight(c), c, o);
   });
+  std::vector<std::vector<FlightResult>> rows;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    rows.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(k * m), all.begin() + static_cast<std::ptrdiff_t>((k + 1) * m));
+  return rows;
 }
 
 }  // namespace varp::studies

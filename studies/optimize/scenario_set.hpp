@@ -59,4 +59,11 @@ std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& f
                               const std::vector<Variable>& vars, const std::vector<double>& x,
                               const ObjectiveSpec& o);
 
+/// Fly `flights` at each of `points` in one map over every (point, flight) pair, so that the
+/// threads share the whole batch; rows[k][i] is flight i at point k, the same as fly at point k.
+std::vector<std::vector<FlightResult>> fly_points(engine::Context& ctx, const std::vector<Flight>& flights,
+                                                  const std::vector<Variable>& vars,
+                                                  const std::vector<std::vector<double>>& points,
+                                                  const ObjectiveSpec& o);
+
 }  // namespace varp::studies
