@@ -254,8 +254,31 @@ Eigen::Index flattest(const Sensitivities& s) {
   return f;
 }
 
+/// For each variable at a bound of its box (within 0.1 % of the unit interval), whether the
+/// objective falls or rises beyond it: the one-sided slope on the side outside the box.
+std::string md_bounds(const OptimizeResult& r) {
+  const Sensitivities& s = r.sensitivities.s;
+  std::string md;
+  for (std::size_t j = 0; j < r.variables.size(); ++j) {
+    const Variable& var = r.variables[j];
+    if (var.hi == var.lo) continue;
+    const double u = var.to_unit(r.best_evaluation().x[j]);
+    const bool upper = u >= 1.0 - 1e-3, lower = u <= 1e-3;
+    if (!upper && !lower) continue;
+    const auto i = static_cast<Eigen::Index>(j);
+    const double slope = upper ? s.forward_rel(i) : s.backward_rel(i);
+    const bool falls = upper ? slope < 0.0 : slope > 0.0;  // J lower on the probe outside the box
+    md += " " + var.name + " is at its " + (upper ? "upper" : "lower") + " bound, and the objective " +
+          (falls ? "still falls" : "does not fall") + " beyond it (" + (upper ? "forward" : "backward") +
+          " slope " + report_number(slope) + ")" +
+          (falls ? ": a wider bound may lower it." : ": the bound does not hold the search back.");
+  }
+  return md;
+}
+
 /// The sentences about the directions: the flattest (with the change of J a step of 0.1 along it
-/// predicts), a negative eigenvalue, and the variables at a bound whose gradient points outward.
+/// predicts), the largest gradient and the stiffest direction, a negative eigenvalue, and the
+/// variables at a bound (md_bounds).
 std::string md_directions(const OptimizeResult& r) {
   const Sensitivities& s = r.sensitivities.s;
   const Eigen::Index f = flattest(s);
@@ -264,21 +287,18 @@ std::string md_directions(const OptimizeResult& r) {
   std::string md = "The flattest direction is " + direction_text(r, v) + " (eigenvalue " +
                    report_number(s.eigenvalues(f)) + "): a step of 0.1 along it (about 10 % in the log-scaled "
                    "variables) changes the objective by about " + report_number(change, 2) + " %.";
+  Eigen::Index steep = 0;
+  s.gradient_rel.cwiseAbs().maxCoeff(&steep);
+  const Eigen::Index stiff = s.eigenvalues.size() - 1;
+  md += " The largest gradient is that of " + r.variables[static_cast<std::size_t>(steep)].name + " (g = " +
+        report_number(s.gradient_rel(steep)) + "); the stiffest direction is " +
+        direction_text(r, s.eigenvectors.col(stiff)) + " (eigenvalue " + report_number(s.eigenvalues(stiff)) + ").";
   // A negative eigenvalue that is not round-off or noise against the largest one.
   if (s.eigenvalues(0) < -0.01 * s.eigenvalues.cwiseAbs().maxCoeff())
     md += " H has a negative eigenvalue (" + report_number(s.eigenvalues(0)) + ", " +
           direction_text(r, s.eigenvectors.col(0)) + "): the best point is not a local minimum of the "
           "objective along it (a constraint or the end of the search holds it there).";
-  const Evaluation& best = r.best_evaluation();
-  for (std::size_t j = 0; j < r.variables.size(); ++j) {
-    const Variable& var = r.variables[j];
-    const double g = s.gradient_rel(static_cast<Eigen::Index>(j));
-    const bool upper = best.x[j] >= var.hi && g < 0.0, lower = best.x[j] <= var.lo && g > 0.0;
-    if (upper || lower)
-      md += std::string(" ") + var.name + " is at its " + (upper ? "upper" : "lower") + " bound and the objective still "
-            "falls beyond it (g = " + report_number(g) + "): a wider bound may lower it.";
-  }
-  return md + "\n\n";
+  return md + md_bounds(r) + "\n\n";
 }
 
 /// The variables whose one-sided slopes have opposite signs, ", "-separated.
