@@ -74,7 +74,10 @@ void add_objective_options(po::options_description& d) {
        "best point, into optimize.md and summary.json; they cost 2 n^2 + 1 more evaluations for n "
        "variables (6 gains: 73, 4: 33), outside --budget and history.csv; auto: on when that is at most "
        "--budget")
-      ("sensitivity-step", po::value<double>()->default_value(studies::kSensitivityStep, format_number(studies::kSensitivityStep))->value_name("H"),
+      ("sensitivity-step",
+       po::value<double>()
+           ->default_value(studies::kSensitivityStep, format_number(studies::kSensitivityStep))
+           ->value_name("H"),
        "their central-difference step, in ln p for a log-scaled variable (0.03: about 3 %) and in units "
        "of the range for a linear one");
 }

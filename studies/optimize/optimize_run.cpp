@@ -52,8 +52,8 @@ OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine
   r.sensitivities.reason = sensitivities_skipped(o.sensitivity, r.variables.size(), o.search.budget);
   r.sensitivities.step = o.sensitivity.step;
   if (r.sensitivities.reason.empty())
-    r.sensitivities = objective_sensitivities(ctx, r.set.flights, r.variables, o.objective, base.vehicle.w_min, best.x,
-                                              o.sensitivity.step);
+    r.sensitivities = objective_sensitivities(ctx, r.set.flights, r.variables, o.objective, base.vehicle.w_min,
+                                              best.x, o.sensitivity.step);
   r.timing.evaluation_s = ev.seconds();
   r.timing.evaluations = ev.count();
   r.timing.jobs = ctx.threads();

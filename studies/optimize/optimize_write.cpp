@@ -239,7 +239,8 @@ std::string direction_text(const OptimizeResult& r, const Eigen::VectorXd& v) {
   std::vector<std::size_t> order(r.variables.size());
   for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
   const auto w = [&](std::size_t j) { return v(static_cast<Eigen::Index>(j)); };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return std::fabs(w(a)) > std::fabs(w(b)); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return std::fabs(w(a)) > std::fabs(w(b)); });
   std::vector<std::string> parts;
   for (const std::size_t j : order)
     if (std::fabs(w(j)) >= 0.05) parts.push_back(weight_text(w(j)) + " " + r.variables[j].name);
@@ -292,7 +293,8 @@ std::string md_directions(const OptimizeResult& r) {
   const Eigen::Index stiff = s.eigenvalues.size() - 1;
   md += " The largest gradient is that of " + r.variables[static_cast<std::size_t>(steep)].name + " (g = " +
         report_number(s.gradient_rel(steep)) + "); the stiffest direction is " +
-        direction_text(r, s.eigenvectors.col(stiff)) + " (eigenvalue " + report_number(s.eigenvalues(stiff)) + ").";
+        direction_text(r, s.eigenvectors.col(stiff)) + " (eigenvalue " + report_number(s.eigenvalues(stiff)) +
+        ").";
   // A negative eigenvalue that is not round-off or noise against the largest one.
   if (s.eigenvalues(0) < -0.01 * s.eigenvalues.cwiseAbs().maxCoeff())
     md += " H has a negative eigenvalue (" + report_number(s.eigenvalues(0)) + ", " +
@@ -415,7 +417,8 @@ void json_sensitivities(JsonWriter& j, const OptimizeResult& r) {
   j.end_object();
   const auto by_name = [&](const char* key, const Eigen::VectorXd& x) {
     j.key(key).begin_object();
-    for (std::size_t k = 0; k < r.variables.size(); ++k) j.key(r.variables[k].name).value(x(static_cast<Eigen::Index>(k)));
+    for (std::size_t k = 0; k < r.variables.size(); ++k)
+      j.key(r.variables[k].name).value(x(static_cast<Eigen::Index>(k)));
     j.end_object();
   };
   by_name("gradient", s.gradient_rel);

@@ -83,7 +83,8 @@ std::vector<std::vector<FlightResult>> fly_points(engine::Context& ctx, const st
   });
   std::vector<std::vector<FlightResult>> rows;
   for (std::size_t k = 0; k < points.size(); ++k)
-    rows.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(k * m), all.begin() + static_cast<std::ptrdiff_t>((k + 1) * m));
+    rows.emplace_back(all.begin() + static_cast<std::ptrdiff_t>(k * m),
+                      all.begin() + static_cast<std::ptrdiff_t>((k + 1) * m));
   return rows;
 }
 

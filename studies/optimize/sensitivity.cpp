@@ -76,7 +76,8 @@ Sensitivities sensitivities_from(const VectorXd& steps, const std::vector<double
     throw std::invalid_argument("sensitivities: " + std::to_string(f.size()) + " values for " +
                                 std::to_string(n) + " variables, expected 2 n^2 + 1");
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (!std::isfinite(f[i])) throw std::invalid_argument("sensitivities: the value at probe " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(f[i]))
+      throw std::invalid_argument("sensitivities: the value at probe " + std::to_string(i) + " is not finite");
   if (f[0] == 0.0) throw std::invalid_argument("sensitivities: f(x0) = 0, nothing to normalise by");
   Sensitivities s;
   s.f0 = f[0];
@@ -174,8 +175,8 @@ std::string invalid_probe(const std::vector<Flight>& flights, const std::vector<
       try {
         validate(c);
       } catch (const ConfigError& e) {
-        return std::string("not computed: a probe outside the search box is not a valid configuration (") + e.what() +
-               "); a smaller --sensitivity-step may stay within the valid values";
+        return std::string("not computed: a probe outside the search box is not a valid configuration (") +
+               e.what() + "); a smaller --sensitivity-step may stay within the valid values";
       }
     }
   }

@@ -111,7 +111,8 @@ TEST(optimize_sensitivity, NormalisedSensitivitiesOfAPowerLawAreItsExponents) {
   const double h = 1e-2;
   const Sensitivities s = local_sensitivities(f, (VectorXd(2) << std::log(3.0), std::log(0.2)).finished(),
                                               VectorXd::Constant(2, h));
-  for (int j = 0; j < 2; ++j) EXPECT_NEAR(s.gradient_rel(j), a(j), std::fabs(a(j)) * (a(j) * h) * (a(j) * h) / 5.0);
+  for (int j = 0; j < 2; ++j)
+    EXPECT_NEAR(s.gradient_rel(j), a(j), std::fabs(a(j)) * (a(j) * h) * (a(j) * h) / 5.0);
   EXPECT_NEAR((s.hessian_rel - a * a.transpose()).cwiseAbs().maxCoeff(), 0.0, 1e-3);
 }
 
@@ -129,7 +130,8 @@ TEST(optimize_sensitivity, RefusesMismatchedStepsValuesAndAZeroCentre) {
   const VectorXd x0 = VectorXd::Zero(2);
   EXPECT_THROW(sensitivity_probes(x0, VectorXd::Constant(3, 1e-2)), std::invalid_argument);
   EXPECT_THROW(sensitivity_probes(x0, (VectorXd(2) << 1e-2, 0.0).finished()), std::invalid_argument);
-  EXPECT_THROW(sensitivities_from(VectorXd::Constant(2, 1e-2), std::vector<double>(8, 1.0)), std::invalid_argument);
+  EXPECT_THROW(sensitivities_from(VectorXd::Constant(2, 1e-2), std::vector<double>(8, 1.0)),
+               std::invalid_argument);
   std::vector<double> values(9, 1.0);
   values[0] = 0.0;
   EXPECT_THROW(sensitivities_from(VectorXd::Constant(2, 1e-2), values), std::invalid_argument);
@@ -251,7 +253,8 @@ TEST(optimize_sensitivity, RunOptimizeLeavesTheProbesOutOfTheHistory) {
   ASSERT_TRUE(on.sensitivities.computed) << on.sensitivities.reason;
   EXPECT_FALSE(off.sensitivities.computed);
   ASSERT_EQ(on.history.size(), off.history.size());
-  for (std::size_t i = 0; i < on.history.size(); ++i) EXPECT_EQ(on.history[i].e.objective, off.history[i].e.objective);
+  for (std::size_t i = 0; i < on.history.size(); ++i)
+    EXPECT_EQ(on.history[i].e.objective, off.history[i].e.objective);
   EXPECT_EQ(on.sensitivities.s.f0, on.best_evaluation().objective);
 }
 
