@@ -378,8 +378,8 @@ std::string optimize_md(const OptimizeResult& r) {
           std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
   md += md_sensitivities(r);
   md += "Throughput: " + report_number(r.timing.evaluations_per_s()) + " evaluations per second (" +
-        std::to_string(r.set.flights.size()) + " flights each, --jobs " + std::to_string(r.timing.jobs) + ", " +
-        std::to_string(r.timing.ranks) + " rank(s)).\n";
+        text::count(r.set.flights.size(), "flight") + " each, --jobs " + std::to_string(r.timing.jobs) + ", " +
+        text::count(r.timing.ranks, "rank") + ").\n";
   return md;
 }
 

@@ -331,7 +331,9 @@ TEST(LieSchemes, TruncatedDexpInvDiffersFromTheClosedFormByItsFirstDroppedTerm) 
     const double bound = std::pow(a, 4) * v.norm() / 720.0;
     EXPECT_LE(diff, bound * (1.0 + a * a)) << "|w| = " << a;
     EXPECT_GE(diff, 0.1 * bound) << "|w| = " << a << ": v is not parallel to w";
-    if (prev > 0.0) EXPECT_NEAR(prev / diff, 16.0, 0.5) << "|w| = " << a;
+    if (prev > 0.0) {
+      EXPECT_NEAR(prev / diff, 16.0, 0.5) << "|w| = " << a;
+    }
     prev = diff;
   }
 }
