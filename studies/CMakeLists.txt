@@ -34,11 +34,13 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(varp_studies PUBLIC VARP_HAVE_MPI=1)
 endif()
 
-# The command line: one file per command, the option parser they share (command.cpp) and the
-# options common to the studies (study_options.cpp). The only code that uses Boost.Program_options;
+# The command line: one file per command, the option parser they share (command.cpp), the
+# options common to the studies (study_options.cpp) and the runner of the figure scripts
+# (figure_scripts.cpp). The only code that uses Boost.Program_options;
 # not installed (the tests of the command line link it).
 file(GLOB VARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
-list(APPEND VARP_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_options.cpp)
+list(APPEND VARP_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_options.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/figure_scripts.cpp)
 add_library(varp_cli STATIC ${VARP_CLI_SOURCES})
 target_include_directories(varp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(varp_cli PUBLIC varp::studies Boost::program_options PRIVATE varp_warnings)

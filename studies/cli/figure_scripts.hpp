@@ -1,6 +1,6 @@
 // The figure scripts of studies/plots (matplotlib, one per command's output, studies/plots/README.md):
 // where they are, which one draws a varp output, and how `varp plot` and `varp reproduce` run
-// them (cmd_plot.cpp).
+// them (figure_scripts.cpp).
 #pragma once
 
 #include <filesystem>
