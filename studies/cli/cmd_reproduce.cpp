@@ -138,9 +138,10 @@ const std::vector<ReproStudy>& reproduce_studies() {
       {{"converge", "--scenario", "impulse-double", "--sim.tf=12", "--disturbance.duration=0.05",
         "--init.rotvec=0.2,-0.3,0.4", "--init.omega=0.3,-0.2,0.1"},
        "converge-flight", cli::converge_command, "plot_converge.py"},
-      {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt"}, "stability",
+      {{"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt,floor"}, "stability",
        cli::stability_command, "plot_stability.py",
-       {"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt", "--drag-sweep=0:0.2:11"}},
+       {"stability", "--scenario", "horizontal", "--analyses", "hover,drag,dt,floor", "--drag-sweep=0:0.2:11",
+        "--floor-points=3"}},
       {{"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses", "hover,drag"},
        "stability-soft-gains", cli::stability_command, "plot_stability.py",
        {"stability", "--scenario", "horizontal", "--gains.C1=2", "--gains.C2=0.005", "--analyses",
@@ -163,6 +164,16 @@ const std::vector<ReproStudy>& reproduce_studies() {
       {{"optimize", "--controller.plant=rotors", "--budget", "600", "--pareto", "5", "--validate", "50"},
        "optimize-rotors", cli::optimize_command, "plot_optimize.py",
        cat({"optimize", "--controller.plant=rotors"}, optimize_quick)},
+      // The same problem (objective, constraints, scenarios, budget, seed) for the two laws that
+      // feed the velocity back: what that buys against the paper's drag-limited floor.
+      {{"optimize", "--controller.plant=rotors", "--controller.law=double-varp-damped", "--budget", "600", "--pareto",
+        "5", "--validate", "50"},
+       "optimize-rotors-damped", cli::optimize_command, "plot_optimize.py",
+       cat({"optimize", "--controller.plant=rotors", "--controller.law=double-varp-damped"}, optimize_quick)},
+      {{"optimize", "--controller.plant=rotors", "--controller.law=geometric-se3", "--budget", "600", "--pareto", "5",
+        "--validate", "50"},
+       "optimize-rotors-se3", cli::optimize_command, "plot_optimize.py",
+       cat({"optimize", "--controller.plant=rotors", "--controller.law=geometric-se3"}, optimize_quick)},
   };
   return list;
 }
@@ -312,6 +323,14 @@ int reproduce_command(const std::vector<std::string>& args) {
         const std::string dir = (tree.path() / st.dir).string();
         if (figures && !st.plot.empty()) run_plot(st.plot, {dir, "--png-out", dir}, cmd.quiet());
       }
+    }
+    if (studies && figures) {
+      // The three laws' Pareto fronts in one figure, beside the paper's law's run.
+      std::vector<std::string> laws;
+      for (const char* dir : {"optimize-rotors", "optimize-rotors-damped", "optimize-rotors-se3"})
+        laws.push_back((tree.path() / dir).string());
+      laws.insert(laws.end(), {"--png-out", (tree.path() / "optimize-rotors").string()});
+      run_plot("plot_optimize_laws.py", laws, cmd.quiet());
     }
     if (figures) {
       tree.link_other_entries();  // the report covers OUT as it will be, bench/ included

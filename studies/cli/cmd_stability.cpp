@@ -31,6 +31,10 @@ constexpr const char* kStabilityAbout =
     "  basin  grid of initial tilt (deg, about the world x axis) x angular speed (rad/s, about body\n"
     "         x, the tilt axis) x yaw (deg): R0 = Exp(yaw e_z) Exp(tilt e_x), W0 = omega e_x;\n"
     "         success = status ok, settled and realizable: basin.csv\n"
+    "  floor  the drag-limited settling floor of the paper's law: its slowest hover mode in closed\n"
+    "         form, best over the optimiser's gain box per channel (near -Gamma/(2M)), and over the\n"
+    "         planes (C1, mu) and (C2, l2) with the base flight flown at every point; the base\n"
+    "         flight's floor ln(d0/tol)/|rate| (a linear estimate): floor.json, floor_grid.csv\n"
     "Variants (--variants): the paper's law (double-varp/world, the default with double-varp/body),\n"
     "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
     "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"
@@ -42,7 +46,7 @@ constexpr const char* kStabilityAbout =
 void add_stability_options(po::options_description& o) {
   o.add_options()
       ("analyses", po::value<std::string>()->default_value("hover,drag,dt")->value_name("LIST"),
-       "analyses to run: hover, drag, dt, gains, basin (comma-separated)")
+       "analyses to run: hover, drag, dt, gains, basin, floor (comma-separated)")
       ("variants", po::value<std::string>()->default_value("")->value_name("LIST"),
        "controller variants for hover, drag, gains and basin, comma-separated: double-varp/world, "
        "double-varp/body, double-varp-damped, so3-varp-full, geometric-se3, or all (default: "
@@ -70,7 +74,9 @@ void add_stability_options(po::options_description& o) {
       ("omega", po::value<std::string>()->default_value("0:2:9")->value_name("LO:HI:N"),
        "basin: initial angular speed about body x, the tilt axis (rad/s)")
       ("yaw", po::value<std::string>()->default_value("0")->value_name("LIST"),
-       "basin: initial yaw angles (deg), comma-separated");
+       "basin: initial yaw angles (deg), comma-separated")
+      ("floor-points", po::value<int>()->default_value(21)->value_name("N"),
+       "floor: points per axis of each gain plane, log-spaced over the search box (2 to 201)");
   add_common_options(o);
 }
 
@@ -93,6 +99,7 @@ studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
   o.tilt = studies::parse_sweep_range("--tilt", text("tilt"), false, false);
   o.omega = studies::parse_sweep_range("--omega", text("omega"), false, false);
   o.yaw = studies::parse_number_list("--yaw", text("yaw"));
+  o.floor_points = vm["floor-points"].as<int>();
   return o;
 }
 
@@ -100,7 +107,7 @@ studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
 
 int stability_command(const Args& args) {
   return guarded("stability", [&]() -> int {
-    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin] [options]", kStabilityAbout);
+    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin,floor] [options]", kStabilityAbout);
     add_stability_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     const Config& base = cmd.config();

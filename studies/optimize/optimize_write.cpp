@@ -14,6 +14,7 @@
 #include "varp/sim/text.hpp"
 #include "varp/studies/engine/output_dir.hpp"
 #include "varp/studies/optimize/optimize.hpp"
+#include "varp/studies/stability/settling_floor.hpp"
 
 namespace varp::studies {
 
@@ -69,12 +70,92 @@ std::string flight_csv_row(const Flight& f, const FlightResult& r, const Objecti
          "," + format_number(r.min_r33) + "," + format_number(r.max_tilt) + "\n";
 }
 
+/// The settling floor of flight i at the best point (settling_floor.hpp): the paper's law only
+/// (the other laws feed the velocity back, so drag does not bound them), with a drag in every axis.
+std::optional<double> best_floor(const OptimizeResult& r, std::size_t i) {
+  Config c = r.set.flights[i].cfg;
+  for (std::size_t j = 0; j < r.variables.size(); ++j) r.variables[j].set(c, r.best_evaluation().x[j]);
+  if (c.controller.law != "double-varp" || !(drag_floor_rates(c).maxCoeff() < 0.0)) return std::nullopt;
+  return flight_settling_floor_s(c);
+}
+
 std::string best_flights_csv(const OptimizeResult& r) {
+  // flights_csv_header and flight_csv_row end in a line break: the floor column goes before it.
   std::string csv = flights_csv_header();
+  csv.pop_back();
+  csv += ",settling_floor\n";
   const auto& flights = r.set.flights;
-  for (std::size_t i = 0; i < flights.size(); ++i)
+  for (std::size_t i = 0; i < flights.size(); ++i) {
     csv += flight_csv_row(flights[i], r.best_evaluation().flights[i], r.options.objective);
+    csv.pop_back();
+    const auto floor = best_floor(r, i);
+    field(csv, floor ? format_number(*floor) : std::string());
+    csv += '\n';
+  }
   return csv;
+}
+
+/// The best point's flights against their floors: how many have one, their mean floor, the mean
+/// time term of the same flights, and the settled flight closest to (or below) its floor.
+struct FloorSummary {
+  std::size_t flights = 0;
+  double mean_floor_s = 0.0, mean_time_s = 0.0;
+  double min_ratio = INFINITY;
+  std::string min_ratio_flight;
+};
+
+std::optional<FloorSummary> floor_summary(const OptimizeResult& r) {
+  FloorSummary f;
+  for (std::size_t i = 0; i < r.set.flights.size(); ++i) {
+    const auto floor = best_floor(r, i);
+    if (!floor) continue;
+    const FlightResult& fr = r.best_evaluation().flights[i];
+    ++f.flights;
+    f.mean_floor_s += *floor;  // 0 for a flight that starts within the tolerance
+    f.mean_time_s += fr.time;
+    if (*floor > 0.0 && fr.time_to_target && *fr.time_to_target / *floor < f.min_ratio) {
+      f.min_ratio = *fr.time_to_target / *floor;
+      f.min_ratio_flight = r.set.flights[i].name;
+    }
+  }
+  if (f.flights == 0) return std::nullopt;
+  f.mean_floor_s /= static_cast<double>(f.flights);
+  f.mean_time_s /= static_cast<double>(f.flights);
+  return f;
+}
+
+std::string md_floor(const OptimizeResult& r) {
+  const auto f = floor_summary(r);
+  if (!f) return "";
+  std::string md = "## Settling floor\n\nThe paper's law has no velocity feedback in the position channel: "
+                   "at hover drag alone damps its slowest modes, at best at -Gamma/(2M) per channel, so a flight "
+                   "from d0 to within sim.arrive_tol takes about ln(d0/tol)/|rate| at least, whatever the gains "
+                   "(a linear estimate; docs/studies/stability.md). Over the " +
+                   text::count(f->flights, "flight") + " with a floor, the floors average " +
+                   report_number(f->mean_floor_s) + " s and the best point's time term " +
+                   report_number(f->mean_time_s) + " s";
+  if (std::isfinite(f->min_ratio))
+    md += "; the settled flight closest to its floor is " + f->min_ratio_flight + " at " +
+          text_number(f->min_ratio, 3) + " x its floor (the tested margin: every flight at least " +
+          text_number(1.0 - kFloorMargin, 3) + " x)";
+  return md + ".\n\n";
+}
+
+void json_floor(JsonWriter& j, const OptimizeResult& r) {
+  const auto f = floor_summary(r);
+  if (!f) return;
+  j.key("settling_floor").begin_object();
+  const Vec3 rates = drag_floor_rates(r.base);
+  j.key("drag_floor").numbers(rates.data(), 3);
+  j.key("flights").value(f->flights);
+  j.key("mean_floor_s").value(f->mean_floor_s).key("mean_time_s").value(f->mean_time_s);
+  // The floor of the objective's time term, where it is the mean settling time of every flight.
+  const ObjectiveSpec& o = r.options.objective;
+  if (f->flights == r.set.flights.size() && o.aggregate == Aggregate::mean && o.measure == TimeMeasure::settling)
+    j.key("time_term_floor_s").value(f->mean_floor_s);
+  if (std::isfinite(f->min_ratio)) j.key("min_ratio").value(f->min_ratio).key("min_ratio_flight").value(f->min_ratio_flight);
+  j.key("margin").value(kFloorMargin);
+  j.end_object();
 }
 
 /// best.ini: the decision variables at the best point, grouped by section, with comments saying
@@ -88,6 +169,9 @@ std::string best_ini(const OptimizeResult& r) {
                   r.base.controller.law + ", controller.plant = " + r.base.controller.plant +
                   "\n# (the searched values only, to apply on any configuration with --config;\n"
                   "# best_config.ini is the complete configuration the search flew)\n";
+  // Gains mean nothing without their law: another law than the default goes with them.
+  if (r.base.controller.law != ControllerOptions{}.law)
+    s += "\n[controller]\n# the law the searched gains belong to\nlaw = " + r.base.controller.law + "\n";
   const auto& vars = r.variables;
   std::map<std::string, std::vector<std::size_t>> by_section;
   std::vector<std::string> order;
@@ -376,6 +460,7 @@ std::string optimize_md(const OptimizeResult& r) {
   if (r.options.pareto.levels > 0)
     md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
           std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
+  md += md_floor(r);
   md += md_sensitivities(r);
   md += "Throughput: " + report_number(r.timing.evaluations_per_s()) + " evaluations per second (" +
         text::count(r.set.flights.size(), "flight") + " each, --jobs " + std::to_string(r.timing.jobs) + ", " +
@@ -476,6 +561,7 @@ std::string summary_json(const OptimizeResult& r) {
   for (const auto& p : r.nlopt_results) j.key(p.phase).value(p.result);
   j.end_object();
   json_points(j, r);
+  json_floor(j, r);
   json_sensitivities(j, r);
   json_validation_and_timing(j, r);
   j.end_object();

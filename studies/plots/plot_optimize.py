@@ -9,7 +9,10 @@
         pareto.png      the Pareto front (aggregated time against aggregated effort) of
                         pareto.csv, with the start and best points (only if pareto.csv exists);
         validation.png  start against best gains on the held-out flights: time and effort per
-                        flight (only if validation.csv exists).
+                        flight (only if validation.csv exists);
+        floor.png       each flight of the set at the best point against its settling floor (the
+                        paper's law: only if summary.json has settling_floor). pareto.png draws
+                        the floor of the time term too.
 """
 import os
 import sys
@@ -76,6 +79,12 @@ def plot_pareto(d, od):
     best = int(s.get("best_eval", 1)) - 1
     if 0 <= best < len(h["time"]):
         ax.plot([h["effort"][best]], [h["time"][best]], "*", color="black", ms=12, label="best (objective)")
+    floor = (s.get("settling_floor") or {}).get("time_term_floor_s")
+    if floor is not None:
+        ax.axhline(floor, color="tab:green", ls="--", lw=1.2,
+                   label="settling floor %.3g s (drag-limited; linear estimate)" % floor)
+        ax.axhline((1.0 - s["settling_floor"]["margin"]) * floor, color="tab:green", ls=":", lw=1,
+                   label="floor minus its margin")
     ax.set_xlabel("aggregated integrated effort E (rad/s)")
     ax.set_ylabel("aggregated time measure T (s)")
     ax.set_title("Pareto front: time against effort (epsilon-constraint)")
@@ -85,8 +94,10 @@ def plot_pareto(d, od):
     t = h["time"][main & feas]
     e = h["effort"][main & feas]
     if len(t) > 5:
-        ax.set_ylim(0.9 * min(t.min(), p["time"].min() if len(p["time"]) else t.min()),
-                    min(np.quantile(t, 0.9), 3.0 * t.min()) * 1.1)
+        lo = min(t.min(), p["time"].min() if len(p["time"]) else t.min())
+        if floor is not None:
+            lo = min(lo, (1.0 - s["settling_floor"]["margin"]) * floor)
+        ax.set_ylim(0.9 * lo, min(np.quantile(t, 0.9), 3.0 * t.min()) * 1.1)
     pos = e[e > 0]
     if len(pos):
         ax.set_xscale("log")  # efforts span decades between gentle and aggressive gains
@@ -120,11 +131,39 @@ def plot_validation(d, od):
     return pc.save_png(fig, os.path.join(od, "validation.png"))
 
 
+def plot_floor(d, od):
+    """Each flight of the set at the best point against its settling floor (the paper's law only)."""
+    s = pc.load_json(os.path.join(d, "summary.json"))
+    if "settling_floor" not in s:
+        return None
+    b = pc.load_csv(os.path.join(d, "best_flights.csv"), ["time_to_target", "time", "settling_floor"],
+                    text=["flight"])
+    margin = s["settling_floor"]["margin"]
+    names = b["flight"]
+    y = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(9, max(4.5, 0.35 * len(names) + 2.0)))
+    fig.subplots_adjust(left=0.24)
+    fl = b["settling_floor"]
+    ax.barh(y, fl, color="#cfe8cf", edgecolor="tab:green", label="settling floor ln(d0/tol)/|rate|")
+    ax.plot((1.0 - margin) * fl, y, "|", color="tab:green", ms=14, mew=2, label="floor minus its margin")
+    settled = np.isfinite(b["time_to_target"])
+    ax.plot(b["time_to_target"][settled], y[settled], "o", color="black", label="best point: settling time")
+    ax.plot(b["time"][~settled], y[~settled], "x", color="tab:red", label="best point: not settled (T penalty)")
+    ax.set_yticks(y)
+    ax.set_yticklabels(names, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("time (s)")
+    ax.set_title("The optimised flights against the drag-limited settling floor of the paper's law")
+    ax.grid(True, axis="x", alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    return pc.save_png(fig, os.path.join(od, "floor.png"))
+
+
 def main():
     a = pc.figure_parser(PROG, __doc__, "a varp optimize output directory").parse_args()
     d, od = pc.require_dir(a.dir), pc.png_dir(a)
     pc.apply_style()
-    wrote = [plot_history(d, od), plot_pareto(d, od), plot_validation(d, od)]
+    wrote = [plot_history(d, od), plot_pareto(d, od), plot_validation(d, od), plot_floor(d, od)]
     pc.report_written([w for w in wrote if w])
     return 0
 

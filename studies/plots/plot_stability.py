@@ -15,7 +15,10 @@
         gain_map.csv                            -> gain_map.png: time to target (s) over the two
             swept parameters, per variant; cells that do not settle marked by their outcome;
         basin.csv                               -> basin.png: time to target (s) over initial tilt
-            (deg) x initial angular speed (rad/s), per variant and yaw; failures marked.
+            (deg) x initial angular speed (rad/s), per variant and yaw; failures marked;
+        floor.json + floor_grid.csv             -> floor.png: the paper's law's slowest hover mode
+            over the planes (C1, mu) and (C2, l2), as a fraction of the drag floor -Gamma/(2M), and
+            the base flight's settling time as a fraction of its floor, the margin line marked.
       A directory with none of these files is an error.
 """
 
@@ -396,6 +399,89 @@ def plot_basin(d, out_dir, sub):
     return pc.save_png(fig, os.path.join(out_dir, "basin.png"))
 
 
+# -- the settling floor ----------------------------------------------------------------------------
+def _log_edges(v):
+    """Cell edges of log-spaced centres v."""
+    lv = np.log(v)
+    mid = 0.5 * (lv[1:] + lv[:-1])
+    return np.exp(np.concatenate([[2 * lv[0] - mid[0]], mid, [2 * lv[-1] - mid[-1]]]))
+
+
+def _floor_panel(ax, xs, ys, z, vmin, vmax, cmap, xlabel, ylabel):
+    ux, uy = np.unique(xs), np.unique(ys)
+    Z = np.full((len(uy), len(ux)), np.nan)
+    for x, y, v in zip(xs, ys, z):
+        Z[np.searchsorted(uy, y), np.searchsorted(ux, x)] = v
+    ax.set_facecolor("#bdbdbd")  # cells without a value: unstable, or not settled
+    ax.grid(False)
+    im = ax.pcolormesh(_log_edges(ux), _log_edges(uy), np.ma.masked_invalid(Z), cmap=cmap, vmin=vmin, vmax=vmax,
+                       shading="flat")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(False)
+    return im, ux, uy, Z
+
+
+def plot_floor(d, out_dir, sub, ini, ini_path):
+    info = pc.load_json(os.path.join(d, "floor.json"))
+    path = os.path.join(d, "floor_grid.csv")
+    tab = pc.load_csv(path, ["x", "y", "abscissa_x", "abscissa_z", "time_to_target"], text=["plane", "status"])
+    planes = info["planes"]
+    floor_x = info["drag_floor"][0]
+    flight = info["flight"]
+    floor_s, margin = flight["floor_s"], flight["margin"]
+    docs = pc.ini_param_docs(ini_path)
+    pc.apply_style()
+    fig, axes = plt.subplots(2, len(planes), figsize=(7.2 * len(planes) + 1.0, 11.5), squeeze=False)
+    fig.subplots_adjust(left=0.08, right=0.9, top=0.9, bottom=0.07, wspace=0.3, hspace=0.35)
+    best = info["best_over_box"]["x"]
+    for n, pl in enumerate(planes):
+        idx = np.array([p == pl["name"] for p in tab["plane"]])
+        xs, ys = tab["x"][idx], tab["y"][idx]
+        ratio = tab["abscissa_x"][idx] / floor_x
+        ratio = np.where(ratio > 0, ratio, np.nan)  # unstable or marginal: grey
+        xl, yl = pc.param_label(docs, pl["x"]), pc.param_label(docs, pl["y"])
+        ax = axes[0][n]
+        im0, ux, uy, Z = _floor_panel(ax, xs, ys, ratio, 0.0, 1.0, "viridis", xl, yl)
+        if np.isfinite(Z).any() and len(ux) > 2 and len(uy) > 2:
+            cs = ax.contour(ux, uy, Z, levels=[0.5, 0.9, 0.99], colors="white", linewidths=0.8)
+            ax.clabel(cs, fmt="%.2f", fontsize=7)
+        ax.set_title("slowest horizontal mode / drag floor %.4g 1/s" % floor_x, fontsize=10)
+        ttt = tab["time_to_target"][idx]
+        ok = np.array([s == "ok" for s, i in zip(tab["status"], idx) if i]) & np.isfinite(ttt)
+        ax = axes[1][n]
+        im1, ux, uy, Z = _floor_panel(ax, xs, ys, np.where(ok, ttt / floor_s, np.nan), 1.0 - margin, 2.5,
+                                      "magma_r", xl, yl)
+        if np.isfinite(Z).any() and len(ux) > 2 and len(uy) > 2:
+            cs = ax.contour(ux, uy, Z, levels=[1.0, 1.25, 1.5], colors="white", linewidths=0.8)
+            ax.clabel(cs, fmt="%.2f", fontsize=7)
+        ax.set_title("base flight: settling time / its floor %.3g s (grey: not settled)" % floor_s, fontsize=10)
+        for row in (0, 1):
+            a = axes[row][n]
+            try:
+                sx, kx = pl["x"].split(".", 1)
+                sy, ky = pl["y"].split(".", 1)
+                a.plot([float(ini[sx][kx])], [float(ini[sy][ky])], marker="*", ms=14, color="white",
+                       mec="black", ls="none", label="configured gains")
+            except (KeyError, ValueError):
+                pass
+            if pl["x"] == "gains.C1" and pl["y"] == "gains.mu":
+                a.plot([best["C1"]], [best["mu"]], marker="X", ms=11, color="tab:red", mec="white", ls="none",
+                       label="best over the box (%.4g x floor)" % best["ratio_to_drag_floor"])
+    _figure_legend(fig, axes)
+    for im, row, label in ((im0, 0, "slowest mode / drag floor (1 = at the floor)"),
+                           (im1, 1, "settling time / floor (%.2f = the margin)" % (1.0 - margin))):
+        pos = axes[row][-1].get_position()
+        cax = fig.add_axes([0.92, pos.y0, 0.013, pos.height])
+        cax.grid(False)
+        fig.colorbar(im, cax=cax, label=label)
+    fig.suptitle("The drag-limited settling floor of the paper's law (hover linearisation; the floor is a linear "
+                 "estimate)\n" + sub, fontsize=11)
+    return pc.save_png(fig, os.path.join(out_dir, "floor.png"))
+
+
 def main():
     a = pc.figure_parser(PROG, __doc__, "a varp stability output directory").parse_args()
     d = pc.require_dir(a.dir)
@@ -413,8 +499,11 @@ def main():
         wrote.append(plot_gain_map(d, od, sub, ini, ini_path))
     if ex("basin.csv"):
         wrote.append(plot_basin(d, od, sub))
+    if ex("floor.json"):
+        wrote.append(plot_floor(d, od, sub, ini, ini_path))
     if not wrote:
-        raise InputError("%s has none of drag_sweep.csv, hover.json, max_dt.csv, gain_map.csv, basin.csv" % d)
+        raise InputError("%s has none of drag_sweep.csv, hover.json, max_dt.csv, gain_map.csv, basin.csv, floor.json"
+                         % d)
     pc.report_written(wrote)
     return 0
 

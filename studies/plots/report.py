@@ -280,6 +280,28 @@ def section_stability(out, lines):
                 lie_dt = fnum(r["dt_stable"])
         lines.append("")
         lines += figures(out, ["stability/max_dt.png"], "stability")
+    fj = os.path.join(d, "floor.json")
+    if os.path.exists(fj):
+        f = load_json(fj)
+        bx, bz, fl = f["best_over_box"]["x"], f["best_over_box"]["z"], f["flight"]
+        lines += ["### The drag-limited settling floor of the paper's law", "",
+                  "Eq. (68) has no velocity feedback: linearised at hover, each horizontal channel is "
+                  "(s^2 + d s)(s^2 + mu s + C1) + g C2 = 0 with d = Gamma/M, and drag alone damps the slowest "
+                  f"modes ({link(out, 'stability/floor.json', 'floor.json')}, docs/studies/stability.md).", "",
+                  "| channel | drag floor -Gamma/(2M) (1/s) | best over the search box (1/s) | at the default gains (1/s) |",
+                  "|---|---|---|---|",
+                  f"| horizontal (x) | {g(bx['drag_floor'])} | {g(bx['abscissa'])} (C1 {g(bx['C1'])}, mu {g(bx['mu'])}, "
+                  f"C2 {g(bx['C2'])}) | {g(f['abscissa_at_base_gains'][0])} |",
+                  f"| vertical (z) | {g(bz['drag_floor'])} | {g(bz['abscissa'])} (C_eta >= {g(bz['Ceta_from'])}) | "
+                  f"{g(f['abscissa_at_base_gains'][2])} |", ""]
+        ttt = fl.get("time_to_target")
+        lines += [f"What this shows: no gains in the box make the slowest mode decay faster than drag alone does "
+                  f"(best/floor = {g(bx['ratio_to_drag_floor'], 6)}). The base flight (error ({', '.join(g(x) for x in fl['delta'])}) m to within "
+                  f"{g(fl['tol'])} m) has a settling floor of {g(fl['floor_s'])} s, a linear estimate"
+                  + (f"; it settles in {g(ttt)} s ({g(ttt / fl['floor_s'], 3)} x)" if ttt else "")
+                  + f". Flights may settle up to {g(100 * fl['margin'], 2)} % faster than the floor (the slow pair "
+                  "oscillates); the tests hold every optimised flight to that margin.", ""]
+        lines += figures(out, ["stability/floor.png"], "stability")
     basin_text = []
     if os.path.isdir(dm):
         lines += ["### Gain-space maps and basins of attraction", ""] + command_block(dm)
@@ -479,8 +501,8 @@ def section_optimize(out, lines):
                 body = f.read().splitlines()[1:]
             body = [("####" + l[2:] if l.startswith("## ") else l) for l in body]  # nest its headings
             lines += [l.replace("(pareto.csv)", f"([pareto.csv]({name}/pareto.csv))") for l in body] + [""]
-        lines += figures(out, [f"{name}/history.png", f"{name}/pareto.png", f"{name}/validation.png"],
-                         f"optimisation ({plant})")
+        lines += figures(out, [f"{name}/history.png", f"{name}/pareto.png", f"{name}/validation.png",
+                               f"{name}/floor.png"], f"optimisation ({plant})")
         files = [x for x in (link(out, f"{name}/history.csv", "history.csv"), link(out, f"{name}/best.ini", "best.ini"),
                              link(out, f"{name}/best_config.ini", "best_config.ini"),
                              link(out, f"{name}/validation.csv", "validation.csv")) if x]
@@ -530,6 +552,69 @@ def section_optimize(out, lines):
         lines += [" ".join(text), ""]
 
 
+LAW_RUNS = (("double-varp", "optimize-rotors"), ("double-varp-damped", "optimize-rotors-damped"),
+            ("geometric-se3", "optimize-rotors-se3"))
+
+
+def held_out_means(d):
+    """Mean time and effort of the best point on the held-out flights, and how many settled."""
+    path = os.path.join(d, "validation.csv")
+    if not os.path.exists(path):
+        return None
+    rows = [r for r in load_csv(path) if r["gains"] == "best"]
+    if not rows:
+        return None
+    t = [float(r["time"]) for r in rows]
+    e = [float(r["effort"]) for r in rows]
+    settled = sum(1 for r in rows if r["met_target"] == "1")
+    return sum(t) / len(t), sum(e) / len(e), settled, len(rows)
+
+
+def section_laws(out, lines):
+    runs = [(law, name, os.path.join(out, name)) for law, name in LAW_RUNS]
+    runs = [(law, name, d) for law, name, d in runs if os.path.exists(os.path.join(d, "summary.json"))]
+    if len(runs) < 2:
+        return
+    lines += ["### Every law on the same objective", "",
+              "The same search (objective, constraints, the catalog, budget and seed) on the rotors plant for "
+              "the paper's law and for the two laws that feed the velocity back: `double-varp-damped` "
+              "(`gains.kv`) and `geometric-se3` (its four gains).", ""]
+    for law, name, d in runs:
+        lines += command_block(d)
+    rows = ["| law | objective start -> best | time term | effort term | held-out mean time (s) | "
+            "held-out mean effort (rad/s) | held-out settled |", "|---|---|---|---|---|---|---|"]
+    best = {}
+    for law, name, d in runs:
+        s = load_json(os.path.join(d, "summary.json"))
+        h = held_out_means(d)
+        best[law] = (s, h)
+        rows.append(f"| {link(out, name + '/optimize.md', law) or law} | {g(s['start_objective'])} -> "
+                    f"{g(s['best_objective'])} | {g(s.get('best_time_term'))} | {g(s.get('best_effort_term'))} | "
+                    + (f"{g(h[0])} | {g(h[1])} | {h[2]}/{h[3]} |" if h else "| | |"))
+    lines += rows + [""]
+    lines += figures(out, ["optimize-rotors/pareto_laws.png"], "Pareto fronts of the three laws")
+    for law, name, d in runs[1:]:
+        lines += [f"#### {law}", ""]
+        lines += figures(out, [f"{name}/{f}.png" for f in ("history", "pareto", "validation")], law)
+    text = []
+    paper = best.get("double-varp")
+    floor = (paper[0].get("settling_floor") or {}) if paper else {}
+    if paper and floor.get("time_term_floor_s"):
+        text.append(f"The paper's law cannot settle much faster than its drag-limited floor: its best time term is "
+                    f"{g(paper[0]['best_time_term'])} s against a floor of {g(floor['time_term_floor_s'])} s "
+                    "(the mean of the flights' floors, docs/studies/stability.md).")
+    for law in ("double-varp-damped", "geometric-se3"):
+        if law in best and paper:
+            s, h = best[law]
+            text.append(f"{law} reaches a time term of {g(s['best_time_term'])} s "
+                        f"({g(paper[0]['best_time_term'] / s['best_time_term'], 3)} x faster) and an objective of "
+                        f"{g(s['best_objective'])} against {g(paper[0]['best_objective'])}"
+                        + (f"; on the held-out flights {g(h[0])} s against {g(paper[1][0])} s" if h and paper[1] else "")
+                        + ".")
+    if text:
+        lines += ["What the velocity term buys: " + " ".join(text), ""]
+
+
 def section_bench(out, lines):
     bd = os.path.join(out, "bench")
     if not os.path.exists(os.path.join(bd, "bench.json")):
@@ -559,6 +644,7 @@ SECTIONS = [
     section_montecarlo,
     section_compare,
     section_optimize,
+    section_laws,
     section_bench,
 ]
 

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <complex>
+#include <utility>
 
 #include "varp/sim/config.hpp"
 
@@ -36,5 +37,58 @@ double drag_floor_abscissa(const Config& cfg);
 /// ln(d0 / tol) / |abscissa| (s): the time a mode decaying at `abscissa` takes from d0 to tol.
 /// Throws std::invalid_argument unless abscissa < 0 and 0 < tol < d0.
 double settling_floor_s(double abscissa, double d0, double tol);
+
+/// The slowest real part of each channel's poles (x, y, z): the rate at which that component of
+/// the position error decays near hover.
+Vec3 channel_abscissae(const HoverChannelPoles& p);
+
+/// -Gamma_c / (2 M) for c = x, y, z: the rate drag alone gives each channel.
+Vec3 drag_floor_rates(const Config& cfg);
+
+/// The linear settling estimate of a flight whose error to its final target starts at delta: the
+/// slowest component, max over c with |delta_c| > tol of ln(|delta_c| / tol) / |rate_c| (a
+/// component within tol contributes 0; the distance is within tol only once every component is).
+/// Throws std::invalid_argument unless tol > 0 and every rate of such a component is negative.
+double channel_settling_floor_s(const Vec3& delta, const Vec3& rate, double tol);
+
+/// The settling floor of cfg's flight: channel_settling_floor_s of (final target - init.q) at the
+/// drag floor rates and sim.arrive_tol. Impulses, target shifts and initial velocities are not in
+/// it: a floor of the distance the flight must cover, not a prediction of its settling time.
+double flight_settling_floor_s(const Config& cfg);
+
+/// How much earlier than its floor a flight of the paper's law may settle: it is a linear estimate
+/// of the envelope. The slow horizontal pair is underdamped at the gains a search picks (its half
+/// period is about 30 s at the optimum in results/), so the distance can enter the tolerance ball
+/// between two peaks, before the envelope does. Over 300 Latin-hypercube gain vectors of the
+/// search box on horizontal, vertical and above, and every optimised flight, the smallest ratio
+/// of settling time to floor was 0.81 (docs/studies/stability.md): the claim tested is
+/// time_to_target >= (1 - kFloorMargin) x floor.
+inline constexpr double kFloorMargin = 0.25;
+
+/// The gain box over which the floor is sought: the search bounds of the registry (the box of
+/// `varp optimize`) for C1, mu, C2 (horizontal channels) and C_eta (vertical).
+struct FloorBox {
+  std::pair<double, double> C1, mu, C2, Ceta;
+};
+FloorBox search_box();
+
+/// The fastest slow mode of one channel over the box, and the gains that give it.
+struct ChannelBest {
+  double abscissa = 0.0;    // the best (most negative) slowest real part (1/s)
+  double drag_floor = 0.0;  // -Gamma_c / (2 M)
+  double fast = 0.0;        // horizontal: the real part of the fast pair at the best gains
+  double C1 = 0.0, mu = 0.0, C2 = 0.0;  // horizontal channels
+  double Ceta = 0.0;                    // vertical: the smallest C_eta that reaches it
+  /// abscissa / drag_floor: 1 at the drag floor, below 1 slower, above 1 past it.
+  double ratio() const { return abscissa / drag_floor; }
+};
+struct BoxFloor {
+  ChannelBest x, y, z;
+};
+
+/// The best abscissa of each channel over `box`, with cfg's vehicle: horizontal channels by a
+/// log-spaced grid of (C1, mu, C2) refined by a compass search in log coordinates (deterministic);
+/// the vertical one in closed form (-d_z / 2 for every C_eta >= d_z^2 / (4 g) in the box).
+BoxFloor best_over_box(const Config& cfg, const FloorBox& box, int grid_points = 41);
 
 }  // namespace varp::studies

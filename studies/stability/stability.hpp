@@ -9,7 +9,11 @@
 //          bisection (bracket_max_dt) on a pass/fail criterion against a fine reference flight
 //          (max_dt.csv);
 //   gains  gain_map_analysis: a grid over two numeric parameters, per variant (gain_map.csv);
-//   basin  basin_analysis: a grid of initial tilt x angular speed x yaw, per variant (basin.csv).
+//   basin  basin_analysis: a grid of initial tilt x angular speed x yaw, per variant (basin.csv);
+//   floor  floor_analysis: the drag-limited settling floor of the paper's law (settling_floor.hpp):
+//          its best slowest hover mode over the search box per channel, and the closed-form
+//          abscissa with the base flight flown over the gain planes (C1, mu) and (C2, l2)
+//          (floor.json, floor_grid.csv).
 // run_stability runs the selected ones (always in that order); write_stability writes their files
 // with config.ini and manifest.json. Every list of evaluations goes through Context::map with typed
 // rows, so the results do not depend on the thread or rank count and an interrupted run resumes.
@@ -34,6 +38,7 @@
 #include "varp/sim/summary.hpp"
 #include "varp/studies/engine/context.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/stability/settling_floor.hpp"
 
 namespace varp::studies {
 
@@ -41,9 +46,9 @@ namespace varp::studies {
 // Options
 // ---------------------------------------------------------------------------------------------
 
-enum class StabilityAnalysis { hover, drag, dt, gains, basin };
+enum class StabilityAnalysis { hover, drag, dt, gains, basin, floor };
 const char* to_string(StabilityAnalysis a);
-/// "hover", "drag", "dt", "gains", "basin": the order in which run_stability runs them.
+/// "hover", "drag", "dt", "gains", "basin", "floor": the order in which run_stability runs them.
 const std::vector<std::string>& stability_analysis_names();
 
 /// A controller variant compared by the study: a name and how it changes a Config (law and
@@ -109,6 +114,8 @@ struct StabilityOptions {
   SweepRange tilt{0.0, 80.0, 9, false};  // initial tilt about the world x axis (deg)
   SweepRange omega{0.0, 2.0, 9, false};  // initial angular speed about body x (rad/s)
   std::vector<double> yaw{0.0};          // initial yaw (deg)
+  // floor
+  int floor_points = 21;  // points per axis of each gain plane (log-spaced over the search box)
   std::uint64_t seed = 1;                // the study seed (--seed; nothing here is random)
 
   bool has(StabilityAnalysis a) const;
@@ -367,6 +374,47 @@ struct BasinResult {
 BasinResult basin_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
 
 // ---------------------------------------------------------------------------------------------
+// floor
+// ---------------------------------------------------------------------------------------------
+
+/// A gain plane of the floor analysis: two gains, each over its registry search bounds (log).
+struct FloorPlane {
+  std::string name;            // "C1-mu"
+  std::string x_param, y_param;  // "gains.C1", "gains.mu"
+};
+/// (C1, mu): where the gains trade speed between the slow and the fast pair; (C2, l2): l2 does not
+/// enter the hover linearisation, so only the flights tell what it does.
+const std::vector<FloorPlane>& floor_planes();
+
+/// A floor_grid.csv row: the paper's law at one point of a plane.
+struct FloorRow {
+  std::string plane;
+  double x = 0.0, y = 0.0;
+  Vec3 abscissa = Vec3::Zero();    // channel_abscissae of the closed form (x, y, z)
+  double fast_x = 0.0;             // the x quartic's fastest real part
+  std::optional<double> estimate;  // channel_settling_floor_s at these rates (all negative only)
+  GridFlight flight;               // the base flight with these gains
+  std::string csv() const;
+  std::string to_text() const;  // exact
+  static FloorRow from_text(std::string_view text);
+  bool operator==(const FloorRow&) const = default;
+};
+std::string floor_grid_header();
+
+struct FloorResult {
+  BoxFloor best;                    // best_over_box(base, search_box())
+  FloorBox box;
+  Vec3 base_abscissa = Vec3::Zero();  // at the base gains
+  Vec3 delta = Vec3::Zero();          // the base flight's final target - init.q
+  double flight_floor_s = 0.0;        // flight_settling_floor_s(base)
+  GridFlight base_flight;             // the base flight with the paper's law
+  std::vector<FloorRow> rows;         // plane, then x, then y
+};
+
+/// The paper's law (double-varp, tau2 as configured) on base's plant and scenario.
+FloorResult floor_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+// ---------------------------------------------------------------------------------------------
 // The study
 // ---------------------------------------------------------------------------------------------
 
@@ -378,6 +426,7 @@ struct StabilityResult {
   std::optional<MaxDtResult> dt;
   std::optional<GainMapResult> gains;
   std::optional<BasinResult> basin;
+  std::optional<FloorResult> floor;
 };
 
 /// Validate the options (validate_stability; base is validated by the caller), fly the dt

@@ -86,7 +86,7 @@ std::vector<std::string> variant_names() {
 // ---------------------------------------------------------------------------------------------
 
 const std::vector<std::string>& stability_analysis_names() {
-  static const std::vector<std::string> names{"hover", "drag", "dt", "gains", "basin"};
+  static const std::vector<std::string> names{"hover", "drag", "dt", "gains", "basin", "floor"};
   return names;
 }
 
@@ -294,6 +294,8 @@ void validate_stability(const StabilityOptions& o, const Config& base) {
   check_dt(o, base);
   check_axes(o, base);
   for (const auto& v : o.variants) validate(with_variant(base, v));
+  if (!(o.floor_points >= 2 && o.floor_points <= 201))
+    throw ConfigError("--floor-points: must be in [2, 201], got " + std::to_string(o.floor_points));
 }
 
 std::string stability_fingerprint(const StabilityOptions& o, const Config& base) {
@@ -313,6 +315,7 @@ std::string stability_fingerprint(const StabilityOptions& o, const Config& base)
   f << "x=" << o.x.text() << "\ny=" << o.y.text() << "\n";
   f << "tilt=" << o.tilt.text() << "\nomega=" << o.omega.text() << "\nyaw=";
   for (const double y : o.yaw) f << format_number(y) << ",";
+  f << "\nfloor_points=" << o.floor_points;
   f << "\nseed=" << o.seed << "\n";
   f << "all_schemes=" << text::join(scheme_names(), ",") << "\n";
   f << to_ini(base);

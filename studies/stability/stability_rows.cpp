@@ -256,4 +256,37 @@ BasinRow BasinRow::from_text(std::string_view text) {
   return r;
 }
 
+// ---------------------------------------------------------------------------------------------
+// floor
+// ---------------------------------------------------------------------------------------------
+
+std::string floor_grid_header() {
+  return "plane,x,y,abscissa_x,abscissa_y,abscissa_z,fast_x,linear_estimate," + grid_flight_header();
+}
+
+std::string FloorRow::csv() const {
+  return text::join({plane, num(x), num(y), num(abscissa.x()), num(abscissa.y()), num(abscissa.z()),
+                     num(fast_x), num(estimate), flight.csv()},
+                    ",");
+}
+
+std::string FloorRow::to_text() const {
+  return text::join({plane, num(x), num(y), num(abscissa.x()), num(abscissa.y()), num(abscissa.z()),
+                     num(fast_x), num(estimate), flight.to_text()},
+                    ",");
+}
+
+FloorRow FloorRow::from_text(std::string_view text) {
+  const auto [f, flight] = split_point(text, 8, "floor_grid");
+  FloorRow r;
+  r.plane = f[0];
+  r.x = number(f[1]);
+  r.y = number(f[2]);
+  r.abscissa = Vec3(number(f[3]), number(f[4]), number(f[5]));
+  r.fast_x = number(f[6]);
+  r.estimate = optional_number(f[7]);
+  r.flight = GridFlight::from_text(flight);
+  return r;
+}
+
 }  // namespace varp::studies

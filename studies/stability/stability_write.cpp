@@ -142,6 +142,75 @@ std::string crossing_json(const StabilityResult& r) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// floor.json
+// ---------------------------------------------------------------------------------------------
+
+void write_vec3(JsonWriter& j, const char* key, const Vec3& v) { j.key(key).numbers(v.data(), 3); }
+
+void write_channel_best(JsonWriter& j, const char* key, const ChannelBest& b, bool horizontal) {
+  j.key(key).begin_object();
+  j.key("abscissa").value(b.abscissa);
+  j.key("drag_floor").value(b.drag_floor);
+  j.key("ratio_to_drag_floor").value(b.ratio());
+  if (horizontal) {
+    j.key("fast_pair_real_part").value(b.fast);
+    j.key("C1").value(b.C1);
+    j.key("mu").value(b.mu);
+    j.key("C2").value(b.C2);
+  } else {
+    j.key("Ceta_from").value(b.Ceta);
+  }
+  j.end_object();
+}
+
+void write_box(JsonWriter& j, const FloorBox& b) {
+  j.key("box").begin_object();
+  for (const auto& [name, r] : {std::pair{"C1", b.C1}, {"mu", b.mu}, {"C2", b.C2}, {"Ceta", b.Ceta}}) {
+    const double lh[2] = {r.first, r.second};
+    j.key(name).numbers(lh, 2);
+  }
+  j.end_object();
+}
+
+std::string floor_json(const StabilityResult& r) {
+  const FloorResult& f = *r.floor;
+  JsonWriter j;
+  j.begin_object();
+  j.key("law").value("double-varp");
+  j.key("model")
+      .value("hover linearisation in closed form: per horizontal channel (s^2 + d s)(s^2 + mu s + C1) "
+             "+ g C2, vertical s^2 + d_z s + g C_eta, d = Gamma / M (ideal plant)");
+  write_vec3(j, "drag_floor", drag_floor_rates(r.base));
+  write_vec3(j, "abscissa_at_base_gains", f.base_abscissa);
+  write_box(j, f.box);
+  j.key("best_over_box").begin_object();
+  write_channel_best(j, "x", f.best.x, true);
+  write_channel_best(j, "y", f.best.y, true);
+  write_channel_best(j, "z", f.best.z, false);
+  j.end_object();
+  j.key("flight").begin_object();
+  write_vec3(j, "delta", f.delta);
+  j.key("tol").value(r.base.sim.arrive_tol);
+  j.key("floor_s").value(f.flight_floor_s);
+  j.key("note").value("linear estimate: ln(|delta_c| / tol) / |drag floor rate_c|, the slowest channel");
+  j.key("margin").value(kFloorMargin);
+  j.key("time_to_target").value(f.base_flight.time_to_target);
+  j.end_object();
+  j.key("planes").begin_array();
+  for (const auto& p : floor_planes()) {
+    j.begin_object();
+    j.key("name").value(p.name);
+    j.key("x").value(p.x_param);
+    j.key("y").value(p.y_param);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("points_per_axis").value(r.options.floor_points);
+  j.end_object();
+  return j.str();
+}
+
+// ---------------------------------------------------------------------------------------------
 // The CSV files
 // ---------------------------------------------------------------------------------------------
 
@@ -165,6 +234,10 @@ std::string gain_map_csv(const GainMapResult& g) {
                       [](const GainRow& row) { return row.csv(); });
 }
 
+std::string floor_grid_csv(const FloorResult& f) {
+  return csv_document(floor_grid_header(), f.rows, [](const FloorRow& row) { return row.csv(); });
+}
+
 std::string basin_csv(const BasinResult& b) {
   return csv_document("law,tau2_frame,yaw_deg,tilt_deg,omega,success," + grid_flight_header(), b.rows,
                       [](const BasinRow& row) { return row.csv(); });
@@ -181,6 +254,10 @@ std::vector<std::pair<std::string, std::string>> analysis_files(const StabilityR
   if (r.dt) f.emplace_back("max_dt.csv", max_dt_csv(*r.dt));
   if (r.gains) f.emplace_back("gain_map.csv", gain_map_csv(*r.gains));
   if (r.basin) f.emplace_back("basin.csv", basin_csv(*r.basin));
+  if (r.floor) {
+    f.emplace_back("floor.json", floor_json(r));
+    f.emplace_back("floor_grid.csv", floor_grid_csv(*r.floor));
+  }
   return f;
 }
 
@@ -209,6 +286,16 @@ std::string max_dt_line(const MaxDtRow& row) {
          (row.adaptive ? "" : " s");
 }
 
+std::string floor_line(const FloorResult& f) {
+  const auto rate = [](const ChannelBest& b) {
+    return text_number(b.abscissa) + " 1/s (drag floor " + text_number(b.drag_floor) + ")";
+  };
+  std::string s = "floor: best slowest mode over the gain box x " + rate(f.best.x) + ", z " + rate(f.best.z) +
+                  "; the base flight's settling floor " + text_number(f.flight_floor_s) + " s (linear estimate)";
+  if (f.base_flight.time_to_target) s += ", flown in " + text_number(*f.base_flight.time_to_target) + " s";
+  return s;
+}
+
 }  // namespace
 
 std::vector<std::string> stability_files(const StabilityResult& r) {
@@ -218,6 +305,7 @@ std::vector<std::string> stability_files(const StabilityResult& r) {
   if (r.dt) names.push_back("max_dt.csv");
   if (r.gains) names.push_back("gain_map.csv");
   if (r.basin) names.push_back("basin.csv");
+  if (r.floor) names.insert(names.end(), {"floor.json", "floor_grid.csv"});
   names.insert(names.end(), {"config.ini", "manifest.json"});
   return names;
 }
@@ -245,6 +333,7 @@ std::vector<std::string> stability_summary(const StabilityResult& r) {
   if (r.basin)
     lines.push_back("basin: " + std::to_string(r.basin->successes) + "/" +
                     std::to_string(r.basin->rows.size()) + " initial conditions succeed");
+  if (r.floor) lines.push_back(floor_line(*r.floor));
   return lines;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "json_number.hpp"
+#include "read_file.hpp"
 #include "run_varp.hpp"
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/ini.hpp"
@@ -23,6 +24,7 @@ namespace varp {
 namespace {
 
 using testing_support::json_number;
+using testing_support::read_file;
 using testing_support::VarpCommandTest;
 
 /// A CSV file as rows of column name -> text.
@@ -127,6 +129,32 @@ TEST_F(optimize_replay, BestConfigReplaysEveryFlightOfTheSearchUnderANonDefaultB
     const double margin =
         std::max(w_min - json_number(s, "min_rotor_speed"), json_number(s, "max_rotor_speed") - 420.0);
     EXPECT_NEAR(json_number(s, "band_violation"), margin, 1e-9) << name;
+  }
+}
+
+/// The optimised gains committed in results/ (one run per plant and per law) replay: simulate with
+/// a run's best_config.ini flies its horizontal flight as best_flights.csv records it, and its
+/// best.ini alone carries the law the gains belong to.
+TEST_F(optimize_replay, EveryCommittedOptimumReplaysWithItsLawFromResults) {
+  for (const char* run_dir : {"optimize-ideal", "optimize-rotors", "optimize-rotors-damped", "optimize-rotors-se3"}) {
+    SCOPED_TRACE(run_dir);
+    const std::string dir = std::string(VARP_SOURCE_DIR) + "/results/" + run_dir;
+    const auto flights = replay_rows(read_file(dir + "/best_flights.csv"));
+    const auto h = std::find_if(flights.begin(), flights.end(), [](const auto& f) { return f.at("flight") == "horizontal"; });
+    ASSERT_NE(h, flights.end());
+    const std::string out = std::string("replay-") + run_dir;
+    const auto r = run("simulate --config " + dir + "/best_config.ini --scenario horizontal --quiet --out " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string s = file(out + "/summary.json");
+    EXPECT_EQ(json_number(s, "integrated_effort"), replay_number(h->at("effort")));
+    EXPECT_EQ(json_number(s, "time_to_target"), replay_number(h->at("time_to_target")));
+    // best.ini: the gains with their law (the run's config.ini names it).
+    const std::string ini = read_file(dir + "/config.ini");
+    const std::size_t at = ini.find("\nlaw = ") + 1;
+    const std::string law_line = ini.substr(at, ini.find('\n', at) - at);
+    const auto g = run("simulate --config " + dir + "/best.ini --scenario horizontal --quiet --out gains-" + out);
+    ASSERT_EQ(g.code, 0) << g.err;
+    EXPECT_NE(file("gains-" + out + "/config.ini").find("\n" + law_line + "\n"), std::string::npos) << law_line;
   }
 }
 

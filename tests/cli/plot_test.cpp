@@ -240,9 +240,12 @@ TEST_F(plot, EveryFigureScriptTakesTheSameArguments) {
 }
 
 // plot_optimize.py took every argument for a directory: `DIR --out PNG_DIR` looked for
-// --out/history.csv, and without --out it wrote into the results directory.
+// --out/history.csv, and without --out it wrote into the results directory. (geometric-se3: a law
+// without a settling floor, so history.png is the only figure.)
 TEST_F(plot, PlotOptimizeWritesIntoPngOutAndNotIntoTheResults) {
-  make("optimize --scenarios horizontal --sim.tf=10 --budget 3 --pareto 0 --validate 0", "opt");
+  make("optimize --controller.law=geometric-se3 --scenarios horizontal --sim.tf=10 --budget 3 --pareto 0 "
+       "--validate 0",
+       "opt");
   Result r = script("plot_optimize.py", "opt --out pngs");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(pngs_under(path("pngs")), std::set<std::string>{"history.png"});

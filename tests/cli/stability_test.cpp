@@ -540,6 +540,57 @@ TEST_F(stability_command, GridsAreByteIdenticalForOneAndTwoJobsAndRowsEqualDirec
 }
 
 // ---------------------------------------------------------------------------------------------
+// The settling floor
+// ---------------------------------------------------------------------------------------------
+
+TEST_F(stability_command, FloorReachesTheDragFloorOverTheBoxAndItsGridRowsAreDirectFlights) {
+  const char* args = " --analyses floor --floor-points 3 --scenario horizontal";
+  const Result r1 = run(std::string("--out f1 --jobs 1") + args);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  const Result r2 = run(std::string("--out f2 --jobs 2") + args);
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  for (const char* f : {"floor.json", "floor_grid.csv"})
+    EXPECT_EQ(read_file(dir_ / "f1" / f), read_file(dir_ / "f2" / f)) << f;
+  // The summary line: the box best of the horizontal channels is their drag floor -0.1/1.3.
+  EXPECT_NE(r1.out.find("floor: best slowest mode over the gain box x -0.07692307692 1/s (drag floor "
+                        "-0.07692307692), z -0.1153846154 1/s"),
+            std::string::npos)
+      << r1.out;
+  const std::string fj = read_file(dir_ / "f1/floor.json");
+  EXPECT_NEAR(json_numbers(fj, "floor_s").at(0), 13.0 * std::log(80.0), 1e-9);  // 4 m to 5 cm at 1/13 per s
+  const std::vector<double> ratios = json_numbers(fj, "ratio_to_drag_floor");
+  ASSERT_EQ(ratios.size(), 3u);
+  for (const double q : ratios) EXPECT_NEAR(q, 1.0, 1e-9);
+
+  // 2 planes x 3 x 3 over the search bounds; a row's flight is the base flight with its gains,
+  // and its closed-form columns are the roots of the quartic and the quadratic.
+  const Csv g = read_csv(dir_ / "f1/floor_grid.csv");
+  ASSERT_EQ(g.rows.size(), 18u);
+  EXPECT_EQ(g.rows[0][g.col("plane")], "C1-mu");
+  EXPECT_EQ(g.rows[9][g.col("plane")], "C2-l2");
+  EXPECT_EQ(g.rows[0][g.col("x")], "0.2");
+  EXPECT_EQ(g.rows[8][g.col("y")], "10");
+  const std::size_t k = 13;  // C2-l2: C2 = sqrt(0.001 x 0.5), l2 = sqrt(2 x 2000)
+  const auto& row = g.rows[k];
+  Config c;
+  apply_scenario(c, "horizontal");
+  set_param(c, "gains.C2", row[g.col("x")]);
+  set_param(c, "gains.l2", row[g.col("y")]);
+  const Summary s = run_flight(c);
+  EXPECT_EQ(row[g.col("status")], to_string(s.status));
+  EXPECT_EQ(row[g.col("time_to_target")], s.time_to_target ? csv_number(*s.time_to_target) : "");
+  const double d = 0.1 / 0.65;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();  // companion of s^4 + (d+mu)s^3 + (C1+d mu)s^2 + d C1 s + g C2
+  A(1, 0) = A(2, 1) = A(3, 2) = 1.0;
+  A(0, 3) = -9.81 * c.gains.C2;
+  A(1, 3) = -d * c.gains.C1;
+  A(2, 3) = -(c.gains.C1 + d * c.gains.mu);
+  A(3, 3) = -(d + c.gains.mu);
+  EXPECT_NEAR(std::stod(row[g.col("abscissa_x")]), Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues().real().maxCoeff(),
+              1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Largest stable step
 // ---------------------------------------------------------------------------------------------
 
@@ -607,7 +658,8 @@ TEST_F(stability_command, BadOptionsExitTwoNamingTheOptionAndLeaveNoOutput) {
     std::string args, message;
   };
   const std::vector<Bad> cases{
-      {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin)"},
+      {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin, floor)"},
+      {"--analyses floor --floor-points 1", "--floor-points: must be in [2, 201], got 1"},
       {"--analyses gains --x gains.C1=8:1:8", "--x: reversed range '8:1:8'"},
       {"--analyses gains --x gains.nope=1:8:8", "--x: unknown parameter 'gains.nope'"},
       {"--analyses gains --y controller.tau2_frame=0:1:2", "--y: 'controller.tau2_frame' is not a numeric parameter"},
