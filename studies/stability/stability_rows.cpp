@@ -264,17 +264,18 @@ std::string floor_grid_header() {
   return "plane,x,y,abscissa_x,abscissa_y,abscissa_z,fast_x,linear_estimate," + grid_flight_header();
 }
 
-std::string FloorRow::csv() const {
-  return text::join({plane, num(x), num(y), num(abscissa.x()), num(abscissa.y()), num(abscissa.z()),
-                     num(fast_x), num(estimate), flight.csv()},
+namespace {
+/// The fields of a floor row before its flight's.
+std::string floor_point(const FloorRow& r) {
+  return text::join({r.plane, num(r.x), num(r.y), num(r.abscissa.x()), num(r.abscissa.y()), num(r.abscissa.z()),
+                     num(r.fast_x), num(r.estimate)},
                     ",");
 }
+}  // namespace
 
-std::string FloorRow::to_text() const {
-  return text::join({plane, num(x), num(y), num(abscissa.x()), num(abscissa.y()), num(abscissa.z()),
-                     num(fast_x), num(estimate), flight.to_text()},
-                    ",");
-}
+std::string FloorRow::csv() const { return floor_point(*this) + "," + flight.csv(); }
+
+std::string FloorRow::to_text() const { return floor_point(*this) + "," + flight.to_text(); }
 
 FloorRow FloorRow::from_text(std::string_view text) {
   const auto [f, flight] = split_point(text, 8, "floor_grid");

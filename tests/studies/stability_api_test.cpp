@@ -215,6 +215,25 @@ TEST(stability_rows, DragRowsRoundTripExactly) {
   EXPECT_THROW(DragRow::from_text("double-varp/body,isotropic,0"), std::runtime_error);
 }
 
+TEST(stability_rows, FloorRowsRoundTripExactlyAndTheirCsvHasTheHeadersColumns) {
+  FloorRow r;
+  r.plane = "C1-mu";
+  r.x = 0.1 + 0.2;
+  r.y = 5e-324;
+  r.abscissa = Vec3(-1.0 / 13.0, std::nextafter(-1.0 / 13.0, 0.0), -0.15 / 1.3);
+  r.fast_x = -1.0 / 3.0;
+  r.estimate = 13.0 * std::log(80.0);
+  r.flight.status = FlightStatus::diverged;
+  r.flight.final_distance = 1.0 / 7.0;
+  r.flight.met_target = true;
+  expect_round_trip(r);
+  r.estimate.reset();  // an unstable point has no linear estimate
+  r.flight.time_to_target = 52.62;
+  expect_round_trip(r);
+  EXPECT_EQ(field_count(r.csv()), field_count(floor_grid_header()));
+  EXPECT_THROW(FloorRow::from_text("C1-mu,1,2"), std::runtime_error);
+}
+
 TEST(stability_rows, DragCrossingsRoundTripExactly) {
   DragCrossing c;
   c.found = true;
