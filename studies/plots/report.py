@@ -600,14 +600,16 @@ def section_laws(out, lines):
     paper = best.get("double-varp")
     floor = (paper[0].get("settling_floor") or {}) if paper else {}
     if paper and floor.get("time_term_floor_s"):
-        text.append(f"The paper's law cannot settle much faster than its drag-limited floor: its best time term is "
-                    f"{g(paper[0]['best_time_term'])} s against a floor of {g(floor['time_term_floor_s'])} s "
-                    "(the mean of the flights' floors, docs/studies/stability.md).")
+        text.append(f"the paper's law reaches a time term of {g(paper[0]['best_time_term'])} s; the mean of its "
+                    f"flights' drag-limited floors is {g(floor['time_term_floor_s'])} s, which no gains of that law "
+                    "beat by more than the margin (docs/studies/stability.md).")
     for law in ("double-varp-damped", "geometric-se3"):
         if law in best and paper:
             s, h = best[law]
+            below = ", below that floor" if floor.get("time_term_floor_s") and \
+                s["best_time_term"] < floor["time_term_floor_s"] else ""
             text.append(f"{law} reaches a time term of {g(s['best_time_term'])} s "
-                        f"({g(paper[0]['best_time_term'] / s['best_time_term'], 3)} x faster) and an objective of "
+                        f"({g(paper[0]['best_time_term'] / s['best_time_term'], 3)} x faster{below}) and an objective of "
                         f"{g(s['best_objective'])} against {g(paper[0]['best_objective'])}"
                         + (f"; on the held-out flights {g(h[0])} s against {g(paper[1][0])} s" if h and paper[1] else "")
                         + ".")
