@@ -26,7 +26,7 @@ varp_unity_group(varp_studies stability stability/stability_dt.cpp stability/sta
                  stability/stability_rows.cpp stability/stability_run.cpp stability/stability_write.cpp
                  stability/settling_floor.cpp)
 varp_unity_group(varp_studies optimize optimize/objective.cpp optimize/optimize_run.cpp
-                 optimize/optimize_write.cpp optimize/phase.cpp optimize/scenario_set.cpp
+                 optimize/mismatch.cpp optimize/optimize_write.cpp optimize/phase.cpp optimize/scenario_set.cpp
                  optimize/search.cpp optimize/sensitivity.cpp optimize/validation.cpp
                  optimize/variables.cpp)
 if(MPI_CXX_FOUND)

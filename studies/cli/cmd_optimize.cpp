@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <tuple>
+#include <utility>
 
 #include "command.hpp"
 #include "commands.hpp"
@@ -25,8 +27,9 @@ constexpr const char* kOptimizeAbout =
     "DIR/history.csv, best.ini, best_config.ini (the complete configuration: `varp simulate --config\n"
     "DIR/best_config.ini --scenario X` replays the search's flight X), best_flights.csv,\n"
     "validation.csv, validation.md, optimize.md, summary.json, config.ini, manifest.json (and\n"
-    "pareto.csv with --pareto K); optimize.md and summary.json also hold the objective's local\n"
-    "sensitivities at the best point (--sensitivities). README \"Optimisation\".";
+    "pareto.csv with --pareto K, mismatches.csv and robust.csv with --robust K); optimize.md and\n"
+    "summary.json also hold the objective's local sensitivities at the best point (--sensitivities).\n"
+    "README \"Optimisation\".";
 
 void add_search_options(po::options_description& d) {
   d.add_options()
@@ -80,6 +83,24 @@ void add_objective_options(po::options_description& d) {
            ->value_name("H"),
        "their central-difference step, in ln p for a log-scaled variable (0.03: about 3 %) and in units "
        "of the range for a linear one");
+}
+
+void add_robust_options(po::options_description& d) {
+  d.add_options()
+      ("robust", po::value<long long>()->value_name("K"),
+       "robust gains: minimise the worst case (or --robust-quantile) over K seeded model mismatches "
+       "(seeds derive_seed(--seed, 2000000 + k)). Every evaluation flies every flight under every "
+       "mismatch, K times the cost of a nominal one; a nominal search with the same --budget runs first "
+       "(1/K of that), and both optima are compared on the held-out flights under K held-out mismatches")
+      ("robust-quantile", po::value<double>()->default_value(1.0)->value_name("Q"),
+       "with --robust: the quantile in (0, 1] of the per-mismatch objectives to minimise (1 = the worst)")
+      ("mass-mismatch", po::value<double>()->default_value(0.10)->value_name("F"),
+       "with --robust: vehicle.mass drawn in model.mass (1 +- F)")
+      ("inertia-mismatch", po::value<double>()->default_value(0.20)->value_name("F"),
+       "with --robust: each of vehicle.Jx, Jy, Jz drawn in model.J (1 +- F)")
+      ("motor-tau-range", po::value<std::string>()->default_value("0.025:0.1")->value_name("LO:HI"),
+       "with --robust: vehicle.motor_tau drawn in [LO, HI] s (the rotors plant's motors; no effect on "
+       "the ideal plant)");
 }
 
 std::string trimmed(const po::variables_map& vm, const char* name) {
@@ -145,6 +166,36 @@ studies::SensitivityOptions read_sensitivity(const po::variables_map& vm) {
   return o;
 }
 
+/// LO:HI of --motor-tau-range, as given in the error.
+std::pair<double, double> read_tau_range(const po::variables_map& vm) {
+  const std::string r = trimmed(vm, "motor-tau-range");
+  const std::size_t colon = r.find(':');
+  if (colon == std::string::npos) throw ConfigError("--motor-tau-range: expected LO:HI, got '" + r + "'");
+  const double lo = studies::parse_option_number(r.substr(0, colon), "--motor-tau-range");
+  const double hi = studies::parse_option_number(r.substr(colon + 1), "--motor-tau-range");
+  if (!(lo >= 0.0 && lo <= hi)) throw ConfigError("--motor-tau-range: need 0 <= LO <= HI (s), got '" + r + "'");
+  return {lo, hi};
+}
+
+/// --robust K and its options; those options without --robust are refused (they would do nothing).
+studies::RobustOptions read_robust(const po::variables_map& vm) {
+  studies::RobustOptions o;
+  if (!vm.count("robust")) {
+    for (const char* name : {"robust-quantile", "mass-mismatch", "inertia-mismatch", "motor-tau-range"})
+      if (!vm[name].defaulted()) throw ConfigError(std::string("--") + name + ": only with --robust K");
+    return o;
+  }
+  const long long k = vm["robust"].as<long long>();
+  if (k < 1) throw ConfigError("--robust: needs at least 1 mismatch, got " + std::to_string(k));
+  o.mismatches = static_cast<std::size_t>(k);
+  o.quantile = vm["robust-quantile"].as<double>();
+  o.ranges.mass = vm["mass-mismatch"].as<double>();
+  o.ranges.inertia = vm["inertia-mismatch"].as<double>();
+  std::tie(o.ranges.tau_lo, o.ranges.tau_hi) = read_tau_range(vm);
+  studies::check_robust_options(o);
+  return o;
+}
+
 /// --scenarios: a list, 'all' or 'none'.
 std::vector<std::string> read_scenarios(const po::variables_map& vm) {
   const std::string s = trimmed(vm, "scenarios");
@@ -161,6 +212,7 @@ studies::OptimizeOptions read_optimize_options(const po::variables_map& vm, cons
   o.objective = read_objective(vm);
   o.pareto = read_pareto(vm);
   o.sensitivity = read_sensitivity(vm);
+  o.robust = read_robust(vm);
   o.set.random = vm["random"].as<std::size_t>();
   o.set.validate = vm["validate"].as<std::size_t>();
   o.set.random_scenario = vm["random-scenario"].as<std::string>();
@@ -190,6 +242,7 @@ void report(const studies::OptimizeResult& r, const std::filesystem::path& writt
   std::cout << "optimize: " << text::count(r.search_evaluations, "evaluation") << ", " << studies::result_line(r)
             << "; " << text_number(r.timing.evaluations_per_s(), 4) << " evaluations/s; wrote " << written.string() << "\n";
   if (!warning.empty()) std::cout << "optimize: " << warning << "\n";
+  if (r.is_robust()) std::cout << "optimize: " << studies::robust_line(r) << "\n";
 }
 
 }  // namespace
@@ -201,6 +254,7 @@ int optimize_command(const Args& args) {
                    kOptimizeAbout, ScenarioOption::not_offered);
     add_search_options(cmd.own_options());
     add_objective_options(cmd.own_options());
+    add_robust_options(cmd.own_options());
     add_common_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     const po::variables_map& vm = cmd.vm();

@@ -37,6 +37,7 @@
 #include "varp/sim/config.hpp"
 #include "varp/studies/engine/context.hpp"
 #include "varp/studies/engine/run_record.hpp"
+#include "varp/studies/optimize/mismatch.hpp"
 #include "varp/studies/optimize/objective.hpp"
 #include "varp/studies/optimize/phase.hpp"
 #include "varp/studies/optimize/scenario_set.hpp"
@@ -55,12 +56,14 @@ struct OptimizeOptions {
   ObjectiveSpec objective;              // --w-time, --w-effort, --aggregate, --time-measure, --max-tilt
   ParetoOptions pareto;                 // --pareto, --pareto-range, --pareto-budget
   SensitivityOptions sensitivity;       // --sensitivities, --sensitivity-step
+  RobustOptions robust;                 // --robust, --robust-quantile, --mass-mismatch, ...
   std::uint64_t seed = 1;               // --seed: the random flights' seeds and nlopt::srand
 };
 
 /// Refuse options out of range: ConfigError naming the option (--algorithm, --budget, --max-time,
 /// --w-time, --w-effort, --max-tilt, --pareto, --pareto-budget, --pareto-range, --random,
-/// --validate, --sensitivity-step).
+/// --validate, --sensitivity-step, --robust and its ranges; with --robust also --pareto and
+/// --sensitivities on, which it does not offer, and --validate 0: it needs held-out flights).
 void check_optimize_options(const OptimizeOptions& o);
 
 /// Every check run_optimize makes before the first flight: the options, base (validate), the
@@ -69,9 +72,11 @@ void check_optimize(const OptimizeOptions& o, const Config& base);
 
 /// Measurements (machine-dependent; not part of the reproducible results).
 struct OptimizeTiming {
-  double wall_s = 0.0;        // the search and the Pareto levels
-  double evaluation_s = 0.0;  // of which evaluating the set
+  double wall_s = 0.0;        // the search and the Pareto levels (with --robust, both searches)
+  double evaluation_s = 0.0;  // of which evaluating the set (with --robust, the robust search's)
   std::size_t evaluations = 0;
+  double nominal_evaluation_s = 0.0;  // with --robust: the nominal search's evaluations
+  std::size_t nominal_evaluations = 0;
   int jobs = 1, ranks = 1;
   double evaluations_per_s() const {
     return evaluation_s > 0.0 ? static_cast<double>(evaluations) / evaluation_s : 0.0;
@@ -91,10 +96,16 @@ struct OptimizeResult {
   ParetoFront pareto;
   Validation validation;
   ObjectiveSensitivities sensitivities;       // at the best point of the search (or why not)
+  // With --robust: history is the robust search; the nominal search (the same options without
+  // --robust, run first) is kept for the comparison on the held-out mismatches.
+  std::vector<HistoryRow> nominal_history;
+  std::size_t nominal_best = 0;  // into nominal_history
+  RobustValidation robust;
   OptimizeTiming timing;
 
   const Evaluation& start() const { return history.front().e; }
   const Evaluation& best_evaluation() const { return history[best].e; }
+  bool is_robust() const { return !nominal_history.empty(); }
 };
 
 /// Search from base: the start values of the variables, the vehicle's w_min (c_w2) and the law and
@@ -111,9 +122,16 @@ OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine
 /// flights (--validate 0)".
 std::string result_line(const OptimizeResult& r);
 
+/// With --robust, what robustness costs and buys on the held-out mismatches, nominal optimum ->
+/// robust optimum: "robustness costs +4.1 % of the nominal objective (50 -> 52.05) and buys +16 % of
+/// the worst (95.3 -> 80.05), nominal optimum -> robust optimum on 8 held-out mismatches" (the
+/// worst, or the --robust-quantile); empty without --robust.
+std::string robust_line(const OptimizeResult& r);
+
 /// When the best point is worse than the start on the held-out flights (a higher objective, or
 /// fewer flights within the limits): the sentence saying so, by how much, and what to do about it
-/// (more scenarios, random flights); empty otherwise and without held-out flights.
+/// (more scenarios, random flights); empty otherwise and without held-out flights. With --robust:
+/// the same for the quantile over the held-out mismatches (what the robust search minimised).
 std::string held_out_warning(const OptimizeResult& r);
 
 /// The files write_optimize writes, in order (validation.* with held-out flights, pareto.csv with

@@ -71,7 +71,7 @@ std::string flight_csv_row(const Flight& f, const FlightResult& r, const Objecti
 
 std::string best_flights_csv(const OptimizeResult& r) {
   std::string csv = flights_csv_header();
-  const auto& flights = r.set.flights;
+  const auto& flights = r.set.searched();
   for (std::size_t i = 0; i < flights.size(); ++i)
     csv += flight_csv_row(flights[i], r.best_evaluation().flights[i], r.options.objective);
   return csv;
@@ -170,6 +170,95 @@ std::string validation_md(const OptimizeResult& r) {
   return md + line("start", r.validation.start_summary) + line("best", r.validation.best_summary);
 }
 
+/// mismatches.csv: the search's and the held-out mismatches, one row each, a column per dimension.
+std::string mismatches_csv(const OptimizeResult& r) {
+  std::string csv = "set,k,seed";
+  for (const auto& d : mismatch_dimensions()) field(csv, d.name);
+  csv += "\n";
+  const auto rows = [&](const char* set, const std::vector<Mismatch>& ms) {
+    for (const Mismatch& m : ms) {
+      csv += std::string(set) + "," + std::to_string(m.index) + "," + std::to_string(m.seed);
+      for (const double v : m.values) field(csv, format_number(v));
+      csv += "\n";
+    }
+  };
+  rows("search", r.set.mismatches);
+  rows("held_out", r.set.held_out_mismatches);
+  return csv;
+}
+
+/// robust.csv: the objective on the held-out flights of the three points, without a mismatch
+/// (mismatch "none") and under each held-out mismatch.
+std::string robust_csv(const OptimizeResult& r) {
+  const RobustValidation& v = r.robust;
+  std::string csv = "mismatch,start,nominal_best,robust_best\nnone," + format_number(v.start.nominal) + "," +
+                    format_number(v.nominal.nominal) + "," + format_number(v.robust.nominal) + "\n";
+  for (std::size_t k = 0; k < v.robust.per_mismatch.size(); ++k)
+    csv += 'h' + std::to_string(k) + ',' + format_number(v.start.per_mismatch[k]) + ',' +
+           format_number(v.nominal.per_mismatch[k]) + ',' + format_number(v.robust.per_mismatch[k]) + '\n';
+  return csv;
+}
+
+/// "worst" or "0.9-quantile": the robust aggregate's name.
+std::string quantile_name(double q) { return q == 1.0 ? "worst" : text_number(q, 4) + "-quantile"; }
+
+/// A signed percentage: "+3.2 %", "-12 %", "n/a" where not finite.
+std::string signed_percent(double p) {
+  return std::isfinite(p) ? (p >= 0.0 ? "+" : "") + text_number(p, 2) + " %" : std::string("n/a");
+}
+
+/// The relative change from `from` to `to` in percent, signed.
+std::string percent(double from, double to) { return signed_percent(100.0 * (to - from) / std::fabs(from)); }
+
+/// How long one robust evaluation took against one nominal one (both searches of the run).
+double robust_cost_ratio(const OptimizeResult& r) {
+  const auto& t = r.timing;
+  if (t.evaluations == 0 || t.nominal_evaluations == 0 || t.nominal_evaluation_s <= 0.0) return 0.0;
+  return (t.evaluation_s / static_cast<double>(t.evaluations)) /
+         (t.nominal_evaluation_s / static_cast<double>(t.nominal_evaluations));
+}
+
+/// The throughput line's robust part: "; one robust evaluation took 8.1 times as long as a nominal one".
+std::string robust_cost(const OptimizeResult& r) {
+  if (!r.is_robust()) return "";
+  return "; one robust evaluation (" + text::count(r.set.searched().size(), "flight") + ") took " +
+         report_number(robust_cost_ratio(r), 3) + " times as long as a nominal one (" +
+         text::count(r.set.flights.size(), "flight") + ")";
+}
+
+/// optimize.md's "Robustness": the mismatches, the table of the three points on the held-out
+/// flights, and what robustness costs and buys.
+std::string md_robust(const OptimizeResult& r) {
+  const auto& o = r.options.robust;
+  const RobustValidation& v = r.robust;
+  const std::string q = quantile_name(o.quantile);
+  const bool worst = o.quantile == 1.0;  // the quantile is the worst: one column
+  std::string md = "## Robustness\n\nThe robust search minimised the " + q + " over " +
+                   text::count(o.mismatches, "model mismatch", "model mismatches") +
+                   " (seeds derive_seed(" + std::to_string(r.options.seed) + ", " + std::to_string(kMismatchOffset) +
+                   " + k), mismatches.csv) of the objective of the set, every flight under every mismatch (" +
+                   std::to_string(r.set.searched().size()) + " flights per evaluation), its constraints the worst "
+                   "over all of them. The true vehicle is drawn around the one the controller believes (model.*): mass +-" +
+                   report_number(100.0 * o.ranges.mass) + " %, each inertia +-" + report_number(100.0 * o.ranges.inertia) +
+                   " %, vehicle.motor_tau in [" + report_number(o.ranges.tau_lo) + ", " + report_number(o.ranges.tau_hi) +
+                   "] s" + (r.base.controller.plant == "rotors" ? "" : " (no effect on the ideal plant: it has no motors)") +
+                   ". The nominal search ran first with the same options and budget (" +
+                   text::count(r.nominal_history.size(), "evaluation") + ").\n\n"
+                   "Held out: the " + text::count(r.set.held_out.size(), "held-out flight") + " without a mismatch "
+                   "(nominal) and under " + std::to_string(v.robust.per_mismatch.size()) +
+                   " held-out mismatches (seeds derive_seed(" + std::to_string(r.options.seed) + ", " +
+                   std::to_string(kHeldOutMismatchOffset) + " + k), robust.csv).\n\n"
+                   "| gains | nominal | " + (worst ? "" : q + " | ") + "worst | mismatched flights within limits |\n" +
+                   (worst ? "|---|---|---|---|\n" : "|---|---|---|---|---|\n");
+  const auto line = [&](const char* name, const RobustPoint& p) {
+    return std::string("| ") + name + " | " + report_number(p.nominal) + " | " +
+           (worst ? std::string() : report_number(p.quantile) + " | ") + report_number(p.worst) + " | " +
+           std::to_string(p.within_limits) + "/" + std::to_string(p.n) + " |\n";
+  };
+  return md + line("start", v.start) + line("nominal optimum", v.nominal) + line("robust optimum", v.robust) +
+         "\n**" + robust_line(r) + ".**\n\n";
+}
+
 std::string pareto_csv(const OptimizeResult& r) {
   std::string csv = "level,effort_bound,time,effort,objective,eval";
   for (const auto& v : r.variables) csv += "," + v.name;
@@ -199,9 +288,14 @@ std::string md_problem(const OptimizeResult& r) {
   const auto& sc = r.set.scenarios;
   const std::string random =
       r.set.random ? (sc.empty() ? "" : ", ") + std::to_string(r.set.random) + " random" : std::string();
+  const std::string robust =
+      r.is_robust() ? ", each under " + text::count(o.robust.mismatches, "model mismatch", "model mismatches") +
+                          " in the robust search (" + text::count(r.set.searched().size(), "flight") + ")"
+                    : std::string();
   return "Law " + r.base.controller.law + " on the " + r.base.controller.plant + " plant; " +
-         std::to_string(r.set.flights.size()) + " flights per evaluation (" + text::join(sc) + random +
-         "). Objective: " + to_string(o.objective.aggregate) + " of " + report_number(o.objective.w_t) + " x " +
+         text::count(r.set.flights.size(), "flight") + " per evaluation (" + text::join(sc) + random + ")" + robust +
+         ". Objective: " + (r.is_robust() ? quantile_name(o.robust.quantile) + " over the mismatches of the " : "") +
+         to_string(o.objective.aggregate) + " of " + report_number(o.objective.w_t) + " x " +
          to_string(o.objective.measure) + " + " + report_number(o.objective.w_e) + " x integrated effort. Algorithm " +
          o.search.algorithm + ", " + std::to_string(r.search_evaluations) + " evaluations (budget " +
          std::to_string(o.search.budget) + ", an upper bound: NLopt may stop earlier), seed " +
@@ -214,11 +308,15 @@ std::string md_points(const OptimizeResult& r) {
   const Evaluation& best = r.best_evaluation();
   std::string md = std::string("Best point: evaluation ") + std::to_string(r.history[r.best].index) + ", " +
                    (best.feasible() ? "feasible" : "**infeasible** (no feasible point found)") + ".\n\n";
-  md += "| parameter | bounds | scale | start | best |\n|---|---|---|---|---|\n";
+  const bool robust = r.is_robust();
+  md += robust ? "| parameter | bounds | scale | start | nominal best | best (robust) |\n|---|---|---|---|---|---|\n"
+               : "| parameter | bounds | scale | start | best |\n|---|---|---|---|---|\n";
   for (std::size_t j = 0; j < r.variables.size(); ++j) {
     const Variable& v = r.variables[j];
     md += "| " + v.name + " | [" + report_number(v.lo) + ", " + report_number(v.hi) + "] | " + (v.log ? "log" : "linear") + " | " +
-          report_number(start.x[j]) + " | " + report_number(best.x[j]) + " |\n";
+          report_number(start.x[j]) + " | " +
+          (robust ? report_number(r.nominal_history[r.nominal_best].e.x[j]) + " | " : std::string()) +
+          report_number(best.x[j]) + " |\n";
   }
   md += "\n| point | objective | time term | effort term | settled | worst band violation (rad/s) | feasible |\n"
         "|---|---|---|---|---|---|---|\n";
@@ -371,15 +469,17 @@ std::string md_sensitivities(const OptimizeResult& r) {
 std::string optimize_md(const OptimizeResult& r) {
   const std::string warning = held_out_warning(r);
   std::string md = "# varp optimize\n\n**Result:** " + result_line(r) + ".\n\n" +
-                   (warning.empty() ? "" : "**Warning:** " + warning + ".\n\n") + md_problem(r) + md_points(r);
+                   (warning.empty() ? "" : "**Warning:** " + warning + ".\n\n") +
+                   (r.robust.computed() ? "**Robust:** " + robust_line(r) + ".\n\n" : "") + md_problem(r) + md_points(r);
   if (!r.set.held_out.empty()) md += "## Validation\n\n" + validation_md(r) + "\n";
+  if (r.robust.computed()) md += md_robust(r);
   if (r.options.pareto.levels > 0)
     md += "## Pareto front\n\n" + std::to_string(r.pareto.points.size()) + " of " +
           std::to_string(r.options.pareto.levels) + " effort levels have a feasible point (pareto.csv).\n\n";
   md += md_sensitivities(r);
   md += "Throughput: " + report_number(r.timing.evaluations_per_s()) + " evaluations per second (" +
-        text::count(r.set.flights.size(), "flight") + " each, --jobs " + std::to_string(r.timing.jobs) + ", " +
-        text::count(r.timing.ranks, "rank") + ").\n";
+        text::count(r.set.searched().size(), "flight") + " each, --jobs " + std::to_string(r.timing.jobs) + ", " +
+        text::count(r.timing.ranks, "rank") + ")" + robust_cost(r) + ".\n";
   return md;
 }
 
@@ -443,6 +543,32 @@ void json_sensitivities(JsonWriter& j, const OptimizeResult& r) {
   j.end_object();
 }
 
+/// summary.json's "robust": the set and the three points on the held-out flights.
+void json_robust(JsonWriter& j, const OptimizeResult& r) {
+  const RobustValidation& v = r.robust;
+  j.key("robust").begin_object();
+  j.key("mismatches").value(r.options.robust.mismatches).key("quantile").value(r.options.robust.quantile);
+  j.key("flights_per_evaluation").value(r.set.searched().size());
+  j.key("held_out_mismatches").value(v.robust.per_mismatch.size()).key("held_out_flights").value(r.set.held_out.size());
+  j.key("nominal_evaluations").value(r.nominal_history.size());
+  j.key("nominal_best_eval").value(r.nominal_history[r.nominal_best].index);
+  const auto point = [&](const char* name, const RobustPoint& p) {
+    j.key(name).begin_object();
+    j.key("nominal").value(p.nominal).key("quantile").value(p.quantile).key("worst").value(p.worst);
+    j.key("within_limits").value(p.within_limits).key("flights").value(p.n);
+    j.end_object();
+  };
+  point("start", v.start);
+  point("nominal_best", v.nominal);
+  point("robust_best", v.robust);
+  j.key("nominal_best_values").begin_object();
+  for (std::size_t k = 0; k < r.variables.size(); ++k) j.key(r.variables[k].name).value(v.nominal.x[k]);
+  j.end_object();
+  j.key("cost_of_robustness_percent").value(100.0 * (v.robust.nominal - v.nominal.nominal) / std::fabs(v.nominal.nominal));
+  j.key("quantile_bought_percent").value(100.0 * (v.nominal.quantile - v.robust.quantile) / std::fabs(v.nominal.quantile));
+  j.end_object();
+}
+
 void json_validation_and_timing(JsonWriter& j, const OptimizeResult& r) {
   if (!r.set.held_out.empty()) {
     const SetSummary& vs = r.validation.start_summary;
@@ -457,11 +583,15 @@ void json_validation_and_timing(JsonWriter& j, const OptimizeResult& r) {
     j.key("pareto_points").value(r.pareto.points.size());
     j.key("pareto_levels_without_feasible").value(r.pareto.missing);
   }
+  if (r.robust.computed()) json_robust(j, r);
   // Measurements (machine-dependent; not part of the reproducible results).
   j.key("timing").begin_object();
   j.key("wall_s").value(r.timing.wall_s).key("evaluation_s").value(r.timing.evaluation_s);
   j.key("evaluations_per_s").value(r.timing.evaluations_per_s()).key("jobs").value(r.timing.jobs);
   j.key("ranks").value(r.timing.ranks);
+  if (r.is_robust())
+    j.key("nominal_evaluation_s").value(r.timing.nominal_evaluation_s).key("robust_to_nominal_evaluation_time")
+        .value(robust_cost_ratio(r));
   j.end_object();
 }
 
@@ -488,7 +618,7 @@ std::string result_line(const OptimizeResult& r) {
   const Evaluation& start = r.start();
   const Evaluation& best = r.best_evaluation();
   std::string line = "objective " + text_number(start.objective, 4) + " -> " + text_number(best.objective, 4) +
-                     " in-sample (" + text::count(r.set.flights.size(), "flight") + ", " +
+                     " in-sample (" + text::count(r.set.searched().size(), "flight") + ", " +
                      (best.feasible() ? "feasible" : "infeasible") + "); ";
   if (r.set.held_out.empty()) return line + "no held-out flights (--validate 0)";
   const SetSummary& vs = r.validation.start_summary;
@@ -498,7 +628,43 @@ std::string result_line(const OptimizeResult& r) {
          std::to_string(vs.within_limits) + " -> " + std::to_string(vb.within_limits) + " within the limits)";
 }
 
+std::string robust_line(const OptimizeResult& r) {
+  const RobustValidation& v = r.robust;
+  if (!v.computed()) return "";
+  const std::string q = quantile_name(r.options.robust.quantile);
+  // A reduction of the quantile is what robustness buys: percent() of the values in reverse order
+  // would be relative to the other one.
+  return "robustness costs " + percent(v.nominal.nominal, v.robust.nominal) + " of the nominal objective (" +
+         text_number(v.nominal.nominal, 4) + " -> " + text_number(v.robust.nominal, 4) + ") and buys " +
+         signed_percent(100.0 * (v.nominal.quantile - v.robust.quantile) / std::fabs(v.nominal.quantile)) +
+         " of the " + q + " (" + text_number(v.nominal.quantile, 4) + " -> " +
+         text_number(v.robust.quantile, 4) + "), nominal optimum -> robust optimum on " +
+         text::count(v.robust.per_mismatch.size(), "held-out mismatch", "held-out mismatches");
+}
+
+namespace {
+
+/// held_out_warning of a robust run: what it minimised, the quantile over the held-out mismatches.
+std::string robust_held_out_warning(const OptimizeResult& r) {
+  const RobustPoint& s = r.robust.start;
+  const RobustPoint& b = r.robust.robust;
+  const bool worse = b.quantile > s.quantile, fewer = b.within_limits < s.within_limits;
+  if (!worse && !fewer) return "";
+  const std::string q = quantile_name(r.options.robust.quantile);
+  std::string how = worse ? "has a higher " + q + " on the held-out mismatches than the start (" +
+                                percent(s.quantile, b.quantile) + ")"
+                          : "";
+  if (fewer)
+    how += std::string(worse ? " and keeps" : "keeps") + " fewer mismatched held-out flights within the limits (" +
+           std::to_string(b.within_limits) + " of " + std::to_string(b.n) + ", the start " +
+           std::to_string(s.within_limits) + ")";
+  return "the robust optimum " + how + ": its mismatches do not represent the held-out ones; use more (--robust K)";
+}
+
+}  // namespace
+
 std::string held_out_warning(const OptimizeResult& r) {
+  if (r.robust.computed()) return robust_held_out_warning(r);
   if (r.set.held_out.empty()) return "";
   const SetSummary& vs = r.validation.start_summary;
   const SetSummary& vb = r.validation.best_summary;
@@ -519,6 +685,7 @@ std::vector<std::string> optimize_files(const OptimizeResult& r) {
                                  "summary.json"};
   if (!r.set.held_out.empty()) files.insert(files.end(), {"validation.csv", "validation.md"});
   if (r.options.pareto.levels > 0) files.push_back("pareto.csv");
+  if (r.robust.computed()) files.insert(files.end(), {"mismatches.csv", "robust.csv"});
   files.insert(files.end(), {"config.ini", "manifest.json"});
   return files;
 }
@@ -535,6 +702,10 @@ std::filesystem::path write_optimize(const OptimizeResult& r, const engine::RunR
     write_file_atomic(dir.path() / "validation.md", validation_md(r));
   }
   if (r.options.pareto.levels > 0) write_file_atomic(dir.path() / "pareto.csv", pareto_csv(r));
+  if (r.robust.computed()) {
+    write_file_atomic(dir.path() / "mismatches.csv", mismatches_csv(r));
+    write_file_atomic(dir.path() / "robust.csv", robust_csv(r));
+  }
   write_file_atomic(dir.path() / "optimize.md", optimize_md(r));
   write_file_atomic(dir.path() / "summary.json", summary_json(r));
   engine::write_run_files(dir.path(), run, r.base, optimize_files(r));

@@ -54,7 +54,8 @@ std::string result_text(nlopt::result r) {
 
 Evaluation SetEvaluator::evaluate(const std::vector<double>& x, std::optional<double> effort_bound) {
   const auto t0 = std::chrono::steady_clock::now();
-  Evaluation e = aggregate(x, fly(flights_, x), o_, w_min_, effort_bound);
+  Evaluation e = blocks_ > 0 ? aggregate_robust(x, fly(flights_, x), blocks_, o_, quantile_, w_min_, effort_bound)
+                             : aggregate(x, fly(flights_, x), o_, w_min_, effort_bound);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++count_;
   return e;

@@ -37,8 +37,19 @@ class SetEvaluator {
   std::vector<FlightResult> fly(const std::vector<Flight>& flights, const std::vector<double>& x) const {
     return studies::fly(ctx_, flights, vars_, x, o_);
   }
+  /// `flights` at each of `points`, in one batch (fly_points).
+  std::vector<std::vector<FlightResult>> fly(const std::vector<Flight>& flights,
+                                             const std::vector<std::vector<double>>& points) const {
+    return studies::fly_points(ctx_, flights, vars_, points, o_);
+  }
   /// The set at x (effort_bound: a Pareto level's c_effort).
   Evaluation evaluate(const std::vector<double>& x, std::optional<double> effort_bound);
+  /// Evaluate robustly from now on: the set is `blocks` equal blocks, one per mismatch, and the
+  /// objective is their q-quantile (aggregate_robust).
+  void set_robust(std::size_t blocks, double q) {
+    blocks_ = blocks;
+    quantile_ = q;
+  }
 
   const std::vector<Variable>& vars() const { return vars_; }
   const ObjectiveSpec& spec() const { return o_; }
@@ -51,6 +62,8 @@ class SetEvaluator {
   std::vector<Variable> vars_;
   ObjectiveSpec o_;
   double w_min_;
+  std::size_t blocks_ = 0;  // 0: the plain aggregate
+  double quantile_ = 1.0;
   std::size_t count_ = 0;
   double seconds_ = 0.0;
 };

@@ -31,7 +31,7 @@ std::vector<Flight> random_flights(const ScenarioSetOptions& o, const std::vecto
   if (count == 0) return flights;
   const Config rc = scenario_config(o, vars, o.random_scenario, "--random-scenario");
   for (std::size_t i = 0; i < count; ++i) {
-    Flight f{o.random_scenario + "/" + tag + std::to_string(i), o.random_scenario, rc};
+    Flight f{o.random_scenario + "/" + tag + std::to_string(i), o.random_scenario, rc, std::nullopt};
     f.cfg.init.random = true;
     f.cfg.sim.seed = derive_seed(seed, offset + i);
     flights.push_back(std::move(f));
@@ -54,7 +54,7 @@ ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, c
       set.scenarios.push_back(s);
   set.random = o.random;
   set.random_scenario = o.random_scenario;
-  for (const auto& s : set.scenarios) set.flights.push_back({s, s, scenario_config(o, vars, s, "--scenarios")});
+  for (const auto& s : set.scenarios) set.flights.push_back({s, s, scenario_config(o, vars, s, "--scenarios"), std::nullopt});
   for (auto& f : random_flights(o, vars, seed, o.random, 0, "rand")) set.flights.push_back(std::move(f));
   if (set.flights.empty())
     throw ConfigError("--scenarios: the scenario set is empty (no catalog scenario and --random 0)");
@@ -62,6 +62,38 @@ ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, c
   for (const auto& f : set.flights) validate(f.cfg);
   for (const auto& f : set.held_out) validate(f.cfg);
   return set;
+}
+
+std::vector<Flight> under_mismatches(const std::vector<Flight>& flights, const std::vector<Mismatch>& ms,
+                                     const char* tag) {
+  std::vector<Flight> out;
+  for (const Mismatch& mm : ms) {
+    for (const Flight& f : flights) {
+      Flight g = f;
+      // Appended piece by piece: `"@" + tag + ...` trips a false -Wstringop-overflow of g++ 12.
+      g.name += '@';
+      g.name += tag;
+      g.name += std::to_string(mm.index);
+      g.mismatch = mm;
+      Config c = g.cfg;
+      apply_mismatch(mm, c);
+      try {
+        validate(c);
+      } catch (const ConfigError& e) {
+        throw ConfigError("--robust: mismatch " + std::to_string(mm.index) + " of flight " + f.name + ": " + e.what());
+      }
+      out.push_back(std::move(g));
+    }
+  }
+  return out;
+}
+
+void add_mismatches(ScenarioSet& set, const RobustOptions& o, std::uint64_t seed) {
+  if (!o.enabled()) return;
+  set.mismatches = draw_mismatches(o.ranges, seed, o.mismatches, kMismatchOffset);
+  set.held_out_mismatches = draw_mismatches(o.ranges, seed, o.mismatches, kHeldOutMismatchOffset);
+  set.robust = under_mismatches(set.flights, set.mismatches, "m");
+  under_mismatches(set.held_out, set.held_out_mismatches, "h");  // refuse a held-out mismatch that cannot fly
 }
 
 std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& flights,
@@ -79,6 +111,7 @@ std::vector<std::vector<FlightResult>> fly_points(engine::Context& ctx, const st
     Config c = flights[i % m].cfg;
     const std::vector<double>& x = points[i / m];
     for (std::size_t j = 0; j < vars.size(); ++j) vars[j].set(c, x[j]);
+    if (flights[i % m].mismatch) apply_mismatch(*flights[i % m].mismatch, c);
     return FlightResult::of(run_flight(c), c, o);
   });
   std::vector<std::vector<FlightResult>> rows;

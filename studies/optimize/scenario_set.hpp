@@ -7,12 +7,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/config.hpp"
 #include "varp/studies/engine/context.hpp"
+#include "varp/studies/optimize/mismatch.hpp"
 #include "varp/studies/optimize/objective.hpp"
 #include "varp/studies/optimize/variables.hpp"
 
@@ -35,6 +37,7 @@ struct Flight {
   std::string name;      // scenario, or "<scenario>/rand<i>", "<scenario>/val<i>"
   std::string scenario;  // the catalog entry it starts from
   Config cfg;            // with the start values (the decision variables are set per evaluation)
+  std::optional<Mismatch> mismatch;  // applied after the decision variables (a robust set's flights)
 };
 
 struct ScenarioSet {
@@ -43,6 +46,12 @@ struct ScenarioSet {
   std::string random_scenario;
   std::vector<Flight> flights;   // the set: the scenarios, then the random flights
   std::vector<Flight> held_out;  // the validation flights
+  // With --robust K (add_mismatches): the K mismatches, the set under each of them (what the
+  // robust search flies, K x flights) and the held-out mismatches of the validation.
+  std::vector<Mismatch> mismatches, held_out_mismatches;
+  std::vector<Flight> robust;
+  /// The flights of one evaluation of the search: the robust set, or else the set.
+  const std::vector<Flight>& searched() const { return robust.empty() ? flights : robust; }
 };
 
 /// Check the counts (ConfigError naming --random or --validate above kMaxRandom).
@@ -53,6 +62,16 @@ void check_scenario_options(const ScenarioSetOptions& o);
 /// --scenarios or --random-scenario (an unknown scenario), --scenarios (an empty set) or the
 /// parameter a flight's configuration breaks.
 ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, const std::vector<Variable>& vars);
+
+/// Every flight under every mismatch: block k is `flights` under ms[k], flight "<name>@<tag><k>".
+/// Each is validated with the start values and its mismatch (ConfigError "--robust: mismatch k
+/// (...): <the parameter it breaks>").
+std::vector<Flight> under_mismatches(const std::vector<Flight>& flights, const std::vector<Mismatch>& ms,
+                                     const char* tag);
+
+/// Draw the K mismatches of o (derive_seed(seed, kMismatchOffset + k)) and K held-out ones
+/// (kHeldOutMismatchOffset), and the robust set; nothing without o.mismatches.
+void add_mismatches(ScenarioSet& set, const RobustOptions& o, std::uint64_t seed);
 
 /// Fly `flights` at physical point x of vars, on ctx's threads and ranks; the rows in order.
 std::vector<FlightResult> fly(engine::Context& ctx, const std::vector<Flight>& flights,
