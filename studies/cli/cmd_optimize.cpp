@@ -93,13 +93,13 @@ void add_robust_options(po::options_description& d) {
        "mismatch, K times the cost of a nominal one; a nominal search with the same --budget runs first "
        "(1/K of that), and both optima are compared on the held-out flights under K held-out mismatches")
       ("robust-quantile", po::value<double>()->default_value(1.0)->value_name("Q"),
-       "with --robust: the quantile in (0, 1] of the per-mismatch objectives to minimise (1 = the worst)")
-      ("mass-mismatch", po::value<double>()->default_value(0.10)->value_name("F"),
-       "with --robust: vehicle.mass drawn in model.mass (1 +- F)")
-      ("inertia-mismatch", po::value<double>()->default_value(0.20)->value_name("F"),
-       "with --robust: each of vehicle.Jx, Jy, Jz drawn in model.J (1 +- F)")
+       "robust: the quantile in (0, 1] of the per-mismatch objectives to minimise (1 = the worst)")
+      ("mass-mismatch", po::value<double>()->default_value(0.10, "0.1")->value_name("F"),
+       "robust: vehicle.mass drawn in model.mass (1 +- F)")
+      ("inertia-mismatch", po::value<double>()->default_value(0.20, "0.2")->value_name("F"),
+       "robust: each of vehicle.Jx, Jy, Jz drawn in model.J (1 +- F)")
       ("motor-tau-range", po::value<std::string>()->default_value("0.025:0.1")->value_name("LO:HI"),
-       "with --robust: vehicle.motor_tau drawn in [LO, HI] s (the rotors plant's motors; no effect on "
+       "robust: vehicle.motor_tau drawn in [LO, HI] s (the rotors plant's motors; no effect on "
        "the ideal plant)");
 }
 

@@ -46,8 +46,8 @@ std::vector<HelpOption> parse_help(const std::string& help) {
 /// Arguments, as "name" -> value ("" for a switch).
 using Args = std::map<std::string, std::string>;
 
-/// A command's modes: the options that select one (sweep's --method, stability's --analyses) and
-/// what each mode needs besides. The help marks a mode's options with its name ("lhs: ...").
+/// A command's modes: the options that select one (sweep's --method, stability's --analyses,
+/// optimize's --robust) and what each mode needs besides. The help marks a mode's options with its name ("lhs: ...").
 struct Mode {
   std::string name;  // as the help's prefix names it
   Args args;
@@ -60,6 +60,7 @@ std::vector<Mode> modes_of(const std::string& command) {
             {"centered", {{"method", "centered"}, {"center", "C1=2"}, {"step-sizes", "C1=0.5"}, {"steps-per-axis", "1"}}},
             {"grid", {{"method", "grid"}, {"bounds", "C1=1:3"}, {"partitions", "2"}}},
             {"lhs", {{"method", "lhs"}, {"bounds", "C1=1:3"}, {"samples", "3"}}}};
+  if (command == "optimize") return {{"", {}}, {"robust", {{"robust", "3"}}}};
   if (command == "stability")
     return {{"hover", {}}, {"drag", {}}, {"dt", {{"analyses", "dt"}}}, {"gains", {{"analyses", "gains"}}},
             {"basin", {{"analyses", "basin"}}}};
@@ -76,7 +77,7 @@ const std::map<std::string, std::string> kSampleValues{
     {"from", "C1=1"},       {"to", "C1=2"},           {"steps", "2"},           {"center", "C1=2"},
     {"step-sizes", "C1=0.5"}, {"steps-per-axis", "1"}, {"bounds", "C1=1:3"},    {"partitions", "2"},
     {"responses", "final_distance"}, {"laws", "double-varp"}, {"scenarios", "above"}, {"params", "gains.C1"},
-    {"linear", "gains.C1"}, {"max-tilt", "30"}, {"plant", "rotors"}};
+    {"linear", "gains.C1"}, {"max-tilt", "30"}, {"plant", "rotors"}, {"robust", "3"}};
 
 /// The mode an option belongs to, from its description's prefix ("grid, lhs: bounds" -> grid).
 const Mode& mode_for(const std::vector<Mode>& modes, const HelpOption& o) {

@@ -22,7 +22,7 @@ using testing_support::lines;
 class optimize_robust_cli : public testing_support::VarpCommandTest {};
 
 const std::string kSmallRobustRun =
-    "optimize --scenarios above --sim.tf=20 --params gains.C1=1:9 --algorithm LN_COBYLA --budget 3 --jobs 2 ";
+    "optimize --scenarios above --sim.tf=20 --params gains.Ceta --algorithm LN_COBYLA --budget 6 --jobs 2 ";
 
 /// The number of `key` inside the object `object` of summary.json's "robust".
 double robust_number(const std::string& json, const std::string& object, const std::string& key) {
@@ -65,8 +65,12 @@ TEST_F(optimize_robust_cli, WritesTheRobustSectionWithConsistentNumbers) {
   ASSERT_NE(v, std::string::npos);
   EXPECT_EQ(robust_number(json, "robust_best", "nominal"), json_number(json.substr(v), "best_objective"));
   // The cost of robustness, as summary.json and the line printed on stdout say it.
+  // On this run (the vertical gain C_eta, which a mass mismatch acts on) the two optima differ.
   const double a = robust_number(json, "nominal_best", "nominal"), b = robust_number(json, "robust_best", "nominal");
+  ASSERT_NE(a, b);
   EXPECT_NEAR(robust_number(json, "", "cost_of_robustness_percent"), 100.0 * (b - a) / std::fabs(a), 1e-9);
+  const double qa = robust_number(json, "nominal_best", "quantile"), qb = robust_number(json, "robust_best", "quantile");
+  EXPECT_NEAR(robust_number(json, "", "quantile_bought_percent"), 100.0 * (qa - qb) / std::fabs(qa), 1e-9);
   EXPECT_NE(r.out.find("optimize: robustness costs "), std::string::npos) << r.out;
   EXPECT_NE(md.find("**robustness costs "), std::string::npos) << md;
   // mismatches.csv: 3 search and 3 held-out mismatches, each a value per dimension.
@@ -82,6 +86,14 @@ TEST_F(optimize_robust_cli, WritesTheRobustSectionWithConsistentNumbers) {
     EXPECT_LE(robust_cell(f[7]), 0.1);
   }
   EXPECT_NE(file("o/best_flights.csv").find("above@m2,"), std::string::npos);
+}
+
+TEST_F(optimize_robust_cli, WritesTheSameFilesForAnyNumberOfThreads) {
+  ASSERT_EQ(run(kSmallRobustRun + "--validate 2 --robust 3 --quiet --out a").code, 0);
+  const std::string one = std::string(kSmallRobustRun).replace(kSmallRobustRun.find("--jobs 2"), 8, "--jobs 1");
+  ASSERT_EQ(run(one + "--validate 2 --robust 3 --quiet --out b").code, 0);
+  for (const char* f : {"history.csv", "best_flights.csv", "mismatches.csv", "robust.csv", "validation.csv"})
+    EXPECT_EQ(file(std::string("a/") + f), file(std::string("b/") + f)) << f;
 }
 
 TEST_F(optimize_robust_cli, WithoutRobustNothingChanges) {

@@ -33,8 +33,10 @@ TEST(optimize_robust, MismatchDrawsFillTheirRangesAndRepeatForTheirSeedOnly) {
   ASSERT_EQ(dims.size(), 5u);
   const std::vector<Mismatch> a = draw_mismatches(r, 7, 400, kMismatchOffset);
   ASSERT_EQ(a.size(), 400u);
+  // mass +-10 %, each inertia +-20 %, the time constant in [0.02, 0.08] s.
+  const double ranges[5][2] = {{-0.1, 0.1}, {-0.2, 0.2}, {-0.2, 0.2}, {-0.2, 0.2}, {0.02, 0.08}};
   for (std::size_t i = 0; i < dims.size(); ++i) {
-    const auto [lo, hi] = dims[i].range(r);
+    const double lo = ranges[i][0], hi = ranges[i][1];
     double mn = hi, mx = lo;
     for (const auto& m : a) {
       ASSERT_EQ(m.values.size(), dims.size());
@@ -47,8 +49,6 @@ TEST(optimize_robust, MismatchDrawsFillTheirRangesAndRepeatForTheirSeedOnly) {
     EXPECT_LT(mn, lo + 0.03 * (hi - lo)) << dims[i].name;
     EXPECT_GT(mx, hi - 0.03 * (hi - lo)) << dims[i].name;
   }
-  EXPECT_DOUBLE_EQ(dims[0].range(r).second, 0.1);
-  EXPECT_DOUBLE_EQ(dims[3].range(r).first, -0.2);
   // Seeded: the same seed gives the same set, another seed or offset another one.
   const std::vector<Mismatch> again = draw_mismatches(r, 7, 3, kMismatchOffset);
   for (std::size_t k = 0; k < 3; ++k) {
@@ -215,7 +215,11 @@ TEST(optimize_robust, ARobustRunKeepsThePlainSearchAndAgreesWithThePlainValidati
     EXPECT_EQ(pt->worst, *std::max_element(pt->per_mismatch.begin(), pt->per_mismatch.end()));
     EXPECT_EQ(pt->quantile, pt->worst);  // q = 1
     EXPECT_EQ(pt->n, 6u);                // 2 held-out flights x 3 held-out mismatches
+    // The mismatches reach the flights: each flies differently.
+    EXPECT_NE(pt->per_mismatch[0], pt->per_mismatch[1]);
+    EXPECT_NE(pt->per_mismatch[0], pt->nominal);
   }
+  EXPECT_NE(r.history[0].e.flights[0], r.history[0].e.flights[1]);
   // The same numbers on one thread.
   const OptimizeResult r1 = run_optimize(o, base, one);
   ASSERT_EQ(r1.history.size(), r.history.size());
