@@ -137,7 +137,11 @@ std::string best_config_ini(const OptimizeResult& r) {
       "# and a random flight of the set (or a held-out one, validation.csv) with\n"
       "#   varp simulate --config best_config.ini --scenario " + r.set.random_scenario +
       " --init.random=true --sim.seed=SEED --out DIR\n"
-      "# The parameters a scenario sets are left to it: " + (left_out.empty() ? "(none)" : left_out) + ".\n";
+      "# The parameters a scenario sets are left to it: " + (left_out.empty() ? "(none)" : left_out) + ".\n" +
+      (r.is_robust() ? "# A flight X@mK of the robust search flew under mismatch K of mismatches.csv: add\n"
+                       "#   --vehicle.mass=M0*(1+d) --model.mass=M0 (the same for Jx, Jy, Jz) --vehicle.motor_tau=T\n"
+                       "# with that row's values (M0: model.mass, or vehicle.mass where it is unset).\n"
+                     : "");
   return replay_ini(best_configuration(r), keep, header);
 }
 
@@ -202,9 +206,11 @@ std::string robust_csv(const OptimizeResult& r) {
 /// "worst" or "0.9-quantile": the robust aggregate's name.
 std::string quantile_name(double q) { return q == 1.0 ? "worst" : text_number(q, 4) + "-quantile"; }
 
-/// A signed percentage: "+3.2 %", "-12 %", "n/a" where not finite.
+/// A signed percentage: "+3.2 %", "-12 %", "+354 %" (whole from 10 % up), "n/a" where not finite.
 std::string signed_percent(double p) {
-  return std::isfinite(p) ? (p >= 0.0 ? "+" : "") + text_number(p, 2) + " %" : std::string("n/a");
+  if (!std::isfinite(p)) return "n/a";
+  const std::string digits = std::fabs(p) >= 10.0 ? text_number(std::round(p), 6) : text_number(p, 2);
+  return (p >= 0.0 ? "+" : "") + digits + " %";
 }
 
 /// The relative change from `from` to `to` in percent, signed.
