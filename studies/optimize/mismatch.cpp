@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "varp/model/random.hpp"
@@ -89,11 +90,15 @@ void apply_mismatch(const Mismatch& m, Config& c) {
 std::size_t quantile_index(const std::vector<double>& values, double q) {
   if (values.empty() || !(q > 0.0 && q <= 1.0))
     throw std::invalid_argument("quantile_index: no values, or q outside (0, 1]");
-  std::vector<double> sorted = values;
+  // An undefined objective (NaN) ranks as the worst: sorting needs an order, and it is no better.
+  std::vector<double> v = values;
+  for (double& x : v)
+    if (std::isnan(x)) x = std::numeric_limits<double>::infinity();
+  std::vector<double> sorted = v;
   std::sort(sorted.begin(), sorted.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-  const double v = sorted[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
-  return static_cast<std::size_t>(std::find(values.begin(), values.end(), v) - values.begin());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  const double at = sorted[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
+  return static_cast<std::size_t>(std::find(v.begin(), v.end(), at) - v.begin());
 }
 
 namespace {

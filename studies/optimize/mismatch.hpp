@@ -77,7 +77,7 @@ std::vector<Mismatch> draw_mismatches(const MismatchRanges& r, std::uint64_t see
 void apply_mismatch(const Mismatch& m, Config& c);
 
 /// The index of the q-quantile of values: the ceil(q K)-th smallest of the K values (q = 1: the
-/// largest), the first of equal ones. values must not be empty and q must be in (0, 1].
+/// largest), the first of equal ones; a NaN ranks as +infinity. values must not be empty and q must be in (0, 1].
 std::size_t quantile_index(const std::vector<double>& values, double q);
 
 /// The robust evaluation of flights = K blocks of equal size, block k flown under mismatch k: the

@@ -19,8 +19,12 @@
 // search at that point: `varp simulate --config best_config.ini --scenario X` replays the search's
 // flight X), best_flights.csv (the set at the best point),
 // validation.csv / validation.md (start and best on the held-out flights), pareto.csv (Pareto
-// levels), optimize.md, summary.json (both with the objective's sensitivities at the best point,
-// sensitivity.hpp), config.ini, manifest.json.
+// levels), mismatches.csv and robust.csv (--robust), optimize.md, summary.json (both with the
+// objective's sensitivities at the best point, sensitivity.hpp), config.ini, manifest.json.
+//
+// --robust K (mismatch.hpp): the search minimises the worst case (or a quantile) over K seeded
+// model mismatches, after a nominal search with the same budget; validation.hpp compares the two
+// optima on held-out flights under held-out mismatches.
 //
 //   OptimizeOptions o;  o.set.scenarios = {"horizontal"};  o.search.budget = 20;
 //   engine::Context ctx(2);

@@ -137,6 +137,8 @@ TEST(optimize_robust, TheQuantileIsTheCeilQKthSmallestBlockAndTheConstraintsTheW
     EXPECT_EQ(e.flights.size(), 8u);
   }
   EXPECT_EQ(quantile_index({5, 5, 1}, 1.0), 0u);  // ties: the first
+  EXPECT_EQ(quantile_index({5, std::nan(""), 1}, 1.0), 1u);  // an undefined objective is the worst
+  EXPECT_EQ(quantile_index({5, std::nan(""), 1}, 0.5), 0u);
   EXPECT_THROW(aggregate_robust({}, flights, 3, o, 1.0, 100.0), std::invalid_argument);
   EXPECT_THROW(quantile_index({}, 1.0), std::invalid_argument);
 }
