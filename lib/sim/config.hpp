@@ -85,6 +85,8 @@ struct TargetOptions {
   std::vector<double> times;      // target.times (s): timed shifts; empty = drawn from the seed
   double gap_min = 8.0;           // target.gap_min (s): random gaps between timed shifts
   double gap_max = 20.0;          // target.gap_max (s)
+  /// The final target: the last of the list, or q without one (the point a flight settles to).
+  const Vec3& final_target() const { return list.empty() ? q : list.back(); }
 };
 
 struct DisturbanceOptions {

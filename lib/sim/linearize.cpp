@@ -38,7 +38,7 @@ Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors) {
 
 Config hover_config(const Config& cfg) {
   Config c = cfg;
-  const Vec3 final_target = cfg.target.list.empty() ? cfg.target.q : cfg.target.list.back();
+  const Vec3 final_target = cfg.target.final_target();
   c.target.q = final_target;
   c.target.list.clear();
   c.target.times.clear();

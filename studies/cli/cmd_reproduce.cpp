@@ -174,6 +174,14 @@ const std::vector<ReproStudy>& reproduce_studies() {
         "--validate", "50"},
        "optimize-rotors-se3", cli::optimize_command, "plot_optimize.py",
        cat({"optimize", "--controller.plant=rotors", "--controller.law=geometric-se3"}, optimize_quick)},
+      // Robust gains of the paper's law: the worst case over 8 seeded vehicle mismatches, with the
+      // smooth itae measure (a mass error leaves a steady height offset: mismatched flights rarely
+      // settle within 5 cm, docs/studies/optimize.md).
+      {{"optimize", "--controller.plant=rotors", "--scenarios", "above,below,horizontal,impulse-single", "--robust",
+        "8", "--time-measure", "itae", "--budget", "500", "--validate", "20"},
+       "optimize-rotors-robust", cli::optimize_command, "plot_optimize.py",
+       {"optimize", "--controller.plant=rotors", "--scenarios=horizontal", "--robust=2", "--time-measure=itae",
+        "--budget=6", "--validate=2"}},
   };
   return list;
 }

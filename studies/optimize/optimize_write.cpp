@@ -128,12 +128,13 @@ std::string md_floor(const OptimizeResult& r) {
   const auto f = floor_summary(r);
   if (!f) return "";
   std::string md = "## Settling floor\n\nThe paper's law has no velocity feedback in the position channel: "
-                   "at hover drag alone damps its slowest modes, at best at -Gamma/(2M) per channel, so a flight "
-                   "from d0 to within sim.arrive_tol takes about ln(d0/tol)/|rate| at least, whatever the gains "
-                   "(a linear estimate; docs/studies/stability.md). Over the " +
+                   "at hover drag alone damps its slowest modes, at best at -Gamma/(2M) per channel, so a "
+                   "flight from d0 to within sim.arrive_tol takes about ln(d0/tol)/|rate| at least, whatever "
+                   "the gains (a linear estimate; docs/studies/stability.md). Over the " +
                    text::count(f->flights, "flight") + " with a floor, the floors average " +
-                   report_number(f->mean_floor_s) + " s and the best point's time term " +
-                   report_number(f->mean_time_s) + " s";
+                   report_number(f->mean_floor_s) + " s";
+  if (r.options.objective.measure == TimeMeasure::settling)
+    md += " and the best point's mean time measure of those flights is " + report_number(f->mean_time_s) + " s";
   if (std::isfinite(f->min_ratio))
     md += "; the settled flight closest to its floor is " + f->min_ratio_flight + " at " +
           text_number(f->min_ratio, 3) + " x its floor (the tested margin: every flight at least " +

@@ -214,6 +214,12 @@ ObjectiveSensitivities objective_sensitivities(engine::Context& ctx, const std::
     r.reason = "not computed: the objective is 0 at the best point (nothing to normalise by)";
     return r;
   }
+  // A finished search is not thrown away for its sensitivities: say why there are none.
+  for (std::size_t k = 0; k < values.size(); ++k)
+    if (!std::isfinite(values[k])) {
+      r.reason = "not computed: the objective is not finite at probe " + std::to_string(k);
+      return r;
+    }
   r.s = sensitivities_from(steps, values);
   r.computed = true;
   return r;

@@ -290,13 +290,13 @@ def section_stability(out, lines):
                   f"modes ({link(out, 'stability/floor.json', 'floor.json')}, docs/studies/stability.md).", "",
                   "| channel | drag floor -Gamma/(2M) (1/s) | best over the search box (1/s) | at the default gains (1/s) |",
                   "|---|---|---|---|",
-                  f"| horizontal (x) | {g(bx['drag_floor'])} | {g(bx['abscissa'])} (C1 {g(bx['C1'])}, mu {g(bx['mu'])}, "
-                  f"C2 {g(bx['C2'])}) | {g(f['abscissa_at_base_gains'][0])} |",
+                  f"| horizontal (x) | {g(bx['drag_floor'])} | {g(bx['abscissa'])} (mu = d = {g(bx['mu'])}: one point "
+                  f"of a family) | {g(f['abscissa_at_base_gains'][0])} |",
                   f"| vertical (z) | {g(bz['drag_floor'])} | {g(bz['abscissa'])} (C_eta >= {g(bz['Ceta_from'])}) | "
                   f"{g(f['abscissa_at_base_gains'][2])} |", ""]
         ttt = fl.get("time_to_target")
-        lines += [f"What this shows: no gains in the box make the slowest mode decay faster than drag alone does "
-                  f"(best/floor = {g(bx['ratio_to_drag_floor'], 6)}). The base flight (error ({', '.join(g(x) for x in fl['delta'])}) m to within "
+        lines += [f"What this shows: no positive gains make the slowest mode decay faster than drag alone does (a "
+                  f"theorem; the search of the box reaches best/floor = {g(bx['ratio_to_drag_floor'], 6)}). The base flight (error ({', '.join(g(x) for x in fl['delta'])}) m to within "
                   f"{g(fl['tol'])} m) has a settling floor of {g(fl['floor_s'])} s, a linear estimate"
                   + (f"; it settles in {g(ttt)} s ({g(ttt / fl['floor_s'], 3)} x)" if ttt else "")
                   + f". Flights may settle up to {g(100 * fl['margin'], 2)} % faster than the floor (the slow pair "
@@ -617,6 +617,39 @@ def section_laws(out, lines):
         lines += ["What the velocity term buys: " + " ".join(text), ""]
 
 
+def section_robust(out, lines):
+    name = "optimize-rotors-robust"
+    d = os.path.join(out, name)
+    if not os.path.exists(os.path.join(d, "summary.json")):
+        return
+    s = load_json(os.path.join(d, "summary.json"))
+    rb = s.get("robust") or {}
+    lines += ["### Robust gains", "",
+              "The paper's law on the rotors plant, optimised for the worst case over seeded mismatches between the "
+              "true vehicle and the one the controller believes (mass, inertias, motor time constant), after the "
+              "nominal search with the same budget; the start, the nominal and the robust optimum are then flown on "
+              "held-out flights under held-out mismatches (docs/studies/optimize.md).", ""] + command_block(d)
+    md = os.path.join(d, "optimize.md")
+    if os.path.exists(md):
+        with open(md, encoding="utf-8") as f:
+            body = f.read().split("## Robustness", 1)
+        if len(body) == 2:
+            section = body[1].split("\n## ", 1)[0].strip().splitlines()
+            lines += section + [""]
+    lines += figures(out, [f"{name}/history.png", f"{name}/validation.png", f"{name}/floor.png"], "robust optimisation")
+    files = [x for x in (link(out, f"{name}/mismatches.csv", "mismatches.csv"), link(out, f"{name}/robust.csv", "robust.csv"),
+                         link(out, f"{name}/best.ini", "best.ini")) if x]
+    if files:
+        lines += ["Files: " + ", ".join(files) + ".", ""]
+    if rb:
+        lines += [f"What this shows: against the nominal optimum, robustness costs "
+                  f"{g(rb.get('cost_of_robustness_percent'), 3)} % of the nominal objective and buys "
+                  f"{g(rb.get('quantile_bought_percent'), 3)} % of the held-out worst case "
+                  f"({rb.get('held_out_mismatches')} held-out mismatches; the time measure is itae, since a mass "
+                  "error leaves the throttle a steady height offset and mismatched flights rarely settle within "
+                  "5 cm).", ""]
+
+
 def section_bench(out, lines):
     bd = os.path.join(out, "bench")
     if not os.path.exists(os.path.join(bd, "bench.json")):
@@ -647,6 +680,7 @@ SECTIONS = [
     section_compare,
     section_optimize,
     section_laws,
+    section_robust,
     section_bench,
 ]
 

@@ -73,12 +73,14 @@ ChannelBest best_horizontal(double d, double g, const FloorBox& box, int n) {
         const double a = slow_horizontal(d, g, u);
         if (a < f) f = a, best = u;
       }
-  for (double h = 0.5 * (lo_hi[0].second - lo_hi[0].first) / (n - 1); h > 1e-10;) {
+  // Steps as fractions of each coordinate's grid spacing, halved when no move helps.
+  for (double h = 0.5; h > 1e-10;) {
     bool moved = false;
     for (int k = 0; k < 3; ++k)
       for (const double step : {h, -h}) {
         LogGains u = best;
-        u[k] = std::clamp(u[k] + step, lo_hi[k].first, lo_hi[k].second);
+        const double spacing = (lo_hi[k].second - lo_hi[k].first) / (n - 1);
+        u[k] = std::clamp(u[k] + step * spacing, lo_hi[k].first, lo_hi[k].second);
         const double a = slow_horizontal(d, g, u);
         if (a < f) f = a, best = u, moved = true;
       }
@@ -136,7 +138,7 @@ double channel_settling_floor_s(const Vec3& delta, const Vec3& rate, double tol)
 }
 
 double flight_settling_floor_s(const Config& cfg) {
-  const Vec3& target = cfg.target.list.empty() ? cfg.target.q : cfg.target.list.back();
+  const Vec3& target = cfg.target.final_target();
   return channel_settling_floor_s(target - cfg.init.q, drag_floor_rates(cfg), cfg.sim.arrive_tol);
 }
 

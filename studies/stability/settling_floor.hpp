@@ -1,14 +1,18 @@
 // The drag-limited settling floor of the paper's law. Eq. (68) has no velocity feedback in the
 // position channel: linearised at hover, each horizontal channel i (x, y) of the double-VARP loop
 // is the quartic
-//   (s^2 + d_i s)(s^2 + mu s + C1) + g C2 = 0,   d_i = Gamma_i / M,
+//   p(s) = (s^2 + d_i s)(s^2 + mu s + C1) + g C2 = 0,   d_i = Gamma_i / M,
 // (translation damped by the drag alone, the attitude loop of eq. 65 in series, the steering of
 // eq. 67 closing it), and the vertical channel the quadratic of the throttle (eq. 63)
 //   s^2 + d_z s + g C_eta = 0,
-// whose real part is -d_z / 2 for every underdamped C_eta. The quartic's roots sum to -(mu + d_i):
-// the gains trade speed between its two pairs, and for small g C2 / C1 the slow pair's real part
-// is at best about -d_i / 2. A flight from d0 to within tol then takes at least about
-// ln(d0 / tol) / |abscissa| (a linear estimate: the flight starts far from hover).
+// whose roots sum to -d_z: its real part is at best -d_z / 2, reached for C_eta >= d_z^2 / (4 g).
+// The floor is a theorem for the horizontal channels too, for every positive gain: with
+// s = w - d_i / 2, p's coefficient of w^3 is mu - d_i and that of w is -(mu - d_i) d_i^2 / 4. They
+// are never both positive, so p(w - d_i/2) is not Hurwitz (a polynomial with every root in the
+// open left half-plane has positive coefficients) and some root has Re s >= -d_i / 2. Equality
+// needs mu = d_i; then a whole family of (C1, C2) reaches it. The gains only move speed between
+// the two pairs (the roots sum to -(mu + d_i)). A flight from d0 to within tol then takes about
+// ln(d0 / tol) / (d_i / 2) at least: a linear estimate, since the flight starts far from hover.
 // Checked against the finite-difference hover Jacobian (tests/studies/settling_floor_test.cpp).
 #pragma once
 
@@ -31,7 +35,7 @@ struct HoverChannelPoles {
 HoverChannelPoles hover_channel_poles(const Config& cfg);
 
 /// max_i -Gamma_i / (2 M): the decay rate that drag alone gives the slowest translational
-/// channel, the floor the gains approach but do not pass (approximately: see the header).
+/// channel, the floor no gains pass (the theorem of the header).
 double drag_floor_abscissa(const Config& cfg);
 
 /// ln(d0 / tol) / |abscissa| (s): the time a mode decaying at `abscissa` takes from d0 to tol.
@@ -59,10 +63,10 @@ double flight_settling_floor_s(const Config& cfg);
 /// How much earlier than its floor a flight of the paper's law may settle: it is a linear estimate
 /// of the envelope. The slow horizontal pair is underdamped at the gains a search picks (its half
 /// period is about 30 s at the optimum in results/), so the distance can enter the tolerance ball
-/// between two peaks, before the envelope does. Over 300 Latin-hypercube gain vectors of the
-/// search box on horizontal, vertical and above, and every optimised flight, the smallest ratio
-/// of settling time to floor was 0.81 (docs/studies/stability.md): the claim tested is
-/// time_to_target >= (1 - kFloorMargin) x floor.
+/// between two peaks, before the envelope does. Over the flights of results/stability/
+/// floor_grid.csv, 300 Latin-hypercube gain vectors of the search box on horizontal, vertical and
+/// above, and every optimised flight, the smallest ratio of settling time to floor was 0.80
+/// (docs/studies/stability.md): the claim tested is time_to_target >= (1 - kFloorMargin) x floor.
 inline constexpr double kFloorMargin = 0.25;
 
 /// The gain box over which the floor is sought: the search bounds of the registry (the box of
@@ -76,10 +80,10 @@ FloorBox search_box();
 struct ChannelBest {
   double abscissa = 0.0;    // the best (most negative) slowest real part (1/s)
   double drag_floor = 0.0;  // -Gamma_c / (2 M)
-  double fast = 0.0;        // horizontal: the real part of the fast pair at the best gains
+  double fast = 0.0;        // horizontal: the smallest real part of the four roots at the best gains
   double C1 = 0.0, mu = 0.0, C2 = 0.0;  // horizontal channels
   double Ceta = 0.0;                    // vertical: the smallest C_eta that reaches it
-  /// abscissa / drag_floor: 1 at the drag floor, below 1 slower, above 1 past it.
+  /// abscissa / drag_floor: 1 at the drag floor, below 1 slower (never above 1: the theorem).
   double ratio() const { return abscissa / drag_floor; }
 };
 struct BoxFloor {
@@ -87,8 +91,9 @@ struct BoxFloor {
 };
 
 /// The best abscissa of each channel over `box`, with cfg's vehicle: horizontal channels by a
-/// log-spaced grid of (C1, mu, C2) refined by a compass search in log coordinates (deterministic);
-/// the vertical one in closed form (-d_z / 2 for every C_eta >= d_z^2 / (4 g) in the box).
+/// log-spaced grid of (C1, mu, C2) refined by a compass search in log coordinates (deterministic;
+/// one point of the family that reaches the floor, mu = d_i); the vertical one in closed form
+/// (-d_z / 2 for every C_eta >= d_z^2 / (4 g) in the box).
 BoxFloor best_over_box(const Config& cfg, const FloorBox& box, int grid_points = 41);
 
 }  // namespace varp::studies

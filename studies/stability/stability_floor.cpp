@@ -43,7 +43,7 @@ FloorRow floor_row(const StabilityOptions& o, const Config& base, std::size_t i)
   r.abscissa = channel_abscissae(poles);
   r.fast_x = INFINITY;
   for (const auto& p : poles.x) r.fast_x = std::min(r.fast_x, p.real());
-  const Vec3& target = c.target.list.empty() ? c.target.q : c.target.list.back();
+  const Vec3& target = c.target.final_target();
   r.estimate = linear_estimate(r.abscissa, target - c.init.q, c.sim.arrive_tol);
   r.flight = GridFlight::of(run_flight(c));
   return r;
@@ -63,7 +63,7 @@ FloorResult floor_analysis(const StabilityOptions& o, const Config& base, engine
   r.box = search_box();
   r.best = best_over_box(c, r.box);
   r.base_abscissa = channel_abscissae(hover_channel_poles(c));
-  r.delta = (c.target.list.empty() ? c.target.q : c.target.list.back()) - c.init.q;
+  r.delta = c.target.final_target() - c.init.q;
   r.flight_floor_s = flight_settling_floor_s(c);
   r.base_flight = GridFlight::of(run_flight(c));
   const std::size_t n = floor_planes().size() * static_cast<std::size_t>(o.floor_points * o.floor_points);

@@ -296,6 +296,10 @@ void validate_stability(const StabilityOptions& o, const Config& base) {
   for (const auto& v : o.variants) validate(with_variant(base, v));
   if (!(o.floor_points >= 2 && o.floor_points <= 201))
     throw ConfigError("--floor-points: must be in [2, 201], got " + std::to_string(o.floor_points));
+  if (o.has(StabilityAnalysis::floor) && !(base.vehicle.drag.minCoeff() > 0.0))
+    throw ConfigError("--analyses: floor needs vehicle.drag > 0 in every axis, got " +
+                      find_param("vehicle.drag")->get(base) +
+                      ": without drag the paper's law has no decaying slow mode at hover (see --analyses drag)");
 }
 
 std::string stability_fingerprint(const StabilityOptions& o, const Config& base) {

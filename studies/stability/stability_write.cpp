@@ -153,7 +153,7 @@ void write_channel_best(JsonWriter& j, const char* key, const ChannelBest& b, bo
   j.key("drag_floor").value(b.drag_floor);
   j.key("ratio_to_drag_floor").value(b.ratio());
   if (horizontal) {
-    j.key("fast_pair_real_part").value(b.fast);
+    j.key("fastest_real_part").value(b.fast);
     j.key("C1").value(b.C1);
     j.key("mu").value(b.mu);
     j.key("C2").value(b.C2);
@@ -179,7 +179,8 @@ std::string floor_json(const StabilityResult& r) {
   j.key("law").value("double-varp");
   j.key("model")
       .value("hover linearisation in closed form: per horizontal channel (s^2 + d s)(s^2 + mu s + C1) "
-             "+ g C2, vertical s^2 + d_z s + g C_eta, d = Gamma / M (ideal plant)");
+             "+ g C2, vertical s^2 + d_z s + g C_eta, d = Gamma / M (the ideal plant's loop; the grid's "
+             "flights fly controller.plant)");
   write_vec3(j, "drag_floor", drag_floor_rates(r.base));
   write_vec3(j, "abscissa_at_base_gains", f.base_abscissa);
   write_box(j, f.box);

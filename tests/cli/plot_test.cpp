@@ -256,5 +256,13 @@ TEST_F(plot, PlotOptimizeWritesIntoPngOutAndNotIntoTheResults) {
   EXPECT_EQ(r.out, "wrote opt/figures/history.png\n");
 }
 
+// The paper's law has a settling floor: plot_optimize.py draws each flight against it (floor.png).
+TEST_F(plot, PlotOptimizeDrawsTheSettlingFloorOfThePapersLaw) {
+  make("optimize --scenarios horizontal,vertical --sim.tf=60 --budget 3 --pareto 0 --validate 0", "opt");
+  const Result r = script("plot_optimize.py", "opt --out pngs");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(pngs_under(path("pngs")), (std::set<std::string>{"floor.png", "history.png"}));
+}
+
 }  // namespace
 }  // namespace varp

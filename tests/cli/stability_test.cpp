@@ -579,15 +579,11 @@ TEST_F(stability_command, FloorReachesTheDragFloorOverTheBoxAndItsGridRowsAreDir
   const Summary s = run_flight(c);
   EXPECT_EQ(row[g.col("status")], to_string(s.status));
   EXPECT_EQ(row[g.col("time_to_target")], s.time_to_target ? csv_number(*s.time_to_target) : "");
-  const double d = 0.1 / 0.65;
-  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();  // companion of s^4 + (d+mu)s^3 + (C1+d mu)s^2 + d C1 s + g C2
-  A(1, 0) = A(2, 1) = A(3, 2) = 1.0;
-  A(0, 3) = -9.81 * c.gains.C2;
-  A(1, 3) = -d * c.gains.C1;
-  A(2, 3) = -(c.gains.C1 + d * c.gains.mu);
-  A(3, 3) = -(d + c.gains.mu);
-  EXPECT_NEAR(std::stod(row[g.col("abscissa_x")]), Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues().real().maxCoeff(),
-              1e-12);
+  // The closed-form columns against the finite-difference hover Jacobian of the same gains: the
+  // slowest channel is the spectral abscissa (the yaw pair is faster).
+  const double slowest = std::max({std::stod(row[g.col("abscissa_x")]), std::stod(row[g.col("abscissa_y")]),
+                                   std::stod(row[g.col("abscissa_z")])});
+  EXPECT_NEAR(slowest, spectrum(hover_jacobian(c)).abscissa, 1e-6);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -660,6 +656,8 @@ TEST_F(stability_command, BadOptionsExitTwoNamingTheOptionAndLeaveNoOutput) {
   const std::vector<Bad> cases{
       {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin, floor)"},
       {"--analyses floor --floor-points 1", "--floor-points: must be in [2, 201], got 1"},
+      {"--analyses hover,floor --vehicle.drag=0.1,0,0.15",
+       "--analyses: floor needs vehicle.drag > 0 in every axis, got 0.1,0,0.15"},
       {"--analyses gains --x gains.C1=8:1:8", "--x: reversed range '8:1:8'"},
       {"--analyses gains --x gains.nope=1:8:8", "--x: unknown parameter 'gains.nope'"},
       {"--analyses gains --y controller.tau2_frame=0:1:2", "--y: 'controller.tau2_frame' is not a numeric parameter"},

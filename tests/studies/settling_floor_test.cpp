@@ -1,18 +1,18 @@
-// The settling floor of the paper's law against the finite-difference hover Jacobian: the closed
-// forms of settling_floor.hpp (the horizontal quartics and the vertical quadratic) are the paper's
-// loop written another way, so every pole they give must be an eigenvalue of the Jacobian.
+// The settling floor of the paper's law. The closed forms of settling_floor.hpp (the horizontal
+// quartics and the vertical quadratic) are the paper's loop written another way, so every pole
+// they give must be an eigenvalue of the finite-difference hover Jacobian; the floor is a
+// theorem (no positive gains pass it, a family reaches it); flights, random and optimised, settle
+// no sooner than the floor minus its margin.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <complex>
-#include <string>
-#include <vector>
-
-#include <cstdint>
 #include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
@@ -82,8 +82,7 @@ double largest_real(const auto& roots) {
 
 TEST(SettlingFloor, NoGainsInTheSearchBoxMakeAHorizontalModeFasterThanTheDragFloor) {
   // A log grid of (C1, mu, C2) over the box: the slowest horizontal mode never decays faster
-  // than -Gamma_x / (2 M); the search reaches it (to 1e-9: the best has mu = d, where both pairs
-  // sit at -d/2, and g C2 / C1 = d^2 / 4, the slow pair critically damped).
+  // than -Gamma_x / (2 M); the search reaches it (to 1e-9, with mu = d: all four roots at -d/2).
   Config c = with({});
   const FloorBox box = search_box();
   const double floor = drag_floor_rates(c).x();
@@ -102,8 +101,37 @@ TEST(SettlingFloor, NoGainsInTheSearchBoxMakeAHorizontalModeFasterThanTheDragFlo
       }
   const BoxFloor best = best_over_box(with({}), box);
   EXPECT_NEAR(best.x.ratio(), 1.0, 1e-9);
-  EXPECT_NEAR(best.x.mu, 0.1 / 0.65, 1e-6);                               // mu = d
-  EXPECT_NEAR(9.81 * best.x.C2 / best.x.C1, 0.25 * std::pow(0.1 / 0.65, 2), 1e-6);  // g C2 / C1 = d^2 / 4
+  EXPECT_NEAR(best.x.mu, 0.1 / 0.65, 1e-6);  // equality needs mu = d
+}
+
+TEST(SettlingFloor, NoPositiveGainsAtAllBeatTheDragFloor) {
+  // The theorem of settling_floor.hpp, far outside the box: 4000 gain vectors log-uniform in
+  // [1e-3, 1e3]^3 (a fixed seed), each with a slowest horizontal root at or right of -d/2.
+  std::mt19937_64 gen(7);
+  const auto unit = [&] { return static_cast<double>(gen() >> 11) * 0x1.0p-53; };
+  const auto draw = [&] { return std::pow(10.0, -3.0 + 6.0 * unit()); };
+  Config c = with({});
+  const double floor = drag_floor_rates(c).x();
+  for (int i = 0; i < 4000; ++i) {
+    c.gains.C1 = draw(), c.gains.mu = draw(), c.gains.C2 = draw();
+    ASSERT_GE(largest_real(hover_channel_poles(c).x), floor * (1.0 + 1e-9))
+        << "C1 " << c.gains.C1 << " mu " << c.gains.mu << " C2 " << c.gains.C2;
+  }
+}
+
+TEST(SettlingFloor, AWholeFamilyWithMuEqualToDReachesTheDragFloor) {
+  // With mu = d, p(w - d/2) = w^4 + a w^2 + b: every root lies on Re s = -d/2 when a > 0 and
+  // 0 < b <= a^2/4, that is C1 > d^2/2 and C1 d^2/4 - d^4/16 < g C2 <= that + (C1 - d^2/2)^2/4.
+  const double d = 0.1 / 0.65, g = 9.81;
+  for (const double C1 : {1.0, 10.0, 40.0})
+    for (const double t : {0.1, 0.5, 0.9}) {
+      Config c = with({});
+      c.gains.C1 = C1;
+      c.gains.mu = d;
+      const double lo = C1 * d * d / 4.0 - std::pow(d, 4) / 16.0, width = std::pow(C1 - d * d / 2.0, 2) / 4.0;
+      c.gains.C2 = (lo + t * width) / g;
+      for (const auto& root : hover_channel_poles(c).x) EXPECT_NEAR(root.real(), -d / 2.0, 1e-9) << C1 << " " << t;
+    }
 }
 
 TEST(SettlingFloor, WithAFastAttitudeLoopTheSlowPairIsTheDragPairClosedByGC2OverC1) {
@@ -208,6 +236,21 @@ std::vector<std::map<std::string, std::string>> csv_rows(const std::string& path
     rows.push_back(row);
   }
   return rows;
+}
+
+TEST(SettlingFloor, TheGridFlightsOfResultsSettleNoFasterThanTheFloorMinusItsMargin) {
+  // results/stability/floor_grid.csv: the horizontal flight over both gain planes; its floor is
+  // 13 ln 80 s (4 m to 5 cm at 1/13 per s).
+  const auto rows = csv_rows(std::string(VARP_SOURCE_DIR) + "/results/stability/floor_grid.csv");
+  ASSERT_GE(rows.size(), 18u);
+  int settled = 0;
+  for (const auto& row : rows) {
+    if (row.at("time_to_target").empty() || row.at("status") != "ok") continue;
+    ++settled;
+    EXPECT_GE(std::stod(row.at("time_to_target")), (1.0 - kFloorMargin) * 13.0 * std::log(80.0))
+        << row.at("plane") << " " << row.at("x") << " " << row.at("y");
+  }
+  EXPECT_GE(settled, 9);
 }
 
 TEST(SettlingFloor, TheOptimisedFlightsOfResultsSettleNoFasterThanTheirFloorMinusItsMargin) {
