@@ -6,8 +6,9 @@
 //   drag   drag_analysis: the spectral abscissa against an isotropic drag Gamma = g I, and at the
 //          configured drag, with the zero crossing bisected (drag_sweep.csv, drag_crossing.json);
 //   dt     max_dt_analysis: the largest stable step of every fixed-step scheme, by doubling then
-//          bisection (bracket_max_dt) on a pass/fail criterion against a fine reference flight
-//          (max_dt.csv);
+//          bisection (bracket_max_dt) on a pass/fail criterion against a fine reference flight,
+//          and beside it the step where the linearised one-step map at hover has spectral
+//          radius 1 (step_map.hpp) (max_dt.csv);
 //   gains  gain_map_analysis: a grid over two numeric parameters, per variant (gain_map.csv);
 //   basin  basin_analysis: a grid of initial tilt x angular speed x yaw, per variant (basin.csv);
 //   floor  floor_analysis: the drag-limited settling floor of the paper's law (settling_floor.hpp):
@@ -294,11 +295,19 @@ struct MaxDtRow {
   std::string failure_unstable;
   int trials = 0;
   std::string note;
+  // The linear prediction (step_map.hpp): the step at which the spectral radius of the scheme's
+  // one-step map linearised at hover crosses 1, the radius there (just below 1), and why there is
+  // none or why it differs from the bisected flight limit by more than kPredictionAgreement.
+  std::optional<double> predicted, predicted_rho;
+  std::string predicted_note;
   std::string to_text() const;  // the CSV row; exact
   static MaxDtRow from_text(std::string_view row);
   bool operator==(const MaxDtRow&) const = default;
 };
 std::string max_dt_header();
+
+/// Relative difference between predicted_max_dt and dt_stable above which a row says why.
+inline constexpr double kPredictionAgreement = 0.05;
 
 struct MaxDtResult {
   std::string criterion;

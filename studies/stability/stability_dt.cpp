@@ -1,13 +1,15 @@
 // The step analysis of the stability study (stability.hpp): the largest stable step of every
 // fixed-step scheme, bracketed by doubling (or halving) then bisection on a pass/fail criterion
-// against a fine reference flight.
+// against a fine reference flight, and beside it the linear prediction of step_map.hpp.
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "varp/integrators/scheme_info.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/studies/stability/stability.hpp"
+#include "varp/studies/stability/step_map.hpp"
 
 namespace varp::studies {
 
@@ -102,6 +104,29 @@ StepTrial dt_trial(const DtReference& ref, const std::string& scheme, double dt,
 
 namespace {
 
+/// Why the linear prediction and the flight limit of r differ by more than kPredictionAgreement,
+/// or "" where they agree (or one of them is missing). The bisection judges a whole flight (settled,
+/// final position within dt_tol of the reference), the prediction only the linearisation at hover.
+std::string disagreement(const MaxDtRow& r) {
+  if (!r.predicted || !r.stable || !r.unstable) return "";
+  const double rel = *r.predicted / *r.stable - 1.0;
+  if (std::fabs(rel) <= kPredictionAgreement) return "";
+  const std::string by = text_number(100.0 * rel, 3) + " % from dt_stable: ";
+  if (rel > 0.0)
+    return by + "the flight fails below the linear limit (" + r.failure_unstable +
+           "): the transient far from hover (nonlinear) or the accuracy bound dt_tol sets the flight's limit";
+  return by + "the flight passes above the linear limit: the unstable hover mode does not grow past the "
+              "criterion within sim.tf";
+}
+
+/// The prediction of `scheme` at the hover point of ref.base, searched like the bisection.
+void add_prediction(MaxDtRow& r, const StepSearch& s, const DtReference& ref) {
+  const StepPrediction p = predict_hover_max_dt(ref.base, r.scheme, s);
+  r.predicted = p.max_dt();
+  if (r.predicted) r.predicted_rho = p.rho_stable;
+  r.predicted_note = csv_text(p.note.empty() ? disagreement(r) : p.note);
+}
+
 MaxDtRow max_dt_row(const StabilityOptions& o, const DtReference& ref, const std::string& scheme) {
   MaxDtRow r;
   r.scheme = scheme;
@@ -124,6 +149,7 @@ MaxDtRow max_dt_row(const StabilityOptions& o, const DtReference& ref, const std
   if (!b.unstable) r.note = csv_text("no failure up to the cap " + format_number(s.cap) + " s");
   if (!b.stable)
     r.note = csv_text("fails at every step down to sim.dt/" + std::to_string(1 << s.max_halvings));
+  add_prediction(r, s, ref);
   return r;
 }
 

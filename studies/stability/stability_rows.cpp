@@ -125,18 +125,19 @@ DragCrossing DragCrossing::from_text(std::string_view row) {
 // ---------------------------------------------------------------------------------------------
 
 std::string max_dt_header() {
-  return "scheme,dt_stable,dt_unstable,criterion,deviation_stable,failure_unstable,trials,note";
+  return "scheme,dt_stable,dt_unstable,criterion,deviation_stable,failure_unstable,trials,note,predicted_max_dt,"
+         "predicted_rho,predicted_note";
 }
 
 std::string MaxDtRow::to_text() const {
-  if (adaptive) return text::join({scheme, kAdaptive, kAdaptive, criterion, "", "", "0", ""}, ",");
+  if (adaptive) return text::join({scheme, kAdaptive, kAdaptive, criterion, "", "", "0", "", "", "", ""}, ",");
   return text::join({scheme, num(stable), num(unstable), criterion, num(deviation_stable), failure_unstable,
-                     std::to_string(trials), note},
+                     std::to_string(trials), note, num(predicted), num(predicted_rho), predicted_note},
                     ",");
 }
 
 MaxDtRow MaxDtRow::from_text(std::string_view row) {
-  const auto f = fields(row, 8, "max_dt");
+  const auto f = fields(row, 11, "max_dt");
   MaxDtRow r;
   r.scheme = f[0];
   r.criterion = f[3];
@@ -148,6 +149,9 @@ MaxDtRow MaxDtRow::from_text(std::string_view row) {
   r.failure_unstable = f[5];
   r.trials = integer(f[6]);
   r.note = f[7];
+  r.predicted = optional_number(f[8]);
+  r.predicted_rho = optional_number(f[9]);
+  r.predicted_note = f[10];
   return r;
 }
 

@@ -282,8 +282,12 @@ std::string max_dt_line(const MaxDtRow& row) {
   const auto cell = [&](const std::optional<double>& x) {
     return row.adaptive ? std::string("n/a (adaptive)") : x ? format_number(*x) : std::string();
   };
-  return "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "]" +
-         (row.adaptive ? "" : " s");
+  if (row.adaptive) return "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "]";
+  const std::string predicted = row.predicted ? format_number(*row.predicted) + " s" : "none";
+  std::string s = "max dt " + row.scheme + ": [" + cell(row.stable) + ", " + cell(row.unstable) + "] s, predicted " +
+                  predicted;
+  if (!row.predicted_note.empty()) s += " (" + row.predicted_note + ")";
+  return s;
 }
 
 std::string floor_line(const FloorResult& f) {

@@ -649,6 +649,32 @@ TEST_F(stability_command, StepBracketsAreTightAndTheirEndsPassAndFailTheCriterio
   EXPECT_NEAR(std::stod(m.rows[0][1]), 0.125, 0.02);
 }
 
+TEST_F(stability_command, EachFixedSchemesPredictedStepSitsBesideItsBracketAndInTheSummary) {
+  const Result r = run("--out run --analyses dt --schemes lie-euler,rkmk45 --dt-tol 0.05");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv m = read_csv(dir_ / "run/max_dt.csv");
+  ASSERT_EQ(m.header.size(), 11u);
+  EXPECT_EQ(m.header[8], "predicted_max_dt");
+  EXPECT_EQ(m.header[9], "predicted_rho");
+  EXPECT_EQ(m.header[10], "predicted_note");
+  ASSERT_EQ(m.rows.size(), 2u);
+  const auto& le = m.rows[0];
+  // Lie-Euler's step map at hover is I + hA: the attitude pair -mu/2 +- i sqrt(C1 - mu^2/4)
+  // leaves the unit disc at h = mu / C1 = 0.125 s (default gains), unless another mode of A
+  // leaves it earlier; the bisection found its flight limit within 5 % of it.
+  const double predicted = std::stod(le[8]);
+  EXPECT_LE(predicted, 0.125 * (1 + 1e-3));
+  EXPECT_NEAR(predicted / std::stod(le[1]), 1.0, 0.05);
+  const double rho = std::stod(le[9]);
+  EXPECT_LT(rho, 1.0);
+  EXPECT_GT(rho, 0.99);  // bisected to dt-rel: the radius just below the crossing
+  EXPECT_EQ(le[10], "");  // they agree: no explanation needed
+  EXPECT_NE(r.out.find("max dt lie-euler: [" + le[1] + ", " + le[2] + "] s, predicted " + le[8] + " s"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(m.rows[1][8], "");  // adaptive: no step limit to predict
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input
 // ---------------------------------------------------------------------------------------------

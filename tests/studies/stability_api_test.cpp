@@ -261,6 +261,14 @@ TEST(stability_rows, MaxDtRowsRoundTripExactlyWithMissingEnds) {
   r.deviation_stable = 0.0315554257830683;
   r.failure_unstable = "not settled (final distance 0.075 m)";
   r.trials = 9;
+  r.predicted = 0.12499999999999999;
+  r.predicted_rho = 0.9998749843730469;
+  r.predicted_note = "12.3 % from dt_stable: the flight fails below the linear limit";
+  expect_round_trip(r);
+  EXPECT_EQ(field_count(r.to_text()), field_count(max_dt_header()));
+  r.predicted.reset();
+  r.predicted_rho.reset();
+  r.predicted_note = "spectral radius < 1 up to the cap 2 s: no linear limit in that range";
   expect_round_trip(r);
   r.unstable.reset();
   r.failure_unstable.clear();
