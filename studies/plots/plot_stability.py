@@ -11,7 +11,7 @@
         hover.json                              -> hover_eigenvalues.png: the hover eigenvalues in
             the complex plane (1/s), per variant;
         max_dt.csv                              -> max_dt.png: the largest stable step per scheme (s)
-            with the bracket's unstable end;
+            with the bracket's unstable end and, if the file has it, the predicted_max_dt marker;
         gain_map.csv                            -> gain_map.png: time to target (s) over the two
             swept parameters, per variant; cells that do not settle marked by their outcome;
         basin.csv                               -> basin.png: time to target (s) over initial tilt
@@ -22,6 +22,7 @@
       A directory with none of these files is an error.
 """
 
+import csv
 import math
 import os
 import sys
@@ -199,7 +200,12 @@ def _is_number(text):
 # -- largest stable step --------------------------------------------------------------------------
 def plot_max_dt(d, out_dir, sub):
     path = os.path.join(d, "max_dt.csv")
-    tab = pc.load_csv(path, [], text=["scheme", "dt_stable", "dt_unstable"])
+    cols = ["scheme", "dt_stable", "dt_unstable"]
+    tab = pc.load_csv(path, [], text=cols)
+    # The linear prediction (predicted_max_dt) is marked where the file has it (older files do not).
+    with open(path, newline="") as f:
+        if "predicted_max_dt" in [h.strip() for h in next(csv.reader(f), [])]:
+            tab = pc.load_csv(path, [], text=cols + ["predicted_max_dt"])
     # Schemes without a number (adaptive: "n/a (adaptive)") have no step limit: listed in the title.
     skipped = [sc for sc, v in zip(tab["scheme"], tab["dt_stable"]) if not _is_number(v)]
     keep = [i for i, v in enumerate(tab["dt_stable"]) if _is_number(v)]
@@ -227,9 +233,15 @@ def plot_max_dt(d, out_dir, sub):
     uo = np.isfinite(un) & (un > 0)
     ax.plot(un[uo], y[uo], marker="|", ms=16, mew=2.2, color="#c44e52", linestyle="none",
             label="smallest unstable step (bracket end)")
+    pr = num(tab.get("predicted_max_dt", [""] * n))
+    po = np.isfinite(pr) & (pr > 0)
+    if np.any(po):
+        ax.plot(pr[po], y[po], marker="D", ms=8, mew=1.8, mfc="none", color="#55a868", linestyle="none",
+                label="predicted: spectral radius of the step map at hover = 1")
     ax.set_xscale("log")
     if np.any(ok):
-        ax.set_xlim(0.5 * np.nanmin(st[ok]), 3.0 * np.nanmax(np.concatenate([st[ok], un[uo]])))
+        ax.set_xlim(0.5 * np.nanmin(np.concatenate([st[ok], pr[po]])),
+                    3.0 * np.nanmax(np.concatenate([st[ok], un[uo], pr[po]])))
     for i in range(n):
         if ok[i]:
             ax.text(st[i] * 1.04, y[i], "%.3g s" % st[i], va="center", fontsize=9)
@@ -240,7 +252,7 @@ def plot_max_dt(d, out_dir, sub):
     ax.set_yticklabels(tab["scheme"])
     ax.invert_yaxis()
     ax.set_xlabel("step dt (s, log scale)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.75 / (hgt - 2.6)), ncol=2, frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.75 / (hgt - 2.6)), ncol=3, frameon=False)
     note = ("\nnot shown (no fixed step): " + ", ".join(skipped)) if skipped else ""
     ax.set_title("Largest stable fixed step per scheme (bisected; criterion in max_dt.csv)\n" + sub + note,
                  fontsize=10)
