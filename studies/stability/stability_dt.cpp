@@ -105,10 +105,11 @@ StepTrial dt_trial(const DtReference& ref, const std::string& scheme, double dt,
 namespace {
 
 /// Why the linear prediction and the flight limit of r differ by more than kPredictionAgreement,
-/// or "" where they agree (or one of them is missing). The bisection judges a whole flight (settled,
-/// final position within dt_tol of the reference), the prediction only the linearisation at hover.
+/// or "" where they agree (or one of them is missing; a flight limit at the cap counts as one). The
+/// bisection judges a whole flight (settled, final position within dt_tol of the reference), the
+/// prediction only the linearisation at hover.
 std::string disagreement(const MaxDtRow& r) {
-  if (!r.predicted || !r.stable || !r.unstable) return "";
+  if (!r.predicted || !r.stable) return "";
   const double rel = *r.predicted / *r.stable - 1.0;
   if (std::fabs(rel) <= kPredictionAgreement) return "";
   const std::string by = text_number(100.0 * rel, 3) + " % from dt_stable: ";
