@@ -1,4 +1,4 @@
-// The objective and the constraints of `varp optimize` (README "Optimisation").
+// The objective and the constraints of `varp optimize` (docs/studies/optimize.md).
 //
 // Per flight i:
 //   T_i = time_to_target                          settled on the final target (met_target)

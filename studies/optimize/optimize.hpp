@@ -1,6 +1,6 @@
 // `varp optimize`: NLopt searches controller parameters (by default the gains of controller.law)
 // for the least w_t T + w_e E over a scenario set, under the rotor-speed limits, as a reproducible
-// computation (README "Optimisation").
+// computation (docs/studies/optimize.md).
 //
 // The pieces, one file each: variables.hpp (the decision variables and their unit-cube mapping),
 // objective.hpp (per-flight objective, aggregate() to an Evaluation with its constraints),

@@ -35,7 +35,7 @@ struct Variable {
 };
 
 /// The default bounds of parameter `spec` with start value x0: its registry row's search bounds
-/// (ParamSpec::search_bounds: the gains of the VARP laws, README "Optimisation"), [x0 / 10, 10 x0]
+/// (ParamSpec::search_bounds: the gains of the VARP laws, docs/studies/optimize.md), [x0 / 10, 10 x0]
 /// for another parameter with a positive start, none otherwise.
 std::optional<std::pair<double, double>> default_bounds(const ParamSpec& spec, double x0);
 

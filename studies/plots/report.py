@@ -273,9 +273,11 @@ def section_stability(out, lines):
         lines += ["### Largest stable step", "",
                   "Per scheme, default gains, horizontal scenario (criterion in "
                   f"{link(out, 'stability/max_dt.csv', 'max_dt.csv')}):", "",
-                  "| scheme | stable dt (s) | unstable dt (s) |", "|---|---|---|"]
+                  "| scheme | stable dt (s) | unstable dt (s) | predicted dt (s): one-step map at hover |",
+                  "|---|---|---|---|"]
         for r in rows:
-            lines.append(f"| {r['scheme']} | {g(r['dt_stable'])} | {g(r['dt_unstable'])} |")
+            lines.append(f"| {r['scheme']} | {g(r['dt_stable'])} | {g(r['dt_unstable'])} | "
+                         f"{g(r.get('predicted_max_dt'))} |")
             if r["scheme"] == "lie-euler":
                 lie_dt = fnum(r["dt_stable"])
         lines.append("")
