@@ -1,26 +1,30 @@
 #include "varp/studies/stability/settling_floor.hpp"
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
+#include "varp/sim/linearize.hpp"
 #include "varp/sim/parameters.hpp"
 
 namespace varp::studies {
 
 namespace {
 
-/// The roots of the monic polynomial s^n + c[n-1] s^(n-1) + ... + c[0] (companion matrix).
+/// The roots of the monic polynomial s^n + c[n-1] s^(n-1) + ... + c[0]: the eigenvalues of its
+/// companion matrix, by spectrum() (the one compiled copy of the dynamic-size eigen solver: a
+/// fixed-size EigenSolver here would cost this file a minute of compilation per size).
 template <int N>
 std::array<std::complex<double>, N> monic_roots(const std::array<double, N>& c) {
-  Eigen::Matrix<double, N, N> A = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
   for (int i = 1; i < N; ++i) A(i, i - 1) = 1.0;
   for (int i = 0; i < N; ++i) A(i, N - 1) = -c[static_cast<std::size_t>(i)];
-  const Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(A, false);
+  const std::vector<std::complex<double>> l = spectrum(A).eigenvalues;
   std::array<std::complex<double>, N> r;
-  for (int i = 0; i < N; ++i) r[static_cast<std::size_t>(i)] = es.eigenvalues()(i);
+  std::copy(l.begin(), l.end(), r.begin());
   return r;
 }
 
