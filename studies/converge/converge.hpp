@@ -154,7 +154,8 @@ struct ConvergeResult {
 /// Refuse what run_converge would refuse, before any computation: an unknown problem (--problem),
 /// a rigid body without Jx == Jy, a problem that starts at an undisturbed equilibrium (with the
 /// options that move it off), unknown schemes (--schemes), steps or tolerances that are not
-/// positive (--dts, --tols), empty lists, a step above sim.tf, --repeats < 1. Throws ConfigError naming the
+/// positive (--dts, --tols), empty lists, a step above sim.tf, --repeats < 1, a sampled controller
+/// on the flight problem (--controller.rate: the study is of the continuous loop). Throws ConfigError naming the
 /// option. cfg: validated by the caller.
 void check_converge(const ConvergeOptions& o, const Config& cfg);
 

@@ -112,6 +112,13 @@ bool observe_orthogonality(void* user, double /*t*/, const Mat3& R, const double
 
 /// The configured closed loop (make_system): its field, events and targets decide the equilibrium.
 Problem flight_problem(const Config& cfg) {
+  // The levels of --dts reach steps above 1 / rate, which a sampled controller would cut at its
+  // samples (the step measured would not be the one taken): the problem is the continuous law's.
+  if (cfg.controller.rate > 0.0)
+    throw ConfigError("--controller.rate: --problem flight measures the schemes on the continuous closed loop "
+                      "(a sampled controller cuts every step longer than 1 / rate at its samples, so the steps "
+                      "of --dts would not be those taken), got " +
+                      format_number(cfg.controller.rate) + " Hz; leave out --controller.rate");
   const std::shared_ptr<const System> sys = make_system(cfg);
   const DynamicState x0 = sys->initial_state();
   Problem P;

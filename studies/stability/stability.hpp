@@ -156,8 +156,9 @@ double effective_rate_dt(const StabilityOptions& o, const Config& base);
 
 /// Refuse options that run_stability cannot use, with a ConfigError naming the option
 /// (--fd-step, --drag-sweep, --dt-tol, --dt-cap, --dt-rel, --x, --y, --variants, ...): ranges,
-/// distinct grid axes, a grid value or variant that makes base invalid. base is validated by the
-/// caller.
+/// distinct grid axes, a grid value or variant that makes base invalid; a sampled base
+/// (--controller.rate) for the step analysis, sensor noise or wind (--sensor.*, --wind.*) for the
+/// control-period analysis. base is validated by the caller.
 void validate_stability(const StabilityOptions& o, const Config& base);
 
 /// Everything that changes the results of run_stability (for Context::begin).

@@ -267,6 +267,14 @@ void check_dt(const StabilityOptions& o, const Config& base) {
     if (std::find(all.begin(), all.end(), o.ref_scheme) == all.end())
       throw std::runtime_error("the reference scheme " + o.ref_scheme + " is not available");
     if (o.ref_divisor < 1) throw std::runtime_error("the reference step divisor must be at least 1");
+    // The steps tried reach sim.dt > 1 / rate, where a fixed-step scheme would cut every step at the
+    // samples, and the prediction is the continuous loop's: the analysis is of the continuous law.
+    if (base.controller.rate > 0.0)
+      throw ConfigError("--controller.rate: the step analysis (--analyses dt) varies sim.dt of the continuous "
+                        "law (a sampled controller caps sim.dt at 1 / rate and changes the loop), got " +
+                        format_number(base.controller.rate) +
+                        " Hz; leave out --controller.rate (the control period has its own analysis, "
+                        "--analyses rate)");
   }
   if (!(o.dt_rel > 0.0 && o.dt_rel <= 1.0))
     throw ConfigError("--dt-rel: must be in (0, 1], got " + format_number(o.dt_rel));
@@ -280,6 +288,22 @@ void check_rate(const StabilityOptions& o, const Config& base) {
   if (!(o.rate_dt >= 0.0) || !std::isfinite(o.rate_dt))
     throw ConfigError("--rate-dt: must be 0 (sim.dt) or positive, got " + format_number(o.rate_dt));
   if (!o.has(StabilityAnalysis::rate)) return;
+  // The prediction linearises a noiseless loop in still air at hover, and noise or gusts would keep
+  // the flights' envelopes from decaying: refused rather than flown.
+  const SensorOptions& n = base.sensor;
+  const WindOptions& w = base.wind;
+  const char* offending = n.position_sigma > 0.0                  ? "sensor.position_sigma"
+                          : n.velocity_sigma > 0.0                ? "sensor.velocity_sigma"
+                          : n.attitude_sigma > 0.0                ? "sensor.attitude_sigma"
+                          : n.rate_sigma > 0.0                    ? "sensor.rate_sigma"
+                          : w.mean != Vec3::Zero()                ? "wind.mean"
+                          : w.turbulence != Turbulence::none      ? "wind.turbulence"
+                                                                  : nullptr;
+  if (offending)
+    throw ConfigError("--" + std::string(offending) + ": " + find_param(offending)->get(base) +
+                      ": the control-period analysis (--analyses rate) flies noiseless flights in still air, "
+                      "as its prediction (the linearisation at hover) has neither sensor noise nor wind; leave "
+                      "out --sensor.* and --wind.*");
   const double cap = effective_rate_cap(o, base);
   if (!(cap >= base.sim.dt) || cap > base.sim.tf)
     throw ConfigError("--rate-cap: the cap " + format_number(cap) + " s must lie in [sim.dt, sim.tf] = [" +

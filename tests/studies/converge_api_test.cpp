@@ -271,6 +271,16 @@ TEST(CheckConverge, RefusesWhatMeasuresNothingNamingTheOption) {
   o = ConvergeOptions{};
   o.dts = {4.0};
   EXPECT_EQ(message(o, moving), "--dts: step 4 exceeds the final time 3");
+  // The levels of --dts are steps of the continuous loop: a sampled controller would cut the
+  // longer ones at its samples.
+  o = ConvergeOptions{};
+  Config sampled = moving;
+  sampled.controller.rate = 100.0;
+  const std::string rate = message(o, sampled);
+  EXPECT_EQ(rate.rfind("--controller.rate: --problem flight measures the schemes on the continuous closed loop", 0),
+            0u)
+      << rate;
+  EXPECT_NE(rate.find("got 100 Hz"), std::string::npos) << rate;
   o = ConvergeOptions{};
   o.problem = "pendulum";
   EXPECT_EQ(message(o, moving), "--problem: unknown problem 'pendulum' (valid: flight, rigid-body, so3-varp)");

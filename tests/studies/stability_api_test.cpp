@@ -485,6 +485,52 @@ TEST(validate_stability, RefusesBadOptionsNamingTheOption) {
   EXPECT_EQ(refusal(o, base), "");
 }
 
+// The control-period analysis flies noiseless flights in still air, as its prediction (the
+// linearisation at hover) has neither: sensor noise or wind in the base is refused by name.
+TEST(validate_stability, TheControlPeriodAnalysisRefusesSensorNoiseAndWindNamingTheOption) {
+  StabilityOptions o;
+  o.analyses = {StabilityAnalysis::rate};
+  Config base = horizontal();
+  base.controller.rate = 50.0;  // sensor noise needs a sampled base to be valid at all
+  EXPECT_EQ(refusal(o, base), "");
+  Config c = base;
+  c.sensor.position_sigma = 0.01;
+  EXPECT_EQ(refusal(o, c).rfind("--sensor.position_sigma: 0.01: the control-period analysis (--analyses rate) "
+                                "flies noiseless flights in still air",
+                                0),
+            0u)
+      << refusal(o, c);
+  c = base;
+  c.sensor.rate_sigma = 0.1;
+  EXPECT_EQ(refusal(o, c).rfind("--sensor.rate_sigma: 0.1: ", 0), 0u) << refusal(o, c);
+  c = base;
+  c.wind.mean = Vec3(1.0, 0.0, 0.0);
+  EXPECT_EQ(refusal(o, c).rfind("--wind.mean: 1,0,0: ", 0), 0u) << refusal(o, c);
+  c = base;
+  c.wind.turbulence = Turbulence::light;
+  EXPECT_EQ(refusal(o, c).rfind("--wind.turbulence: light: ", 0), 0u) << refusal(o, c);
+  o.analyses = {StabilityAnalysis::hover};  // only where the rate analysis runs
+  EXPECT_EQ(refusal(o, c), "");
+}
+
+// The step analysis doubles sim.dt past 1 / rate and predicts from the continuous loop: a sampled
+// base is refused by name; the control-period analysis takes one (it sets the rate itself).
+TEST(validate_stability, TheStepAnalysisRefusesASampledBaseNamingControllerRate) {
+  StabilityOptions o;
+  o.analyses = {StabilityAnalysis::dt};
+  Config base = horizontal();
+  EXPECT_EQ(refusal(o, base), "");
+  base.controller.rate = 50.0;
+  EXPECT_EQ(refusal(o, base).rfind("--controller.rate: the step analysis (--analyses dt) varies sim.dt of the "
+                                   "continuous law",
+                                   0),
+            0u)
+      << refusal(o, base);
+  EXPECT_NE(refusal(o, base).find("got 50 Hz"), std::string::npos) << refusal(o, base);
+  o.analyses = {StabilityAnalysis::rate};
+  EXPECT_EQ(refusal(o, base), "");
+}
+
 TEST(controller_variants, EachIsARegisteredLawUnderItsOwnNameWithThePapersLawFirstByDefault) {
   std::vector<std::string> names;
   for (const auto& v : controller_variants()) {
