@@ -405,6 +405,10 @@ struct Within {
 };
 constexpr Within within(double lo, double hi, const char* shown) { return Within{lo, hi, shown}; }
 
+/// The lowest wind.speed_floor (m/s): below it the time scales L / V of calm air run to hours
+/// (L_u = 67 m at 1 cm/s is 1.9 h), a realisation that hardly changes within a flight.
+constexpr double kMinSpeedFloor = 0.01;
+
 /// A name of a registry (laws, plants, integrators), read when the check runs (laws may be
 /// registered at run time).
 struct OneOf {
@@ -666,7 +670,8 @@ std::vector<ParamSpec> build_table() {
                "height of the Dryden scales, in [3.048, 304.8] (10 to 1000 ft) (m)",
                within(10.0 * kFoot, 1000.0 * kFoot, "[3.048, 304.8]")),
       VARP_NUM("wind.speed_floor", wind.speed_floor,
-               "turbulence passes at V = max(|wind.mean|, this): time scales L / V (m/s)", positive),
+               "turbulence passes at V = max(|wind.mean|, this): time scales L / V, at least 0.01 (m/s)",
+               within(kMinSpeedFloor, std::numeric_limits<double>::infinity(), "[0.01, inf)")),
       VARP_NUM("wind.grid_dt", wind.grid_dt, "time step of the precomputed turbulence realisation (s)",
                positive),
       // [sim]
@@ -829,7 +834,7 @@ void step_count_fits(const Config& c) {
 }
 
 /// The most commands a delay may keep in flight (delay * rate): the hold's queue is sized by it.
-constexpr double kMaxDelaySamples = 1e5;
+constexpr double kMaxDelaySamples = 1e4;
 
 /// A delay needs a sampled controller, and its queue must stay small.
 void delay_needs_rate(const Config& c) {
@@ -887,6 +892,21 @@ void wind_grid_fits(const Config& c) {
                     "; lengthen --wind.grid_dt or shorten --sim.tf");
 }
 
+/// The grid of the realisation resolves the shortest time scale of the turbulence it samples:
+/// wind.grid_dt <= T_min / 10, T_min = min(L_u, L_v, L_w) / V (docs/wind.md).
+void wind_grid_resolves(const Config& c) {
+  const WindOptions& w = c.wind;
+  if (w.turbulence == Turbulence::none) return;
+  const double L = dryden_low_altitude(w.turbulence, w.altitude).length.minCoeff(), V = w.advection_speed();
+  const double T_min = L / V;
+  if (w.grid_dt <= T_min / 10.0) return;
+  throw ConfigError("--wind.grid_dt: " + format_number(w.grid_dt) +
+                    " s does not resolve the shortest turbulence time scale T_min = min(L_u, L_v, L_w) / V = " +
+                    text_number(L, 4) + " m / " + text_number(V, 4) + " m/s = " + text_number(T_min, 4) +
+                    " s (V = max(|wind.mean|, wind.speed_floor), L at wind.altitude = " + format_number(w.altitude) +
+                    " m); use at most T_min / 10 = " + text_number(T_min / 10.0, 4) + " s");
+}
+
 }  // namespace
 
 const std::vector<CrossCheck>& cross_checks() {
@@ -901,7 +921,7 @@ const std::vector<CrossCheck>& cross_checks() {
       {"sim.dt_min <= sim.dt_max", {"sim.dt_min", "sim.dt_max"}, step_limits_ordered},
       {"at most 1e12 steps of sim.dt (sim.dt_max for adaptive schemes) in sim.tf",
        {"sim.tf", "sim.dt", "sim.dt_max", "sim.integrator"}, step_count_fits},
-      {"controller.delay needs controller.rate > 0, at most 1e5 periods",
+      {"controller.delay needs controller.rate > 0, at most 1e4 periods",
        {"controller.delay", "controller.rate"}, delay_needs_rate},
       {"sensor noise needs controller.rate > 0",
        {"sensor.position_sigma", "sensor.velocity_sigma", "sensor.attitude_sigma", "sensor.rate_sigma",
@@ -911,6 +931,8 @@ const std::vector<CrossCheck>& cross_checks() {
        {"controller.rate", "sim.dt", "sim.integrator", "sim.tf"}, rate_fits_step},
       {"at most 1e7 turbulence samples of wind.grid_dt in sim.tf + 1 s",
        {"wind.grid_dt", "sim.tf", "wind.turbulence"}, wind_grid_fits},
+      {"wind.grid_dt <= min(L_u, L_v, L_w) / V / 10 with turbulence",
+       {"wind.grid_dt", "wind.turbulence", "wind.altitude", "wind.mean", "wind.speed_floor"}, wind_grid_resolves},
   };
   return checks;
 }

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,42 @@ TEST(CommandSampler, TheCommandActingAtTIsTheOneSampledAtTheLastInstantBeforeTMi
       EXPECT_EQ(held.size(), 31u) << "delay " << delay << ": on the grid, no events but the sampling instants";
     }
   }
+}
+
+/// The message of the std::logic_error that f throws ("" if it throws none).
+template <class F>
+std::string logic_error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::logic_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Every sampling and application instant is an event the integrator must stop on: a step that
+// passes one would take the sample late (or skip it), so the sampler refuses it, and does not
+// take the sample.
+TEST(CommandSampler, AnUpdatePastAnInstantThrowsNamingTheInstantAndTheStep) {
+  CommandSampler<int> s(10.0, 0.0);  // T = 0.1 s
+  s.prime(0.0, 0);
+  int samples = 0;
+  const auto sample = [&] { return ++samples; };
+  EXPECT_TRUE(s.update(0.1, sample));  // on the instant: taken and applied
+  EXPECT_EQ(s.held(), 1);
+  const std::string late = logic_error_of([&] { s.update(0.25, sample); });
+  EXPECT_NE(late.find("the step from t = 0.1 s to t = 0.25 s"), std::string::npos) << late;
+  EXPECT_NE(late.find("passed the sampling instant t_k = k T = 0.2 s"), std::string::npos) << late;
+  EXPECT_EQ(samples, 1) << "no late sample";
+
+  CommandSampler<int> d(2.0, 0.25);  // the sample of 0.5 s acts at 0.75 s
+  d.prime(0.0, 0);
+  EXPECT_FALSE(d.update(0.5, sample));
+  const std::string applied = logic_error_of([&] { d.update(0.875, sample); });
+  EXPECT_NE(applied.find("passed the application instant t_k + delay = 0.75 s"), std::string::npos) << applied;
+  EXPECT_EQ(d.held(), 0) << "the command is not applied late";
+  EXPECT_EQ(logic_error_of([&] { d.update(0.75, sample); }), "");  // on it: applied
+  EXPECT_EQ(d.held(), 2);
 }
 
 TEST(CommandSampler, IsInactiveWithoutARateAndHasNoEvent) {

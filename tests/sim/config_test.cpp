@@ -599,6 +599,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "--controller.rate"},
         Invalid{{{"controller.rate", "100"}, {"controller.delay", "2000"}}, "--controller.delay: 2000 s is",
                 "commands in flight"},
+        // The queue holds delay * rate commands: at most 1e4 (100 s at 100 Hz).
+        Invalid{{{"controller.rate", "100"}, {"controller.delay", "150"}},
+                "--controller.delay: 150 s is 1.5e+04 sampling periods at --controller.rate = 100 Hz",
+                "more than 1e+04 commands in flight"},
         Invalid{{{"sensor.position_sigma", "0.01"}}, "--sensor.position_sigma: sensor noise acts on the samples",
                 "--controller.rate"},
         Invalid{{{"sensor.rate_sigma", "0.1"}}, "--sensor.rate_sigma: sensor noise acts on the samples"},
@@ -613,8 +617,21 @@ INSTANTIATE_TEST_SUITE_P(
         // The low-altitude Dryden model holds from 10 to 1000 ft.
         Invalid{{{"wind.altitude", "3"}}, "--wind.altitude: must be in [3.048, 304.8], got 3"},
         Invalid{{{"wind.altitude", "400"}}, "--wind.altitude: must be in [3.048, 304.8], got 400"},
-        Invalid{{{"wind.speed_floor", "0"}}, "--wind.speed_floor: must be positive"},
+        Invalid{{{"wind.speed_floor", "0"}}, "--wind.speed_floor: must be in [0.01, inf), got 0"},
+        // Below 1 cm/s the time scales L / V of calm air run to hours.
+        Invalid{{{"wind.speed_floor", "0.005"}}, "--wind.speed_floor: must be in [0.01, inf), got 0.005"},
         Invalid{{{"wind.grid_dt", "-0.01"}}, "--wind.grid_dt: must be positive"},
+        // The grid resolves the shortest time scale: L_w = wind.altitude = 10 m at V = 1 m/s is
+        // 10 s, a grid of at most 1 s; a mean wind of 20 m/s shortens it to 0.5 s, 0.05 s.
+        Invalid{{{"wind.turbulence", "light"}, {"wind.grid_dt", "1.5"}},
+                "--wind.grid_dt: 1.5 s does not resolve the shortest turbulence time scale T_min = "
+                "min(L_u, L_v, L_w) / V = 10 m / 1 m/s = 10 s",
+                "use at most T_min / 10 = 1 s"},
+        Invalid{{{"wind.turbulence", "severe"}, {"wind.mean", "20,0,0"}, {"wind.grid_dt", "0.06"}},
+                "--wind.grid_dt: 0.06 s does not resolve", "= 10 m / 20 m/s = 0.5 s"},
+        Invalid{{{"wind.turbulence", "moderate"}, {"wind.speed_floor", "0.01"}, {"wind.altitude", "3.048"},
+                 {"wind.grid_dt", "0.04"}, {"wind.mean", "0,0,100"}},
+                "--wind.grid_dt: 0.04 s does not resolve", "use at most T_min / 10 = 0.003048 s"},
         Invalid{{{"wind.turbulence", "severe"}, {"sim.tf", "1e6"}, {"wind.grid_dt", "0.01"}},
                 "--wind.grid_dt, --sim.tf: the turbulence realisation would hold", "1e+08 samples"}),
     [](const auto& tp) { return test_name(tp.param, tp.index); });
@@ -732,12 +749,14 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& c
       {"sim.dt_min <= sim.dt_max", {{"sim.dt_min", "1"}, {"sim.dt_max", "0.5"}}},
       {"at most 1e12 steps of sim.dt (sim.dt_max for adaptive schemes) in sim.tf",
        {{"sim.tf", "1e13"}, {"sim.dt", "1"}}},
-      {"controller.delay needs controller.rate > 0, at most 1e5 periods", {{"controller.delay", "0.02"}}},
+      {"controller.delay needs controller.rate > 0, at most 1e4 periods", {{"controller.delay", "0.02"}}},
       {"sensor noise needs controller.rate > 0", {{"sensor.velocity_sigma", "0.1"}}},
       {"controller.rate <= 1 / sim.dt for fixed-step schemes; at most 1e12 samples in sim.tf",
        {{"controller.rate", "1000"}}},
       {"at most 1e7 turbulence samples of wind.grid_dt in sim.tf + 1 s",
        {{"wind.turbulence", "light"}, {"sim.tf", "1e6"}, {"wind.grid_dt", "0.01"}}},
+      {"wind.grid_dt <= min(L_u, L_v, L_w) / V / 10 with turbulence",
+       {{"wind.turbulence", "light"}, {"wind.grid_dt", "2"}}},
   };
   return m;
 }

@@ -7,7 +7,9 @@
 // hold); an application instant within round-off of a sampling instant is that instant. Before the first application (t < delay) the command of the first sample acts: the
 // controller is taken to have run at rest before the flight began. Both kinds of instant are
 // events (next_event): every integrator steps onto them exactly, so a field evaluation never mixes
-// two held commands within a step.
+// two held commands within a step. A step that passes one (update at a t beyond a pending
+// instant) breaks that contract: update throws std::logic_error naming the instant and the step,
+// rather than take the sample late or skip it.
 //
 // What a loop holds (Value) is its own business (the law's command and the held vector); the
 // sampler decides when a new one is computed and when it acts. The commands in flight wait in a
@@ -15,10 +17,12 @@
 // one more allows for the rounding of t_k + delay): nothing allocates during a flight.
 #pragma once
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace varp {
@@ -47,6 +51,7 @@ class CommandSampler {
     primed_ = true;
     head_ = count_ = 0;
     next_k_ = first_after(t0);
+    t_last_ = t0;
   }
 
   /// The next sampling or application instant strictly after t (+inf when inactive).
@@ -63,15 +68,20 @@ class CommandSampler {
   /// At an accepted state at time t: apply the commands whose time has come; if t is a sampling
   /// instant, take the sample (compute() returns the new command) and queue it for t_k + delay
   /// (applied at once when the delay is 0). True when a command was applied (the field changed).
+  /// Throws std::logic_error when the step that ended at t passed a sampling or application
+  /// instant (the integrator did not stop on next_event).
   template <class Compute>
   bool update(double t, Compute&& compute) {
     if (!primed_) return false;
+    if (instant(next_k_) < t) passed("sampling instant t_k = k T", instant(next_k_), t);
+    if (count_ > 0 && ring_[head_].at < t) passed("application instant t_k + delay", ring_[head_].at, t);
     bool changed = apply_due(t);
     if (instant(next_k_) <= t) {
       push(application_time(instant(next_k_)), compute());
       next_k_ = first_after(t);
       changed = apply_due(t) || changed;
     }
+    t_last_ = t;
     return changed;
   }
 
@@ -102,6 +112,17 @@ class CommandSampler {
     return std::fabs(at - near) <= 8.0 * std::numeric_limits<double>::epsilon() * at ? near : at;
   }
 
+  [[noreturn]] void passed(const char* what, double instant_s, double t) const {
+    const auto num = [](double x) {  // the shortest text that reads back as x
+      char buf[32];
+      return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+    };
+    throw std::logic_error("CommandSampler: the step from t = " + num(t_last_) + " s to t = " + num(t) +
+                           " s (h = " + num(t - t_last_) + " s) passed the " + what + " = " + num(instant_s) +
+                           " s (T = " + num(period_) + " s, delay = " + num(delay_) +
+                           " s): an integrator must step onto every event of next_event");
+  }
+
   void push(double at, const Value& v) {
     if (count_ == ring_.size())  // cannot happen with the capacity above; refuse rather than drop
       throw std::logic_error("CommandSampler: more commands in flight than the delay allows");
@@ -128,6 +149,7 @@ class CommandSampler {
   std::vector<Pending> ring_;
   std::size_t head_ = 0, count_ = 0;
   std::uint64_t next_k_ = 0;  // index of the next sampling instant
+  double t_last_ = 0.0;       // the last accepted time (prime, update): where the step began
   bool primed_ = false;
   Value held_{};
 };
