@@ -39,7 +39,7 @@
 //
 // Sampled-data control (controller.rate > 0; set_sampling): the command is computed at the
 // sampling instants from the state the controller sees (sensor_noise.hpp) and held between them
-// (command_sampler.hpp: zero-order hold, delay). The held vector u is
+// (sampled_controller.hpp, command_sampler.hpp: zero-order hold, delay). The held vector u is
 //   ideal:  [f, tau, zdot]   (collective thrust N, body torque N m of eq. 69 with h = hdot = 0,
 //                             the law's reference-state rates), kHeld = 4 + K;
 //   rotors: [w_cmd, zdot]    (the commanded, clipped rotor speeds rad/s), kHeld = 4 + K;
@@ -59,8 +59,8 @@
 #include "varp/control/law.hpp"
 #include "varp/control/double_varp.hpp"
 #include "varp/loops/command_memo.hpp"
-#include "varp/loops/command_sampler.hpp"
 #include "varp/loops/loop_outputs.hpp"
+#include "varp/loops/sampled_controller.hpp"
 #include "varp/loops/sensor_noise.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/model/disturbance.hpp"
@@ -103,7 +103,7 @@ struct IdealLoop {
   };
 
   void operator()(const state_type& s, double t, deriv_type& d) const {
-    if (sampler_.active()) return held_field(s, t, held(s, t).u, d);
+    if (sampled_.active()) return held_field(s, t, held(s, t).u, d);
     const Vec3 Wb = s.x.template segment<3>(0), vv = s.x.template segment<3>(6);
     const Command& cmd = command(s, t);
     const LawCommand& c = cmd.c;
@@ -115,11 +115,7 @@ struct IdealLoop {
       d.x.template segment<3>(0) = c.Wdot;                                      // eq. (61)
       d.x.template segment<3>(6) = closed_loop_vdot(vehicle, c.eta, s.R, va, F);  // eq. (61), (71)
     } else {
-      const Vec3 J = vehicle.inertia();
-      const Vec3 tau = command_torque(law.model, c, Wb, Vec3::Zero(), Vec3::Zero());
-      d.x.template segment<3>(0) = (tau - Wb.cross(J.cwiseProduct(Wb))).cwiseQuotient(J);
-      d.x.template segment<3>(6) = (c.thrust / vehicle.mass) * s.R.col(2) - vehicle.g * Vec3::UnitZ() -
-                                   vehicle.drag.cwiseProduct(va) / vehicle.mass + F / vehicle.mass;
+      rigid_body_rates(s, c.thrust, command_torque(law.model, c, Wb, Vec3::Zero(), Vec3::Zero()), va, F, d);
     }
     if constexpr (K > 0) d.x.template segment<K>(9) = cmd.zdot;
   }
@@ -136,24 +132,20 @@ struct IdealLoop {
   }
 
   double next_event(double t) const {
-    return std::min({impulse_next_event(impulses, t), targets.next_event(t), sampler_.next_event(t)});
+    return std::min({impulse_next_event(impulses, t), targets.next_event(t), sampled_.next_event(t)});
   }
   /// The target shift (on approach), then, sampled, the hold's update: a sample at t sees the
   /// target that holds from t on, as the continuous law's next evaluation does.
   bool after_step(double t, const state_type& s) {
     bool changed = targets.update(t, s.x.template segment<3>(3));
-    if (sampler_.active())
-      changed = sampler_.update(t, [&] { return sample_at(noise_.seen(s), t); }) || changed;
+    changed = sampled_.update(t, s, sample_fn()) || changed;
     return changed;
   }
 
   /// Sample at `rate` (Hz; 0 = the continuous law) with the command delayed by `delay` (s) and
   /// the sensor noise `noise` (which needs a rate: the continuous law sees the true state).
-  void set_sampling(double rate, double delay, const SensorNoise& noise) {
-    sampler_ = rate > 0.0 ? CommandSampler<Sample>(rate, delay) : CommandSampler<Sample>();
-    noise_ = rate > 0.0 ? noise : SensorNoise();
-  }
-  bool sampled() const { return sampler_.active(); }
+  void set_sampling(double rate, double delay, const SensorNoise& noise) { sampled_.set(rate, delay, noise); }
+  bool sampled() const { return sampled_.active(); }
 
   /// What a sample at t computes from the state `seen`.
   Sample sample_at(const state_type& seen, double t) const {
@@ -172,13 +164,10 @@ struct IdealLoop {
   /// Gamma (v - v_wind) + F_ext with the true parameters, zdot held.
   void held_field(const state_type& s, double t, const Held& u, deriv_type& d) const {
     const Vec3 Wb = s.x.template segment<3>(0), vv = s.x.template segment<3>(6);
-    const Vec3 J = vehicle.inertia(), F = impulse_force(impulses, t);
     d.xi = Wb;
-    d.x.template segment<3>(0) = (u.template segment<3>(1) - Wb.cross(J.cwiseProduct(Wb))).cwiseQuotient(J);
     d.x.template segment<3>(3) = vv;
     const Vec3 va = wind.air_velocity(vv, t);  // the drag acts on v - v_wind (wind.hpp)
-    d.x.template segment<3>(6) = (u[0] / vehicle.mass) * s.R.col(2) - vehicle.g * Vec3::UnitZ() -
-                                 vehicle.drag.cwiseProduct(va) / vehicle.mass + F / vehicle.mass;
+    rigid_body_rates(s, u[0], u.template segment<3>(1), va, impulse_force(impulses, t), d);
     if constexpr (K > 0) d.x.template segment<K>(9) = u.template tail<K>();
   }
 
@@ -206,7 +195,7 @@ struct IdealLoop {
   /// Sampled: the held command (what acts), with its rotor speeds allocated from the held torque
   /// (h = 0 in that torque, so the algebraic loop above does not arise).
   StepOutputs outputs(const state_type& s, double t, ReportMemory& m) const {
-    if (sampler_.active()) return held_outputs(held(s, t));
+    if (sampled_.active()) return held_outputs(held(s, t));
     const Vec3 Wb = s.x.template segment<3>(0);
     const LawCommand c = command(s, t).c;
     const VehicleParams& p = law.model;
@@ -235,11 +224,23 @@ struct IdealLoop {
   }
 
  private:
-  /// The command that acts at t. The first sample is taken at the first state the loop is asked
-  /// about (the start of an integration: its observer's first state or first field evaluation).
-  const Sample& held(const state_type& s, double t) const {
-    if (!sampler_.primed()) sampler_.prime(t, sample_at(noise_.seen(s), t));
-    return sampler_.held();
+  /// The command that acts at t (sampled_controller.hpp: the first sample is taken at the first
+  /// state the loop is asked about).
+  const Sample& held(const state_type& s, double t) const { return sampled_.held(s, t, sample_fn()); }
+  /// What a sample computes, for sampled_.
+  auto sample_fn() const {
+    return [this](const state_type& seen, double t) { return sample_at(seen, t); };
+  }
+
+  /// The rigid body under the thrust f (N) and the body torque tau (N m) with the true parameters:
+  /// J Wdot = tau - W x J W, M vdot = f R e_z - M g e_z - Gamma v_air + F (v_air = v - v_wind).
+  /// The continuous loop off the closed form and the held one share it.
+  void rigid_body_rates(const state_type& s, double f, const Vec3& tau, const Vec3& va, const Vec3& F,
+                        deriv_type& d) const {
+    const Vec3 Wb = s.x.template segment<3>(0), J = vehicle.inertia();
+    d.x.template segment<3>(0) = (tau - Wb.cross(J.cwiseProduct(Wb))).cwiseQuotient(J);
+    d.x.template segment<3>(6) = (f / vehicle.mass) * s.R.col(2) - vehicle.g * Vec3::UnitZ() -
+                                 vehicle.drag.cwiseProduct(va) / vehicle.mass + F / vehicle.mass;
   }
 
   StepOutputs held_outputs(const Sample& k) const {
@@ -257,8 +258,7 @@ struct IdealLoop {
   mutable CommandMemo<N, Command> memo_;
   // The sampled controller's discrete state (changed by the first evaluation and by after_step;
   // one thread at a time, like the memo).
-  mutable CommandSampler<Sample> sampler_;
-  mutable SensorNoise noise_;
+  SampledController<Sample> sampled_;
 };
 
 }  // namespace varp

@@ -13,8 +13,8 @@
 #include "varp/control/law.hpp"
 #include "varp/control/double_varp.hpp"
 #include "varp/loops/command_memo.hpp"
-#include "varp/loops/command_sampler.hpp"
 #include "varp/loops/loop_outputs.hpp"
+#include "varp/loops/sampled_controller.hpp"
 #include "varp/loops/sensor_noise.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/model/disturbance.hpp"
@@ -97,36 +97,25 @@ struct RotorLoop {
   }
 
   void operator()(const state_type& s, double t, deriv_type& d) const {
-    if (sampler_.active()) return held_field(s, t, held(s, t).u, d);
+    if (sampled_.active()) return held_field(s, t, held(s, t).u, d);
     const Eval& e = evaluate(s, t);
-    const Vec3 Wb = s.x.template segment<3>(0), vv = s.x.template segment<3>(6);
-    const Vec3 va = wind.air_velocity(vv, t);  // the drag acts on v - v_wind (wind.hpp)
-    const PlantRates pr = plant_rates(vehicle, s.R, Wb, va, e.w, e.wdot, impulse_force(impulses, t));  // eq. (26)
-    d.xi = Wb;
-    d.x.template segment<3>(0) = pr.Wdot;
-    d.x.template segment<3>(3) = vv;
-    d.x.template segment<3>(6) = pr.vdot;
+    plant_field(s, t, e.w, e.wdot, d);
     if constexpr (K > 0) d.x.template segment<K>(9) = e.zdot;
-    if constexpr (Motors) d.x.template segment<4>(kMotors) = e.wdot;
   }
 
   double next_event(double t) const {
-    return std::min({impulse_next_event(impulses, t), targets.next_event(t), sampler_.next_event(t)});
+    return std::min({impulse_next_event(impulses, t), targets.next_event(t), sampled_.next_event(t)});
   }
   /// The target shift, then, sampled, the hold's update (as IdealLoop::after_step).
   bool after_step(double t, const state_type& s) {
     bool changed = targets.update(t, s.x.template segment<3>(3));
-    if (sampler_.active())
-      changed = sampler_.update(t, [&] { return sample_at(noise_.seen(s), t); }) || changed;
+    changed = sampled_.update(t, s, sample_fn()) || changed;
     return changed;
   }
 
   /// Sample at `rate` (Hz; 0 = continuous) with delay (s) and sensor noise (IdealLoop::set_sampling).
-  void set_sampling(double rate, double delay, const SensorNoise& noise) {
-    sampler_ = rate > 0.0 ? CommandSampler<Sample>(rate, delay) : CommandSampler<Sample>();
-    noise_ = rate > 0.0 ? noise : SensorNoise();
-  }
-  bool sampled() const { return sampler_.active(); }
+  void set_sampling(double rate, double delay, const SensorNoise& noise) { sampled_.set(rate, delay, noise); }
+  bool sampled() const { return sampled_.active(); }
 
   /// What a sample at t computes from the state `seen`: the commanded speeds clipped to the band
   /// (with motors the motors chase them; without, they are the speeds).
@@ -146,15 +135,8 @@ struct RotorLoop {
   void held_field(const state_type& s, double t, const Held& u, deriv_type& d) const {
     Vec4 w, wdot;
     applied(s, u, w, wdot);
-    const Vec3 Wb = s.x.template segment<3>(0), vv = s.x.template segment<3>(6);
-    const Vec3 va = wind.air_velocity(vv, t);  // the drag acts on v - v_wind (wind.hpp)
-    const PlantRates pr = plant_rates(vehicle, s.R, Wb, va, w, wdot, impulse_force(impulses, t));  // eq. (26)
-    d.xi = Wb;
-    d.x.template segment<3>(0) = pr.Wdot;
-    d.x.template segment<3>(3) = vv;
-    d.x.template segment<3>(6) = pr.vdot;
+    plant_field(s, t, w, wdot, d);
     if constexpr (K > 0) d.x.template segment<K>(9) = u.template tail<K>();
-    if constexpr (Motors) d.x.template segment<4>(kMotors) = wdot;
   }
 
   /// The loop's state from the quadcopter's: the law's reference system at its start and, with
@@ -179,7 +161,7 @@ struct RotorLoop {
 
   /// Sampled: the held command and what the rotors do under it.
   StepOutputs outputs(const state_type& s, double t, ReportMemory&) const {
-    if (sampler_.active()) return held_outputs(s, held(s, t));
+    if (sampled_.active()) return held_outputs(s, held(s, t));
     const Eval& e = evaluate(s, t);
     const Vec3 Wb = s.x.template segment<3>(0);
     StepOutputs o;
@@ -272,11 +254,24 @@ struct RotorLoop {
     e.wdot = Vec4::Zero();
   }
 
-  /// The command that acts at t; the first sample is taken at the first state asked about
-  /// (IdealLoop::held).
-  const Sample& held(const state_type& s, double t) const {
-    if (!sampler_.primed()) sampler_.prime(t, sample_at(noise_.seen(s), t));
-    return sampler_.held();
+  /// The command that acts at t (IdealLoop::held).
+  const Sample& held(const state_type& s, double t) const { return sampled_.held(s, t, sample_fn()); }
+  auto sample_fn() const {
+    return [this](const state_type& seen, double t) { return sample_at(seen, t); };
+  }
+
+  /// The plant eq. (26) with the rotor speeds w and their rates wdot, the drag on v - v_wind
+  /// (wind.hpp): every part of the field but the law's reference rates. The continuous and the
+  /// held field share it.
+  void plant_field(const state_type& s, double t, const Vec4& w, const Vec4& wdot, deriv_type& d) const {
+    const Vec3 Wb = s.x.template segment<3>(0), vv = s.x.template segment<3>(6);
+    const Vec3 va = wind.air_velocity(vv, t);
+    const PlantRates pr = plant_rates(vehicle, s.R, Wb, va, w, wdot, impulse_force(impulses, t));  // eq. (26)
+    d.xi = Wb;
+    d.x.template segment<3>(0) = pr.Wdot;
+    d.x.template segment<3>(3) = vv;
+    d.x.template segment<3>(6) = pr.vdot;
+    if constexpr (Motors) d.x.template segment<4>(kMotors) = wdot;
   }
 
   /// The rotor speeds and their rates under the held speeds u.
@@ -311,8 +306,7 @@ struct RotorLoop {
   }
 
   mutable CommandMemo<N, Eval> memo_;
-  mutable CommandSampler<Sample> sampler_;  // the sampled controller's discrete state
-  mutable SensorNoise noise_;
+  SampledController<Sample> sampled_;  // the sampled controller's discrete state
 };
 
 }  // namespace varp
