@@ -292,13 +292,13 @@ void check_rate(const StabilityOptions& o, const Config& base) {
   // the flights' envelopes from decaying: refused rather than flown.
   const SensorOptions& n = base.sensor;
   const WindOptions& w = base.wind;
-  const char* offending = n.position_sigma > 0.0                  ? "sensor.position_sigma"
-                          : n.velocity_sigma > 0.0                ? "sensor.velocity_sigma"
-                          : n.attitude_sigma > 0.0                ? "sensor.attitude_sigma"
-                          : n.rate_sigma > 0.0                    ? "sensor.rate_sigma"
-                          : w.mean != Vec3::Zero()                ? "wind.mean"
-                          : w.turbulence != Turbulence::none      ? "wind.turbulence"
-                                                                  : nullptr;
+  const char* offending = n.position_sigma > 0.0             ? "sensor.position_sigma"
+                          : n.velocity_sigma > 0.0           ? "sensor.velocity_sigma"
+                          : n.attitude_sigma > 0.0           ? "sensor.attitude_sigma"
+                          : n.rate_sigma > 0.0               ? "sensor.rate_sigma"
+                          : w.mean != Vec3::Zero()           ? "wind.mean"
+                          : w.turbulence != Turbulence::none ? "wind.turbulence"
+                                                             : nullptr;
   if (offending)
     throw ConfigError("--" + std::string(offending) + ": " + find_param(offending)->get(base) +
                       ": the control-period analysis (--analyses rate) flies noiseless flights in still air, "
