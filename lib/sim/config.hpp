@@ -14,6 +14,7 @@
 #include "varp/control/varp_gains.hpp"
 #include "varp/lie/types.hpp"
 #include "varp/model/disturbance.hpp"
+#include "varp/model/obstacles.hpp"
 #include "varp/model/targets.hpp"
 #include "varp/model/vehicle.hpp"
 #include "varp/model/wind.hpp"
@@ -138,6 +139,42 @@ struct WindOptions {
   double advection_speed() const { return std::max(mean.norm(), speed_floor); }
 };
 
+/// One obstacle as configured (obstacles.spheres): its own repulsion strength and range, or
+/// (unset) obstacles.Cr and obstacles.lr.
+struct SphereSpec {
+  Vec3 c_W = Vec3::Zero();   // centre (m), world frame
+  double radius_m = 0.0;     // radius (m)
+  std::optional<double> Cr;  // (rad/s^2); unset = obstacles.Cr
+  std::optional<double> lr;  // (m); unset = obstacles.lr
+};
+
+/// Spherical obstacles (docs/obstacles.md): each adds the repulsive sub-potential
+/// Cr lr exp(-s / lr) of its clearance s (eq. 19 written for R^3) to the positional field of the
+/// VARP laws, and every law's flight is measured against them (min_clearance, collision).
+struct ObstacleOptions {
+  std::vector<SphereSpec> spheres;  // obstacles.spheres: "x,y,z,radius[,Cr,lr]; ..." (m, rad/s^2, m)
+  double Cr = 0.1;                  // obstacles.Cr (rad/s^2): strength of a sphere without its own
+  double lr = 0.5;                  // obstacles.lr (m): range of a sphere without its own
+  bool any() const { return !spheres.empty(); }
+  /// The spheres with their strengths and ranges resolved.
+  std::vector<Sphere> resolved() const {
+    std::vector<Sphere> out;
+    out.reserve(spheres.size());
+    for (const auto& s : spheres) out.push_back(Sphere{s.c_W, s.radius_m, s.Cr.value_or(Cr), s.lr.value_or(lr)});
+    return out;
+  }
+};
+
+/// Forbidden attitudes (docs/obstacles.md): each R_k = Exp([[rotvec_k]]) adds the repulsive
+/// sub-potential Cr exp(-d(R, R_k) / lr) (eqs. 17, 19, with C_a = 0; d of eq. 3) to the attitude
+/// potential of VARP_1 (eq. 65), pushing along -L_R grad V_r (eq. 25).
+struct AttitudeOptions {
+  std::vector<Vec3> forbidden;  // attitude.forbidden: rotation vectors "rx,ry,rz; ..." (rad)
+  double Cr = 1.0;              // attitude.Cr (rad^2/s^2)
+  double lr = 0.2;              // attitude.lr (rad)
+  bool any() const { return !forbidden.empty(); }
+};
+
 struct SimOptions {
   std::string integrator = "lie-euler";  // sim.integrator
   double dt = 0.01;          // sim.dt (s): step (fixed-step schemes) / initial step (adaptive)
@@ -152,6 +189,11 @@ struct SimOptions {
   double dt_max = 0.5;       // sim.dt_max (s)
   double dt_min = 1e-12;     // sim.dt_min (s): an adaptive scheme that needs a smaller step fails
   double psi_max = 1.0;      // sim.psi_max (rad): exponential-coordinate chart re-centred at |psi| = psi_max
+  // Trapped (a local minimum of a field with repulsive elements, docs/obstacles.md): the flight
+  // stops when, for the last trap_time seconds, the speed stayed below trap_speed and the distance
+  // to the current target above arrive_tol. Checked only with obstacles or forbidden attitudes.
+  double trap_speed = 0.02;  // sim.trap_speed (m/s)
+  double trap_time = 5.0;    // sim.trap_time (s)
 };
 
 struct Config {
@@ -165,8 +207,13 @@ struct Config {
   TargetOptions target;
   DisturbanceOptions disturbance;
   WindOptions wind;
+  ObstacleOptions obstacles;
+  AttitudeOptions attitude;
   SimOptions sim;
   std::string scenario;  // catalog entry the config started from ("" = none)
+  /// Whether the field has repulsive elements (obstacles or forbidden attitudes): only then can a
+  /// flight be trapped, and only then do the VARP laws leave the attractive-only code path.
+  bool repulsive() const { return obstacles.any() || attitude.any(); }
 };
 
 /// Errors in user input: the message names the option (`--sim.dt`) or file and line.

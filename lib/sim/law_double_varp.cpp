@@ -5,12 +5,21 @@
 
 namespace varp {
 
+RepulsiveField repulsive_field(const Config& cfg) {
+  RepulsiveField f;
+  f.spheres = cfg.obstacles.resolved();
+  f.body_radius_m = model_vehicle(cfg.vehicle, cfg.model).body_radius;
+  f.forbidden = forbidden_attitudes(cfg.attitude.forbidden, cfg.attitude.Cr, cfg.attitude.lr);
+  return f;
+}
+
 VarpLaw make_double_varp_law(const Config& cfg) {
   VarpLaw l;
   l.model = model_vehicle(cfg.vehicle, cfg.model);
   l.gains = cfg.gains;
   l.tau2_frame = cfg.controller.tau2_frame;
   l.kv = 0.0;
+  l.field = repulsive_field(cfg);
   return l;
 }
 

@@ -9,6 +9,9 @@
 
 namespace varp {
 
+/// The repulsive elements of cfg (obstacles.*, attitude.*, vehicle.body_radius as the controller
+/// knows it: model_vehicle): empty without obstacles and forbidden attitudes.
+RepulsiveField repulsive_field(const Config& cfg);
 /// double-varp: eqs. (61)-(69) with cfg's gains and tau2 frame (kv = 0).
 VarpLaw make_double_varp_law(const Config& cfg);
 /// double-varp-damped: the same with the velocity term gains.kv.

@@ -10,6 +10,7 @@ So3VarpFullLaw make_so3_varp_full_law(const Config& cfg) {
   l.gains = cfg.gains;
   l.tau2_frame = cfg.controller.tau2_frame;
   l.kappa = cfg.gains.kappa;
+  l.field = repulsive_field(cfg);
   return l;
 }
 

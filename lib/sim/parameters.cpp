@@ -209,6 +209,39 @@ std::vector<Impulse> parse_impulses(const char* name, const std::string& s) {
   return out;
 }
 
+/// "x,y,z,radius" or "x,y,z,radius,Cr,lr" per item (m, m, rad/s^2, m); ranges are the row's check.
+std::vector<SphereSpec> parse_spheres(const char* name, const std::string& s) {
+  std::vector<SphereSpec> out;
+  const auto items = list_items(name, s, ';');
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const std::string where = "item " + std::to_string(k + 1);
+    const auto parts = split(items[k], ',');
+    if (parts.size() != 4 && parts.size() != 6)
+      bad_value(name, where + " " + squote(trim(items[k])) +
+                          " needs 4 or 6 numbers (x,y,z,radius or x,y,z,radius,Cr,lr), got " +
+                          std::to_string(parts.size()));
+    double x[6] = {};
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const NumParse r = parse_double(parts[i], x[i]);
+      if (r == NumParse::non_finite)
+        bad_value(name, where + ": " + squote(trim(parts[i])) + " is not a finite number (in " +
+                            squote(trim(items[k])) + ")");
+      if (r == NumParse::malformed)
+        bad_value(name, where + ": expected a number, got " + squote(trim(parts[i])) + " in " +
+                            squote(trim(items[k])));
+    }
+    SphereSpec o;
+    o.c_W = Vec3(x[0], x[1], x[2]);
+    o.radius_m = x[3];
+    if (parts.size() == 6) {
+      o.Cr = x[4];
+      o.lr = x[5];
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
 }  // namespace
 
 double parse_number_text(const std::string& name, const std::string& s) {
@@ -265,6 +298,16 @@ std::string impulses_text(const std::vector<Impulse>& l) {
   for (const auto& i : l) {
     s += (s.empty() ? "" : "; ") + format_number(i.t_hit) + ":" + vec3_text(i.F);
     if (i.duration != 0.0) s += ":" + format_number(i.duration);
+  }
+  return s;
+}
+
+/// A sphere with one of Cr, lr of its own (set from code) is written with both, the other the default's.
+std::string spheres_text(const ObstacleOptions& obs) {
+  std::string s;
+  for (const auto& o : obs.spheres) {
+    s += (s.empty() ? "" : "; ") + vec3_text(o.c_W) + "," + format_number(o.radius_m);
+    if (o.Cr || o.lr) s += "," + format_number(o.Cr.value_or(obs.Cr)) + "," + format_number(o.lr.value_or(obs.lr));
   }
   return s;
 }
@@ -446,6 +489,38 @@ struct ImpulseFields {
 };
 constexpr ImpulseFields valid_impulses;
 
+/// Every sphere: a finite centre, radius > 0, its own Cr >= 0 and lr > 0 (when given).
+struct SphereFields {
+  void operator()(const char* name, const std::vector<SphereSpec>& spheres) const {
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+      const SphereSpec& o = spheres[k];
+      const std::string item = "item " + std::to_string(k + 1) + ": ";
+      if (!o.c_W.allFinite()) invalid(name, item + "centre must be finite, got " + vec3_text(o.c_W));
+      if (!(o.radius_m > 0.0) || !std::isfinite(o.radius_m))
+        invalid(name, item + "radius must be positive and finite, got " + format_number(o.radius_m));
+      if (o.Cr && (!(*o.Cr >= 0.0) || !std::isfinite(*o.Cr)))
+        invalid(name, item + "Cr must be non-negative and finite, got " + format_number(*o.Cr));
+      if (o.lr && (!(*o.lr > 0.0) || !std::isfinite(*o.lr)))
+        invalid(name, item + "lr must be positive and finite, got " + format_number(*o.lr));
+    }
+  }
+};
+constexpr SphereFields valid_spheres;
+
+/// Rotation vectors with finite components and an angle |r| <= pi (the principal range of Log).
+struct RotationVectors {
+  void operator()(const char* name, const std::vector<Vec3>& list) const {
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string item = "item " + std::to_string(k + 1) + ": ";
+      if (!list[k].allFinite()) invalid(name, item + "must be finite, got " + vec3_text(list[k]));
+      if (list[k].norm() > so3::kPi)
+        invalid(name, item + "the rotation angle |" + vec3_text(list[k]) + "| = " + format_number(list[k].norm()) +
+                          " rad exceeds pi");
+    }
+  }
+};
+constexpr RotationVectors rotation_vectors;
+
 template <class T>
 struct is_optional : std::false_type {};
 template <class T>
@@ -530,6 +605,9 @@ std::vector<ParamSpec> build_table() {
                non_negative),
       VARP_NUM("vehicle.w_max", vehicle.w_max, "highest realizable rotor speed (rad/s; rpm = 9.549 x rad/s)",
                any),  // > w_min
+      VARP_NUM("vehicle.body_radius", vehicle.body_radius,
+               "radius of the sphere enclosing the vehicle, for the clearance to obstacles (m)",
+               non_negative),
       VARP_NUM("vehicle.motor_tau", vehicle.motor_tau,
                "first-order motor time constant of the rotors plant (s); 0 = instantaneous",
                non_negative),
@@ -669,6 +747,23 @@ std::vector<ParamSpec> build_table() {
                "turbulence passes at V = max(|wind.mean|, this): time scales L / V (m/s)", positive),
       VARP_NUM("wind.grid_dt", wind.grid_dt, "time step of the precomputed turbulence realisation (s)",
                positive),
+      // [obstacles]: docs/obstacles.md.
+      VARP_PARAM("obstacles.spheres", sphere_list,
+                 "spherical obstacles 'x,y,z,radius; ...' or with their own strength and range "
+                 "'x,y,z,radius,Cr,lr' (m, m, rad/s^2, m); empty = none",
+                 obstacles.spheres, valid_spheres, spheres_text(c.obstacles),
+                 c.obstacles.spheres = parse_spheres("obstacles.spheres", s)),
+      VARP_NUM("obstacles.Cr", obstacles.Cr,
+               "repulsion strength of a sphere without its own, Cr exp(-s/lr) (rad/s^2)", non_negative),
+      VARP_NUM("obstacles.lr", obstacles.lr, "repulsion range of a sphere without its own (m)", positive),
+      // [attitude]: forbidden attitudes in VARP_1 (docs/obstacles.md).
+      VARP_PARAM("attitude.forbidden", vec3_list,
+                 "forbidden attitudes as rotation vectors 'rx,ry,rz; ...' (rad, angle <= pi); empty = none",
+                 attitude.forbidden, rotation_vectors, vec3_list_text(c.attitude.forbidden),
+                 c.attitude.forbidden = parse_vec3_list("attitude.forbidden", s)),
+      VARP_NUM("attitude.Cr", attitude.Cr,
+               "repulsion strength of a forbidden attitude, Cr exp(-d/lr), eq. (19) (rad^2/s^2)", non_negative),
+      VARP_NUM("attitude.lr", attitude.lr, "repulsion range of a forbidden attitude, eq. (19) (rad)", positive),
       // [sim]
       VARP_PARAM("sim.integrator", choice, "integration scheme: " + integrators, sim.integrator,
                  one_of(integrator_names, "integrator"), c.sim.integrator,
@@ -684,6 +779,11 @@ std::vector<ParamSpec> build_table() {
                positive),
       VARP_NUM("sim.max_dist", sim.max_dist, "diverged beyond this distance from the target (m)",
                positive),
+      VARP_NUM("sim.trap_speed", sim.trap_speed,
+               "trapped (with obstacles or forbidden attitudes): speed below this for sim.trap_time (m/s)",
+               positive),
+      VARP_NUM("sim.trap_time", sim.trap_time,
+               "trapped: slow and away from the target for this long (s)", positive),
       VARP_NUM("sim.rtol", sim.rtol, "adaptive schemes: relative tolerance", positive),
       VARP_NUM("sim.atol", sim.atol, "adaptive schemes: absolute tolerance", positive),
       VARP_NUM("sim.dt_max", sim.dt_max, "adaptive schemes: largest step (s)", positive),
@@ -719,6 +819,7 @@ const char* value_hint(ParamType t) {
     case ParamType::vec3_list: return "X,Y,Z;...";
     case ParamType::number_list: return "T1,T2,...";
     case ParamType::impulse_list: return "T:FX,FY,FZ;...";
+    case ParamType::sphere_list: return "X,Y,Z,R[,CR,LR];...";
     case ParamType::choice: return "NAME";
     case ParamType::text: return "NAME";
   }
@@ -887,6 +988,28 @@ void wind_grid_fits(const Config& c) {
                     "; lengthen --wind.grid_dt or shorten --sim.tf");
 }
 
+/// No start or target inside an obstacle (clearance <= 0 with the vehicle's radius): such a flight
+/// would collide at t = 0 or could never settle.
+void points_outside_obstacles(const Config& c) {
+  const auto& spheres = c.obstacles.spheres;
+  const double br = c.vehicle.body_radius;
+  const auto check = [&](const Vec3& p, const std::string& what) {
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+      const double s = (p - spheres[k].c_W).norm() - spheres[k].radius_m - br;
+      if (s <= 0.0)
+        invalid("obstacles.spheres",
+                "item " + std::to_string(k + 1) + " (centre " + vec3_text(spheres[k].c_W) + ", radius " +
+                    format_number(spheres[k].radius_m) + " m) contains " + what + " = " + vec3_text(p) +
+                    ": clearance " + text_number(s, 4) + " m <= 0 with vehicle.body_radius = " +
+                    format_number(br) + " m");
+    }
+  };
+  check(c.init.q, "the start init.q");
+  check(c.target.q, "the target target.q");
+  for (std::size_t i = 0; i < c.target.list.size(); ++i)
+    check(c.target.list[i], "target.list point " + std::to_string(i + 1));
+}
+
 }  // namespace
 
 const std::vector<CrossCheck>& cross_checks() {
@@ -911,6 +1034,9 @@ const std::vector<CrossCheck>& cross_checks() {
        {"controller.rate", "sim.dt", "sim.integrator", "sim.tf"}, rate_fits_step},
       {"at most 1e7 turbulence samples of wind.grid_dt in sim.tf + 1 s",
        {"wind.grid_dt", "sim.tf", "wind.turbulence"}, wind_grid_fits},
+      {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
+       {"obstacles.spheres", "init.q", "target.q", "target.list", "vehicle.body_radius"},
+       points_outside_obstacles},
   };
   return checks;
 }

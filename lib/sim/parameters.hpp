@@ -15,6 +15,7 @@
 //   vec3 list     x,y,z; x,y,z; ...            (empty = none)
 //   number list   t1, t2, ...                  (empty = none)
 //   impulse list  t:fx,fy,fz; t:fx,fy,fz:d ... (s : N [: s]; empty = none; ":d" = own duration)
+//   sphere list   x,y,z,r; x,y,z,r,Cr,lr ...   (m, m [, rad/s^2, m]; empty = none)
 //   choice        one of the listed names
 #pragma once
 
@@ -33,7 +34,9 @@
 
 namespace varp {
 
-enum class ParamType { number, integer, boolean, vec3, vec3_list, number_list, impulse_list, choice, text };
+enum class ParamType {
+  number, integer, boolean, vec3, vec3_list, number_list, impulse_list, sphere_list, choice, text
+};
 
 /// Short name of a value type for usage texts ("NUM", "X,Y,Z", ...).
 const char* value_hint(ParamType t);
@@ -62,7 +65,7 @@ struct ParamSpec {
 };
 
 /// Every parameter, grouped by section in the order vehicle, model, gains, controller, init,
-/// target, disturbance, sim.
+/// target, disturbance, wind, obstacles, attitude, sim.
 const std::vector<ParamSpec>& param_table();
 
 

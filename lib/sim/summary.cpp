@@ -10,13 +10,21 @@ const char* to_string(FlightStatus s) {
     case FlightStatus::diverged: return "diverged";
     case FlightStatus::undefined_state: return "undefined_state";
     case FlightStatus::integrator_failure: return "integrator_failure";
+    case FlightStatus::collision: return "collision";
+    case FlightStatus::trapped: return "trapped";
   }
   return "?";
 }
 
+const std::vector<FlightStatus>& flight_statuses() {
+  static const std::vector<FlightStatus> all{FlightStatus::ok,        FlightStatus::diverged,
+                                             FlightStatus::undefined_state, FlightStatus::integrator_failure,
+                                             FlightStatus::collision, FlightStatus::trapped};
+  return all;
+}
+
 FlightStatus parse_flight_status(const std::string& text, const std::string& context) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
+  for (const FlightStatus st : flight_statuses())
     if (text == to_string(st)) return st;
   throw std::runtime_error(context + ": unknown flight status '" + text + "'");
 }
@@ -61,6 +69,9 @@ const std::vector<MetricDef>& metric_defs() {
       {"integrated_rotor_deviation", [](const Summary& s) { return O(s.integrated_rotor_deviation); }},
       {"min_rpm", [](const Summary& s) { return O(s.min_rpm()); }},
       {"max_rpm", [](const Summary& s) { return O(s.max_rpm()); }},
+      {"min_clearance", [](const Summary& s) { return s.min_clearance ? O(s.min_clearance->m) : O(); }},
+      {"min_forbidden_distance",
+       [](const Summary& s) { return s.min_forbidden_distance ? O(s.min_forbidden_distance->rad) : O(); }},
   };
   return defs;
 }

@@ -24,7 +24,11 @@ inline double rotor_deviation(const Vec4& w, double w_hover) {
   return std::sqrt(0.25 * (w.array() - w_hover).square().sum());
 }
 
-enum class FlightStatus { ok, diverged, undefined_state, integrator_failure };
+/// collision: the clearance to an obstacle became negative; trapped: stalled away from the target
+/// in a local minimum of a field with repulsive elements (docs/obstacles.md).
+enum class FlightStatus { ok, diverged, undefined_state, integrator_failure, collision, trapped };
+/// Every status, in the order of the enumeration.
+const std::vector<FlightStatus>& flight_statuses();
 const char* to_string(FlightStatus s);
 /// to_string's inverse, for rows read back from a study's logs; std::runtime_error("<context>:
 /// unknown flight status 'x'") for any other text.
@@ -36,6 +40,22 @@ struct StationKeeping {
   double from_s = 0.0;  // the first arrival (s)
   double mean_m = 0.0;  // time average of the distance over [from_s, t_end] (m); the distance at from_s if equal
   double max_m = 0.0;   // the largest distance over that interval (m)
+};
+
+/// The smallest clearance to the obstacles over a flight (docs/obstacles.md): on the chords between
+/// accepted positions, with the time located on the chord.
+struct MinClearance {
+  double m = 0.0;    // clearance (m): |q - c_j| - radius_j - body_radius
+  int obstacle = 0;  // 0-based index into obstacles.spheres
+  double t_s = 0.0;  // when (s)
+};
+
+/// The smallest Riemannian distance d(R, R_k) = sqrt(2) |Log(R^T R_k)| (eq. 3) to the forbidden
+/// attitudes over the accepted states.
+struct MinForbiddenDistance {
+  double rad = 0.0;
+  int attitude = 0;  // 0-based index into attitude.forbidden
+  double t_s = 0.0;
 };
 
 struct Summary {
@@ -69,6 +89,8 @@ struct Summary {
   double max_torque_error = 0.0;  // max |realised - commanded| body torque (N m); 0 on the ideal plant
   double max_thrust_error = 0.0;  // max |realised - commanded| thrust (N); 0 on the ideal plant
   std::string law, plant;         // controller.law, controller.plant
+  std::optional<MinClearance> min_clearance;                   // with obstacles only
+  std::optional<MinForbiddenDistance> min_forbidden_distance;  // with forbidden attitudes only
   double max_saturation_time() const {
     return *std::max_element(saturation_time.begin(), saturation_time.end());
   }
@@ -88,7 +110,8 @@ struct Summary {
 /// max_hdot_torque, max_orthogonality_defect, t_end, ok (1 if status is ok), steps, rhs_evals,
 /// saturation_time_1..4, saturation_time (their max), max_torque_error, max_thrust_error,
 /// met_target (0/1), itae, band_violation, min_w2, min_r33 (flight_limits.hpp),
-/// integrated_rotor_deviation, min_rpm, max_rpm (the rotor speeds' rpm twins).
+/// integrated_rotor_deviation, min_rpm, max_rpm (the rotor speeds' rpm twins), min_clearance (m) and
+/// min_forbidden_distance (rad) (empty without obstacles / forbidden attitudes).
 const std::vector<std::string>& metric_names();
 /// The metric's value (empty for a time that never happened). Throws std::invalid_argument for an
 /// unknown name (the message lists the valid ones).

@@ -64,6 +64,31 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("max_thrust_error").value(s.max_thrust_error);
   j.key("met_target").value(s.met_target());
   j.key("itae").value(s.itae);
+  // With obstacles / forbidden attitudes only (other summaries keep their keys).
+  if (cfg.obstacles.any()) {
+    j.key("min_clearance");
+    if (!s.min_clearance) {
+      j.null();
+    } else {
+      j.begin_object();
+      j.key("m").value(s.min_clearance->m);
+      j.key("obstacle").value(s.min_clearance->obstacle);
+      j.key("t_s").value(s.min_clearance->t_s);
+      j.end_object();
+    }
+  }
+  if (cfg.attitude.any()) {
+    j.key("min_forbidden_distance");
+    if (!s.min_forbidden_distance) {
+      j.null();
+    } else {
+      j.begin_object();
+      j.key("rad").value(s.min_forbidden_distance->rad);
+      j.key("attitude").value(s.min_forbidden_distance->attitude);
+      j.key("t_s").value(s.min_forbidden_distance->t_s);
+      j.end_object();
+    }
+  }
   j.key("band_violation").value(s.limits.band_violation);
   j.key("band_violation_rpm").value(rad_to_rpm(s.limits.band_violation));
   j.key("min_w2").value(s.limits.min_w2);

@@ -59,8 +59,7 @@ HoverMode mode_from(const std::string& s) {
 }
 
 FlightStatus status_from(const std::string& s) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
+  for (const FlightStatus st : flight_statuses())
     if (s == to_string(st)) return st;
   throw std::runtime_error("stability: unknown status '" + s + "' in a row");
 }

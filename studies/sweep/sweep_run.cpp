@@ -38,7 +38,7 @@ std::size_t count(std::string_view s, std::string_view row) {
 }
 
 FlightStatus status_of(const std::string& s, std::string_view row) {
-  for (const FlightStatus st : kStatuses)
+  for (const FlightStatus st : flight_statuses())
     if (s == to_string(st)) return st;
   malformed(row);
 }

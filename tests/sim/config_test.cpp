@@ -673,6 +673,8 @@ std::vector<std::function<void(Config&)>> bad_values(const ParamSpec& p) {
   const std::map<ParamType, std::vector<std::string>> texts{
       {ParamType::integer, {"-1", "0"}},        {ParamType::vec3, {"0,-1,0"}},
       {ParamType::number_list, {"5, 3", "0"}}, {ParamType::impulse_list, {"-1:1,2,3", "1:1,2,3:-1"}},
+      {ParamType::sphere_list, {"5,0,0,-1", "5,0,0,1,-1,1", "5,0,0,1,1,0"}},
+      {ParamType::vec3_list, {"4,0,0"}},  // attitude.forbidden: an angle above pi
       {ParamType::text, {"nope"}},              {ParamType::choice, {"nope"}}};
   if (const auto it = texts.find(p.type); it != texts.end())
     for (const auto& t : it->second)
@@ -738,6 +740,8 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& c
        {{"controller.rate", "1000"}}},
       {"at most 1e7 turbulence samples of wind.grid_dt in sim.tf + 1 s",
        {{"wind.turbulence", "light"}, {"sim.tf", "1e6"}, {"wind.grid_dt", "0.01"}}},
+      {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
+       {{"obstacles.spheres", "0.2,0,0,0.1"}}},
   };
   return m;
 }

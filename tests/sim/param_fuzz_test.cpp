@@ -244,6 +244,14 @@ std::string impulse_item(Rng& r) {
   }
 }
 
+/// "x,y,z,r" or "x,y,z,r,Cr,lr", sometimes of another arity or with a bad radius.
+std::string sphere_item(Rng& r) {
+  const std::size_t n = chance(r, 0.8) ? one_of(r, std::vector<std::size_t>{4, 6}) : one_of(r, std::vector<std::size_t>{1, 3, 5, 7});
+  std::string s;
+  for (std::size_t k = 0; k < n; ++k) s += (k ? "," : "") + plausible_number(r);
+  return s;
+}
+
 std::vector<std::string> choice_words() {
   std::vector<std::string> w{"world", "body", "paper", "physical", "fixed", "on_approach", "timed",
                              "World", "fixed ", "on-approach", "double_varp", "rk"};
@@ -264,6 +272,7 @@ std::string value_for(Rng& r, const ParamSpec& p) {
     case ParamType::vec3_list: return list_value(r, ';', [&] { return vec3_value(r); });
     case ParamType::number_list: return list_value(r, ',', [&] { return plausible_number(r); });
     case ParamType::impulse_list: return list_value(r, ';', [&] { return impulse_item(r); });
+    case ParamType::sphere_list: return list_value(r, ';', [&] { return sphere_item(r); });
     case ParamType::choice:
     case ParamType::text: {
       static const std::vector<std::string> words = choice_words();
@@ -466,6 +475,14 @@ std::optional<std::string> impulse_field(const std::string& text) {
   return *t + ":" + *f + (*d == "0" || *d == "-0" ? "" : ":" + *d);
 }
 
+/// "x,y,z,r" or "x,y,z,r,Cr,lr": four or six numbers.
+std::optional<std::string> sphere_field(const std::string& text) {
+  const auto v = canonical_fields(text, ',', ",", number_field);
+  if (!v) return std::nullopt;
+  const auto commas = std::count(v->begin(), v->end(), ',');
+  return commas == 3 || commas == 5 ? v : std::nullopt;
+}
+
 /// The canonical text params.hpp documents for an accepted value of a number, vector or list
 /// parameter, found without the parser: every number as strtod reads it in shortest round-trip
 /// form, vectors "x,y,z", lists joined by "; " or ", "; a blank list (or model.* value) is empty.
@@ -479,6 +496,7 @@ std::optional<std::string> expected_canonical(const ParamSpec& p, const std::str
     case ParamType::number_list: return canonical_fields(text, ',', ", ", number_field);
     case ParamType::vec3_list: return canonical_fields(text, ';', "; ", vec3_field);
     case ParamType::impulse_list: return canonical_fields(text, ';', "; ", impulse_field);
+    case ParamType::sphere_list: return canonical_fields(text, ';', "; ", sphere_field);
     default: checked = false; return std::nullopt;
   }
 }

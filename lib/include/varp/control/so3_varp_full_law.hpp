@@ -7,6 +7,7 @@
 #include "varp/control/law.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/control/double_varp.hpp"
+#include "varp/control/repulsive_field.hpp"
 #include "varp/lie/so3.hpp"
 
 namespace varp {
@@ -24,6 +25,9 @@ namespace varp {
 /// The paper's simplification to eq. (37) is kappa = 0 with the reference started at the drone's
 /// state: then e stays 0, W_m = W and the law is double-varp exactly (tests/control/laws_test.cpp).
 /// e is valid for |e| < pi (the principal Log): invalid_reason stops a flight beyond.
+/// With repulsive elements (repulsive_field.hpp) the reference system is driven by the full field:
+/// chi_m' = -mu chi_m + tau_1(R_m) - L_R grad V_r(R_m) + [[(R_m e_z) x f]], and the throttle is
+/// that of the field (f of the drone's position); without any, the code path above, bit for bit.
 struct So3VarpFullLaw {
   static constexpr int kExtra = 6;
   static constexpr bool kNeedsUpright = true;
@@ -31,6 +35,7 @@ struct So3VarpFullLaw {
   Gains gains;
   Tau2Frame tau2_frame = Tau2Frame::world;
   double kappa = 0.0;  // (1/s^2)
+  RepulsiveField field;  // obstacles and forbidden attitudes (docs/obstacles.md); empty = none
 
   LawCommand command(const Mat3& R, const Vec3& W, const Vec3& q, const Vec3&, const VecN<6>& z,
                      const Vec3& q_t, VecN<6>* zdot = nullptr) const {
@@ -40,14 +45,21 @@ struct So3VarpFullLaw {
     const Vec3 eps = q_t - q;  // eq. (62)
     LawCommand c;
     c.varp = true;
-    c.eta = throttle(gains, eps);                                     // eq. (63)
-    const VarpTorques tq = varp_torques(gains, Rm, Wm, eps, tau2_frame);  // chi_m', eq. (36)
-    c.Wdot = tq.Wdot + kappa * e;                                     // eq. (34)
+    Vec3 Wdot_m;
+    if (field.empty()) {
+      c.eta = throttle(gains, eps);                                     // eq. (63)
+      Wdot_m = varp_torques(gains, Rm, Wm, eps, tau2_frame).Wdot;       // chi_m', eq. (36)
+    } else {
+      const FieldCommand fc = field_command(gains, field, Rm, Wm, q, eps, eps, tau2_frame);
+      c.eta = fc.eta;
+      Wdot_m = fc.Wdot;
+    }
+    c.Wdot = Wdot_m + kappa * e;                                      // eq. (34)
     c.base = throttle_base(model, c.eta, R(2, 2));
     c.thrust = c.eta * model.mass * model.g / R(2, 2);
     if (zdot) {
       zdot->head<3>() = so3::dexp_inv(e, Wm - E.transpose() * W);
-      zdot->tail<3>() = tq.Wdot;
+      zdot->tail<3>() = Wdot_m;
     }
     return c;
   }

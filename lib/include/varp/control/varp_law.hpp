@@ -6,6 +6,7 @@
 #include <string>
 
 #include "varp/control/law.hpp"
+#include "varp/control/repulsive_field.hpp"
 #include "varp/model/allocation.hpp"
 
 namespace varp {
@@ -18,6 +19,9 @@ namespace varp {
 ///   eta = exp(C_eta (eps_z - kv v_z)),
 /// so one gain damps both the horizontal channel (which has no velocity feedback otherwise) and
 /// the vertical one (undamped without drag: s^2 + g C_eta at Gamma = 0).
+/// With repulsive elements (obstacles, forbidden attitudes: repulsive_field.hpp) the steering vector
+/// becomes the field f = C2 G (eps - kv v) + f_rep and VARP_1 gains -L_R grad V_r; without any, the
+/// code path is the attractive one above, bit for bit.
 struct VarpLaw {
   static constexpr int kExtra = 0;
   static constexpr bool kNeedsUpright = true;
@@ -25,13 +29,19 @@ struct VarpLaw {
   Gains gains;
   Tau2Frame tau2_frame = Tau2Frame::world;
   double kv = 0.0;  // (s); 0 = the paper's law
+  RepulsiveField field;  // obstacles and forbidden attitudes (docs/obstacles.md); empty = none
 
   LawCommand command(const Mat3& R, const Vec3& W, const Vec3& q, const Vec3& v, const VecN<0>&,
                      const Vec3& q_t, VecN<0>* = nullptr) const {
     const Vec3 eps = q_t - q;  // eq. (62)
     LawCommand c;
     c.varp = true;
-    if (kv == 0.0) {
+    if (!field.empty()) {
+      const FieldCommand fc = field_command(gains, field, R, W, q, eps, kv == 0.0 ? eps : Vec3(eps - kv * v),
+                                            tau2_frame);
+      c.eta = fc.eta;
+      c.Wdot = fc.Wdot;
+    } else if (kv == 0.0) {
       c.eta = throttle(gains, eps);                                 // eq. (63)
       c.Wdot = varp_torques(gains, R, W, eps, tau2_frame).Wdot;    // eq. (61), (65), (67)
     } else {

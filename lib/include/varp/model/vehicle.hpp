@@ -50,6 +50,10 @@ struct VehicleParams {
   // reported torque of eq. (69). `paper` reproduces eq. (26) as written; the report shows the
   // catalog's effort and rotor speeds under both.
   RotorSpin rotor_spin = RotorSpin::physical;
+  // Assumption (docs/assumptions.md): the radius of the sphere that encloses the vehicle (m), for
+  // the clearance to obstacles (docs/obstacles.md): the arm r = 0.23 m (Table 1) plus a rotor
+  // radius of 0.10 m (an 8-inch propeller; the paper gives no propeller size).
+  double body_radius = 0.33;
 
   Vec3 inertia() const { return Vec3(Jx, Jy, Jz); }  // diag(J) (kg m^2)
   /// Hover speed w_ss = sqrt(M g / (2 b)), eq. (38): 319.2 rad/s = 3048 rpm for Table 1.
