@@ -153,8 +153,11 @@ struct SphereSpec {
 /// VARP laws, and every law's flight is measured against them (min_clearance, collision).
 struct ObstacleOptions {
   std::vector<SphereSpec> spheres;  // obstacles.spheres: "x,y,z,radius[,Cr,lr]; ..." (m, rad/s^2, m)
-  double Cr = 0.1;                  // obstacles.Cr (rad/s^2): strength of a sphere without its own
-  double lr = 0.5;                  // obstacles.lr (m): range of a sphere without its own
+  // Defaults chosen by flights (docs/obstacles.md): with the default gains both double-varp laws
+  // pass a sphere of radius 0.5 m set 0.3 m off the line from start to target, and a head-on
+  // approach stops short of it, where Cr = 0.5 or lr = 0.5 let the paper's law collide.
+  double Cr = 1.0;                  // obstacles.Cr (rad/s^2): strength of a sphere without its own
+  double lr = 0.3;                  // obstacles.lr (m): range of a sphere without its own
   bool any() const { return !spheres.empty(); }
   /// The spheres with their strengths and ranges resolved.
   std::vector<Sphere> resolved() const {
@@ -189,9 +192,10 @@ struct SimOptions {
   double dt_max = 0.5;       // sim.dt_max (s)
   double dt_min = 1e-12;     // sim.dt_min (s): an adaptive scheme that needs a smaller step fails
   double psi_max = 1.0;      // sim.psi_max (rad): exponential-coordinate chart re-centred at |psi| = psi_max
-  // Trapped (a local minimum of a field with repulsive elements, docs/obstacles.md): the flight
-  // stops when, for the last trap_time seconds, the speed stayed below trap_speed and the distance
-  // to the current target above arrive_tol. Checked only with obstacles or forbidden attitudes.
+  // Trapped (a local minimum of a field with obstacles, docs/obstacles.md): the flight stops when,
+  // for the last trap_time seconds, the speed stayed below trap_speed, the distance to the current
+  // target above arrive_tol and the obstacles' repulsion cancelled at least half of the attraction.
+  // Checked only with obstacles.
   double trap_speed = 0.02;  // sim.trap_speed (m/s)
   double trap_time = 5.0;    // sim.trap_time (s)
 };
@@ -211,8 +215,8 @@ struct Config {
   AttitudeOptions attitude;
   SimOptions sim;
   std::string scenario;  // catalog entry the config started from ("" = none)
-  /// Whether the field has repulsive elements (obstacles or forbidden attitudes): only then can a
-  /// flight be trapped, and only then do the VARP laws leave the attractive-only code path.
+  /// Whether the field has repulsive elements (obstacles or forbidden attitudes): only then do the
+  /// VARP laws leave the attractive-only code path.
   bool repulsive() const { return obstacles.any() || attitude.any(); }
 };
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,9 @@ struct FlightSample {
   std::array<bool, 4> saturated{};                        // rotor i clipped to the band
   int target_index = 0;
   Vec3 target = Vec3::Zero();
+  // With obstacles: the smallest clearance min_j |q - c_j| - radius_j - body_radius (m) at this
+  // instant (trajectory.csv's clearance column); +inf without obstacles.
+  double clearance = std::numeric_limits<double>::infinity();
 };
 
 /// Receives the recorded rows (every sim.record_every steps, and the last state).

@@ -16,6 +16,8 @@
 
 #include "varp/sim/flight.hpp"
 #include "varp/model/allocation.hpp"
+#include "varp/control/repulsive_field.hpp"
+#include "varp/model/obstacles.hpp"
 #include "varp/integrators/registry.hpp"
 #include "varp/loops/loop_outputs.hpp"
 #include "varp/model/targets.hpp"
@@ -40,7 +42,10 @@ class FlightMonitor {
 
   FlightMonitor(const Config& cfg, const Sys& sys, TrajectorySink* sink, Summary& sum)
       : cfg_(cfg), sys_(sys), sink_(sink), sum_(sum), reached_(sys.targets.size(), false),
-        w_hover_(sys.vehicle.hover_speed()) {}
+        w_hover_(sys.vehicle.hover_speed()), spheres_(cfg.obstacles.resolved()),
+        body_radius_(cfg.vehicle.body_radius) {
+    for (const Vec3& r : cfg.attitude.forbidden) forbidden_.push_back(so3::Exp(r));
+  }
 
   bool operator()(double t, const state_type& x) {
     FlightSample& s = slots_[cur_];  // the previous instant's sample is slots_[cur_ ^ 1]
@@ -62,6 +67,9 @@ class FlightMonitor {
     if constexpr (Sys::K > 0)  // the law's reference coordinates (so3-varp-full)
       if (const std::string why = sys_.invalid_reason(x); !why.empty())
         return stop(s, FlightStatus::diverged, why);
+    if (!spheres_.empty() && !check_clearance(s)) return false;
+    if (!forbidden_.empty()) update_forbidden(s);
+    if (!spheres_.empty() && !check_trap(s)) return false;
 
     const StepOutputs o = sys_.outputs(x, t, mem_);
     s.eta = o.eta;
@@ -139,6 +147,76 @@ class FlightMonitor {
       tilt_r33_ = r33;
       tilt_col_ = col;
     }
+  }
+
+  /// min_clearance over the chord from the previous accepted position to this one (closed form,
+  /// obstacles.hpp), and the collision stop when it is negative, at the time the chord enters the
+  /// obstacle (linear in time along the chord).
+  bool check_clearance(FlightSample& s) {
+    const Vec3 b = q(static_cast<const State&>(s.x));
+    s.clearance = min_clearance(spheres_, body_radius_, b).m;
+    Vec3 a = b;
+    if (!first_) a = q(static_cast<const State&>(slots_[cur_ ^ 1].x));
+    const double t0 = first_ ? s.t : t_prev_;
+    const Clearance c = min_clearance_on_chord(spheres_, body_radius_, a, b);
+    if (!sum_.min_clearance || c.m < sum_.min_clearance->m)
+      sum_.min_clearance = MinClearance{c.m, c.obstacle, t0 + c.u * (s.t - t0)};
+    if (!(c.m < 0.0)) return true;
+    // The first obstacle the chord enters (the deepest one need not be the first).
+    double u_hit = 1.0;
+    int hit = c.obstacle;
+    for (std::size_t j = 0; j < spheres_.size(); ++j) {
+      const double u = nearest_on_segment(a, b, spheres_[j].c_W);
+      if (!(clearance(spheres_[j], body_radius_, a + u * (b - a)) < 0.0)) continue;
+      const double ue = chord_entry(spheres_[j], body_radius_, a, b);
+      if (ue < u_hit || (ue == u_hit && static_cast<int>(j) < hit)) {
+        u_hit = ue;
+        hit = static_cast<int>(j);
+      }
+    }
+    const double t_hit = t0 + u_hit * (s.t - t0);
+    const Sphere& o = spheres_[static_cast<std::size_t>(hit)];
+    return stop(s, FlightStatus::collision,
+                "collision with obstacle " + std::to_string(hit) + " (obstacles.spheres item " +
+                    std::to_string(hit + 1) + ", centre " + fmt(o.c_W.x()) + "," + fmt(o.c_W.y()) + "," +
+                    fmt(o.c_W.z()) + ", radius " + fmt(o.radius_m) + " m) at t = " + fmt(t_hit) +
+                    " s: clearance " + fmt(c.m) + " m");
+  }
+
+  /// min_forbidden_distance: d(R, R_k) = sqrt(2) |Log(R^T R_k)| (eq. 3) over the accepted states.
+  void update_forbidden(const FlightSample& s) {
+    for (std::size_t k = 0; k < forbidden_.size(); ++k) {
+      const double d = so3::dist(s.x.R, forbidden_[k]);
+      if (!sum_.min_forbidden_distance || d < sum_.min_forbidden_distance->rad)
+        sum_.min_forbidden_distance = MinForbiddenDistance{d, static_cast<int>(k), s.t};
+    }
+  }
+
+  /// Trapped (docs/obstacles.md): over the last sim.trap_time seconds of accepted states the
+  /// largest speed stayed below sim.trap_speed, the distance to the current target above
+  /// sim.arrive_tol, and the obstacles' repulsion cancelled at least half of the attraction,
+  /// |C2 G eps + f_rep| <= |C2 G eps| / 2 (the configured potential U: near a stationary point of it
+  /// other than the target). The last condition tells a stall from the paper's law's slow final
+  /// approach, which also creeps below 0.02 m/s for seconds a few centimetres from its target.
+  /// trap_from_ is the last instant that was not so.
+  bool check_trap(FlightSample& s) {
+    const Vec3 p = q(static_cast<const State&>(s.x));
+    const double speed = v(static_cast<const State&>(s.x)).norm();
+    const Vec3 eps = s.target - p;
+    const Gains& g = cfg_.gains;
+    const Vec3 f_att = g.C2 * std::exp(-eps.squaredNorm() / g.l2) * eps;  // eq. (67)'s steering
+    const Vec3 f = f_att + obstacle_push(spheres_, body_radius_, p);
+    const bool balanced = f.norm() <= 0.5 * f_att.norm();
+    if (first_ || !(speed < cfg_.sim.trap_speed) || !(s.dist > cfg_.sim.arrive_tol) || !balanced) {
+      trap_from_ = s.t;
+      return true;
+    }
+    if (s.t - trap_from_ < cfg_.sim.trap_time) return true;
+    return stop(s, FlightStatus::trapped,
+                "trapped at t = " + fmt(s.t) + " s at q = " + fmt(p.x()) + "," + fmt(p.y()) + "," + fmt(p.z()) +
+                    " m, " + fmt(s.dist) + " m from the target: speed below sim.trap_speed = " +
+                    fmt(cfg_.sim.trap_speed) + " m/s for sim.trap_time = " + fmt(cfg_.sim.trap_time) +
+                    " s where the obstacles' repulsion balances the attraction (a local minimum of the potential)");
   }
 
   bool stop(FlightSample& s, FlightStatus status, const std::string& why) {
@@ -260,6 +338,10 @@ class FlightMonitor {
   double tilt_r33_ = std::numeric_limits<double>::infinity(), tilt_col_ = 0.0;  // update_max_tilt
   std::size_t n_ = 0;
   bool first_ = true, first_speed_ = true, recorded_last_ = false, tilt_pending_ = false;
+  std::vector<Sphere> spheres_;  // obstacles (resolved): min_clearance, collision
+  double body_radius_;           // the vehicle's (not the model's): the clearance is physical
+  std::vector<Mat3> forbidden_;  // R_k = Exp(rotvec_k): min_forbidden_distance
+  double trap_from_ = 0.0;       // check_trap
 };
 
 /// Integrate sys from x with cfg's scheme and options, observed by a FlightMonitor.

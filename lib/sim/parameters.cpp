@@ -780,7 +780,7 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("sim.max_dist", sim.max_dist, "diverged beyond this distance from the target (m)",
                positive),
       VARP_NUM("sim.trap_speed", sim.trap_speed,
-               "trapped (with obstacles or forbidden attitudes): speed below this for sim.trap_time (m/s)",
+               "trapped (with obstacles): speed below this for sim.trap_time, where the repulsion balances the attraction (m/s)",
                positive),
       VARP_NUM("sim.trap_time", sim.trap_time,
                "trapped: slow and away from the target for this long (s)", positive),

@@ -9,14 +9,16 @@ namespace varp {
 
 namespace fs = std::filesystem;
 
-const char* trajectory_csv_header() {
-  return "t,qx,qy,qz,vx,vy,vz,R11,R12,R13,R21,R22,R23,R31,R32,R33,wx,wy,wz,eta,dist,tilt_deg,effort,"
-         "tau_x,tau_y,tau_z,rpm1,rpm2,rpm3,rpm4,target_index,target_x,target_y,target_z";
+std::string trajectory_csv_header(bool with_clearance) {
+  return std::string("t,qx,qy,qz,vx,vy,vz,R11,R12,R13,R21,R22,R23,R31,R32,R33,wx,wy,wz,eta,dist,tilt_deg,effort,"
+         "tau_x,tau_y,tau_z,rpm1,rpm2,rpm3,rpm4,target_index,target_x,target_y,target_z") +
+         (with_clearance ? ",clearance" : "");
 }
 
-CsvTrajectoryWriter::CsvTrajectoryWriter(const fs::path& file) : f_(file) {
+CsvTrajectoryWriter::CsvTrajectoryWriter(const fs::path& file, bool with_clearance)
+    : f_(file), clearance_(with_clearance) {
   line_.reserve(512);
-  f_.write(trajectory_csv_header());
+  f_.write(trajectory_csv_header(with_clearance));
   f_.write("\n");
 }
 
@@ -47,6 +49,7 @@ void CsvTrajectoryWriter::row(const FlightSample& s) {
   l.append(buf, r.ptr);
   l += ',';
   vec3(s.target);
+  if (clearance_) num(s.clearance);
   l.back() = '\n';
   f_.write(l);
 }

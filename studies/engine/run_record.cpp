@@ -66,7 +66,7 @@ Summary write_flight(const fs::path& dir, const Config& cfg, const RunRecord& ru
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create directory '" + dir.string() + "': " + ec.message());
-  CsvTrajectoryWriter traj(dir / "trajectory.csv");
+  CsvTrajectoryWriter traj(dir / "trajectory.csv", cfg.obstacles.any());
   const Summary s = run_flight(cfg, &traj);
   traj.close();
   write_file_atomic(dir / "summary.json", summary_json(cfg, s));

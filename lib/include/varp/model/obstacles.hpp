@@ -77,14 +77,11 @@ inline double chord_entry(const Sphere& o, double body_radius_m, const Vec3& a_W
   const Vec3 d = b_W - a_W, w = a_W - o.c_W;
   const double A = d.squaredNorm(), B = w.dot(d), C = w.squaredNorm() - rho * rho;
   if (C <= 0.0) return 0.0;
-  if (!(A > 0.0)) return 1.0;
+  if (!(A > 0.0) || B >= 0.0) return 1.0;  // no motion, or moving away: the distance only grows
   const double disc = B * B - A * C;
   if (disc < 0.0) return 1.0;
-  // Smaller root (-B - sqrt(disc)) / A, written as C / (-B + sqrt(disc)) where that avoids
-  // cancellation (B < 0 when the chord heads towards the centre).
-  const double sq = std::sqrt(disc);
-  const double u = B < 0.0 ? C / (-B + sq) : (-B - sq) / A;
-  return std::clamp(u, 0.0, 1.0);
+  // Smaller root (-B - sqrt(disc)) / A, written as C / (-B + sqrt(disc)) (no cancellation: B < 0).
+  return std::clamp(C / (-B + std::sqrt(disc)), 0.0, 1.0);
 }
 
 }  // namespace varp
