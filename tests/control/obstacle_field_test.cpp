@@ -99,7 +99,9 @@ TEST(ObstacleField, WithoutRepulsionTheLawIsEquations63And67BitForBitAndToRoundO
     for (auto& o : zero.field.spheres) o.Cr = 0.0;
     zero.field.body_radius_m = 0.33;
     ASSERT_FALSE(zero.field.empty());
-    for (int k = 0; k < 20; ++k) {
+    // Many states: the field's form C2 G eps + f_rep rounds differently from C2 G (R e_z x eps) in
+    // about one sum in ten, so a law that took the field's path without obstacles shows here.
+    for (int k = 0; k < 1000; ++k) {
       const RandomState s = random_state(r, sp, 0.33);
       const Vec3 eps = s.q_t - s.q;
       const LawCommand c = law.command(s.R, s.W, s.q, s.v, {}, s.q_t);
