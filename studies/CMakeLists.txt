@@ -25,7 +25,8 @@ varp_unity_group(varp_studies flight_sets montecarlo/montecarlo_run.cpp montecar
 varp_unity_group(varp_studies stability stability/stability_dt.cpp stability/stability_grids.cpp
                  stability/stability_hover.cpp stability/stability_options.cpp
                  stability/stability_rows.cpp stability/stability_run.cpp stability/stability_write.cpp
-                 stability/settling_floor.cpp stability/stability_floor.cpp stability/step_map.cpp)
+                 stability/settling_floor.cpp stability/stability_floor.cpp stability/step_map.cpp
+                 stability/stability_traps.cpp)
 varp_unity_group(varp_studies optimize optimize/objective.cpp optimize/optimize_run.cpp
                  optimize/mismatch.cpp optimize/optimize_write.cpp optimize/phase.cpp optimize/scenario_set.cpp
                  optimize/search.cpp optimize/sensitivity.cpp optimize/validation.cpp

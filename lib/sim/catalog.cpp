@@ -109,7 +109,96 @@ const std::vector<Entry>& entries() {
   return e;
 }
 
+// The obstacle scenarios (docs/scenarios.md#obstacles): beyond the paper, whose Section 3 flies
+// attractive fields only. Each is the catalog's horizontal flight (4 m along x, or 5 m for the
+// slalom) with the default gains and a layout of spheres (obstacles.spheres) or a forbidden
+// attitude (attitude.forbidden) in the way. They are not part of the paper's catalog
+// (scenario_catalog(): reproduce, compare, optimize and the golden files fly that one).
+//
+// The repulsion (obstacles.Cr = 0.4 rad/s^2, obstacles.lr = 0.2 m) is the scenarios' own: the
+// field of a sphere reaches the target too and moves the equilibrium off it by about
+// Cr exp(-s_t / lr) / C2 (s_t: the target's clearance), so the range must be short against the
+// target's clearance (here < 3 mm of offset) and the strength large enough to turn the drone
+// (which overshoots a 4 m step by about 1.5 m with the paper's weak damping) before contact.
+void spheres(Config& c, std::vector<SphereSpec> s) {
+  c.obstacles.spheres = std::move(s);
+  c.obstacles.Cr = 0.4;
+  c.obstacles.lr = 0.2;
+}
+SphereSpec ball(double x, double y, double z, double r) { return SphereSpec{Vec3(x, y, z), r, {}, {}}; }
+
+const std::vector<Entry>& obstacle_entries() {
+  static const std::vector<Entry> e{
+      {{"obstacle-between", "obstacles", "one sphere across the straight path to the target: flown around"},
+       [](Config& c) {
+         base(c, Vec3(4.0, 0.0, 0.0), 80.0);
+         // Off the axis by less than its radius: the straight segment crosses it, and the flight
+         // is not symmetric about the axis (centred on it, the sphere would hold the flight at a
+         // saddle of the field on the axis until round-off moves it off sideways).
+         spheres(c, {ball(1.6, 0.2, 0.0, 0.45)});
+       }},
+      {{"obstacle-slalom", "obstacles", "three spheres alternating about the path: a slalom"},
+       [](Config& c) {
+         base(c, Vec3(5.0, 0.0, 0.0), 90.0);
+         spheres(c, {ball(1.0, 0.3, 0.0, 0.3), ball(2.0, -0.3, 0.0, 0.3), ball(3.0, 0.3, 0.0, 0.3)});
+       }},
+      {{"obstacle-gap", "obstacles", "a wall of spheres across the path with one gap"},
+       [](Config& c) {
+         base(c, Vec3(4.0, 0.0, 0.0), 80.0);
+         std::vector<SphereSpec> wall;
+         for (const double y : {-2.4, -1.7, -1.0, 1.0, 1.7, 2.4}) wall.push_back(ball(1.5, y, 0.0, 0.35));
+         spheres(c, wall);
+       }},
+      {{"obstacle-trap", "obstacles", "a cup of five spheres facing the start: the paper's gains stall in front of it"},
+       [](Config& c) {
+         base(c, Vec3(5.0, 0.0, 0.0), 90.0);
+         // A sphere on the path and four around it, a little nearer: in front of the cup the
+         // field is a local minimum in every direction (one sphere alone gives a saddle, which the
+         // flight leaves sideways or vertically, docs/obstacles.md). A range of 0.3 m keeps the
+         // stall stable (with 0.25 m the paper's weakly damped law oscillates about it with a
+         // growing amplitude); it also offsets the equilibrium at the target by about 7 cm,
+         // hence sim.arrive_tol = 0.1 m, so that the flights that go round the cup count as arrived.
+         spheres(c, {ball(2.5, 0.0, 0.0, 0.35), ball(2.2, 0.7, 0.0, 0.35), ball(2.2, -0.7, 0.0, 0.35),
+                     ball(2.2, 0.0, 0.7, 0.35), ball(2.2, 0.0, -0.7, 0.35)});
+         c.obstacles.lr = 0.3;
+         c.sim.arrive_tol = 0.1;
+       }},
+      {{"forbidden-attitude", "obstacles", "a forbidden attitude on the tilt of a faster horizontal flight"},
+       [](Config& c) {
+         base(c, Vec3(4.0, 0.0, 0.0), 90.0);
+         // gains.C2 = 0.1 tilts the drone by 7.1 deg about +y at t = 1.6 s (rotation vector
+         // (0, 0.1236, 0)); the forbidden attitude sits there. Its range is short against its
+         // distance from hover (d(I, R_k) = 0.17 rad), so hovering at the target is undisturbed.
+         c.gains.C2 = 0.1;
+         c.attitude.forbidden = {Vec3(0.0, 0.12, 0.0)};
+         c.attitude.Cr = 0.2;
+         c.attitude.lr = 0.02;
+       }},
+  };
+  return e;
+}
+
+/// Both lists: the paper's, then the obstacle scenarios.
+template <class F>
+const Entry* find_entry(const std::string& name, F&& each) {
+  for (const auto* list : {&entries(), &obstacle_entries()})
+    for (const auto& e : *list) {
+      each(e);
+      if (e.info.name == name) return &e;
+    }
+  return nullptr;
+}
+
 }  // namespace
+
+const std::vector<Scenario>& obstacle_catalog() {
+  static const std::vector<Scenario> list = [] {
+    std::vector<Scenario> v;
+    for (const auto& e : obstacle_entries()) v.push_back(e.info);
+    return v;
+  }();
+  return list;
+}
 
 const std::vector<Scenario>& scenario_catalog() {
   static const std::vector<Scenario> list = [] {
@@ -127,15 +216,13 @@ std::vector<std::string> scenario_names() {
 }
 
 void apply_scenario(Config& cfg, const std::string& name, const std::string& option) {
-  for (const auto& e : entries()) {
-    if (e.info.name == name) {
-      e.apply(cfg);
-      cfg.scenario = name;
-      return;
-    }
+  if (const Entry* e = find_entry(name, [](const Entry&) {})) {
+    e->apply(cfg);
+    cfg.scenario = name;
+    return;
   }
   std::string valid;
-  for (const auto& e : entries()) valid += (valid.empty() ? "" : ", ") + e.info.name;
+  find_entry("", [&](const Entry& e) { valid += (valid.empty() ? "" : ", ") + e.info.name; });
   throw ConfigError(option + ": unknown scenario '" + name + "' (valid: " + valid + ")");
 }
 

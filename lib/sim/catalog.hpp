@@ -19,6 +19,11 @@ struct Scenario {
 /// The catalog, in the paper's order.
 const std::vector<Scenario>& scenario_catalog();
 
+/// The obstacle scenarios (docs/scenarios.md#obstacles), beyond the paper: spheres and a forbidden
+/// attitude on a horizontal flight. --scenario accepts them like the catalog's; the studies that
+/// fly "the catalog" (reproduce, compare, optimize: scenario_catalog, scenario_names) do not.
+const std::vector<Scenario>& obstacle_catalog();
+
 /// The names of the catalog, in its order.
 std::vector<std::string> scenario_names();
 
@@ -28,6 +33,7 @@ std::vector<std::string> scenario_names();
 inline constexpr const char* kDefaultScenario = "horizontal";
 
 /// Apply the scenario's defaults to cfg (files and flags applied afterwards override them).
+/// Knows the catalog and the obstacle scenarios.
 /// Throws ConfigError("<option>: unknown scenario 'x' (valid: ...)") for an unknown name, under the
 /// option that named it (--scenario, or a study's --scenarios, --random-scenario, ...).
 void apply_scenario(Config& cfg, const std::string& name, const std::string& option = "--scenario");

@@ -83,12 +83,15 @@ int scenarios_command(const std::vector<std::string>& args) {
                 << opts;
       return cli::exit_ok;
     }
+    // The paper's catalog, then the obstacle scenarios (figure column "obstacles").
+    std::vector<Scenario> all = scenario_catalog();
+    all.insert(all.end(), obstacle_catalog().begin(), obstacle_catalog().end());
     std::size_t wn = 0, wf = 0;
-    for (const auto& e : scenario_catalog()) {
+    for (const auto& e : all) {
       wn = std::max(wn, e.name.size());
       wf = std::max(wf, e.figure.size());
     }
-    for (const auto& e : scenario_catalog())
+    for (const auto& e : all)
       std::cout << e.name << std::string(wn - e.name.size() + 2, ' ') << e.figure
                 << std::string(wf - e.figure.size() + 2, ' ') << e.description << '\n';
     return cli::exit_ok;

@@ -42,6 +42,11 @@ constexpr const char* kStabilityAbout =
     "         of sim.tf than over the quarter before), from sim.dt doubled up to --rate-cap\n"
     "         then bisected to --rate-rel; beside it the period where the sampled-data linearisation\n"
     "         at hover has spectral radius 1: rate.csv\n"
+    "  traps  the outcome (reached, trapped, collision, other; inside = a start inside an obstacle,\n"
+    "         not flown) of the base flight from each start of a --trap-grid N x N grid in the\n"
+    "         horizontal plane of init.q (a square of side --trap-span centred on it), and from\n"
+    "         --trap-yaws K initial yaws in [-180, 180) deg at init.q: traps.csv, traps_yaw.csv.\n"
+    "         Needs obstacles or forbidden attitudes (e.g. --scenario obstacle-trap)\n"
     "Variants (--variants): the paper's law (double-varp/world, the default with double-varp/body),\n"
     "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
     "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"
@@ -53,7 +58,7 @@ constexpr const char* kStabilityAbout =
 void add_stability_options(po::options_description& o) {
   o.add_options()
       ("analyses", po::value<std::string>()->default_value("hover,drag,dt")->value_name("LIST"),
-       "analyses to run: hover, drag, dt, gains, basin, floor, rate (comma-separated)")
+       "analyses to run: hover, drag, dt, gains, basin, floor, rate, traps (comma-separated)")
       ("variants", po::value<std::string>()->default_value("")->value_name("LIST"),
        "controller variants for hover, drag, gains, basin and rate, comma-separated: double-varp/world, "
        "double-varp/body, double-varp-damped, so3-varp-full, geometric-se3, or all (default: "
@@ -89,7 +94,13 @@ void add_stability_options(po::options_description& o) {
       ("rate-rel", po::value<double>()->default_value(0.01)->value_name("R"),
        "rate: bisect until (T_unstable - T_stable) <= R T_stable")
       ("rate-dt", po::value<double>()->default_value(0.0)->value_name("S"),
-       "rate: the flights' largest integration step (s), at most sim.dt; 0 = sim.dt");
+       "rate: the flights' largest integration step (s), at most sim.dt; 0 = sim.dt")
+      ("trap-grid", po::value<int>()->default_value(9)->value_name("N"),
+       "traps: starts per axis of the grid around init.q (1 to 201)")
+      ("trap-span", po::value<double>()->default_value(4.0, "4")->value_name("M"),
+       "traps: side of the square of starts, centred on init.q (m)")
+      ("trap-yaws", po::value<int>()->default_value(12)->value_name("K"),
+       "traps: initial yaws -180 + 360 k/K deg at init.q (1 to 360)");
   add_common_options(o);
 }
 
@@ -116,6 +127,9 @@ studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
   o.rate_cap = vm["rate-cap"].as<double>();
   o.rate_rel = vm["rate-rel"].as<double>();
   o.rate_dt = vm["rate-dt"].as<double>();
+  o.trap_grid = vm["trap-grid"].as<int>();
+  o.trap_span = vm["trap-span"].as<double>();
+  o.trap_yaws = vm["trap-yaws"].as<int>();
   return o;
 }
 
@@ -123,7 +137,7 @@ studies::StabilityOptions read_stability_options(const po::variables_map& vm) {
 
 int stability_command(const Args& args) {
   return guarded("stability", [&]() -> int {
-    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin,floor,rate] [options]", kStabilityAbout);
+    RunCommand cmd("stability", "--out DIR [--analyses hover,drag,dt,gains,basin,floor,rate,traps] [options]", kStabilityAbout);
     add_stability_options(cmd.own_options());
     if (!cmd.parse(args)) return exit_ok;
     const Config& base = cmd.config();

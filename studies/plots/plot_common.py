@@ -284,6 +284,23 @@ def parse_vec_list(text, what):
     return [parse_vec(p.strip(), 3, what) for p in text.split(";") if p.strip()]
 
 
+def parse_spheres(text, what):
+    """obstacles.spheres 'x,y,z,r[,Cr,lr]; ...' -> list of (centre [x, y, z], radius) ('' -> [])."""
+    out = []
+    for p in text.split(";"):
+        p = p.strip()
+        if not p:
+            continue
+        try:
+            v = [float(x) for x in p.split(",")]
+        except ValueError:
+            raise InputError("%s: sphere %r is not a list of numbers" % (what, p))
+        if len(v) not in (4, 6):
+            raise InputError("%s: sphere %r needs 4 or 6 numbers" % (what, p))
+        out.append((v[:3], v[3]))
+    return out
+
+
 def parse_impulses(text, what):
     """'t:fx,fy,fz[:duration]; ...' -> list of (t, [fx, fy, fz], duration or None)."""
     out = []

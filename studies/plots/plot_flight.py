@@ -44,7 +44,10 @@ class Flight:
         cpath = os.path.join(d, "config.ini")
         pc.require_file(tpath)
         pc.require_file(cpath)
-        self.tr = pc.load_csv(tpath, TRAJ_COLS, min_rows=2)
+        with open(tpath) as f:
+            header = f.readline().strip().split(",")
+        cols = TRAJ_COLS + (["clearance"] if "clearance" in header else [])
+        self.tr = pc.load_csv(tpath, cols, min_rows=2)
         t = self.tr["t"]
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
             raise InputError("%s: column t is not finite and non-decreasing" % tpath)
@@ -99,6 +102,32 @@ class Flight:
         if nrand > 0:
             pc.warn(PROG, "%s: %d random impulse(s) are drawn from the seed and not listed in "
                     "config.ini; they are not marked" % (cpath, nrand))
+
+        # Spherical obstacles (config.ini [obstacles] spheres) and the vehicle's body radius, and
+        # the closest approach: the clearance |q - c_j| - r_j - body_radius along the recorded
+        # path (the summary's min_clearance, measured on the chords, names the time if present).
+        self.spheres = pc.parse_spheres(pc.ini_get(ini, cpath, "obstacles", "spheres", ""),
+                                        cpath + " [obstacles] spheres")
+        try:
+            self.body_radius = float(pc.ini_get(ini, cpath, "vehicle", "body_radius", "0"))
+        except ValueError:
+            raise InputError("%s: [vehicle] body_radius is not a number" % cpath)
+        self.closest = None    # (time, position, clearance, obstacle index)
+        if self.spheres:
+            p = self.pos()
+            clr = np.array([np.linalg.norm(p - np.array(c), axis=1) - r - self.body_radius
+                            for c, r in self.spheres])
+            if "clearance" not in self.tr:
+                self.tr["clearance"] = clr.min(axis=0)
+            i = int(np.nanargmin(clr.min(axis=0)))
+            j = int(np.nanargmin(clr[:, i]))
+            tc, mc = t[i], clr[j, i]
+            mcl = self.summary.get("min_clearance") if isinstance(self.summary, dict) else None
+            if isinstance(mcl, dict) and all(isinstance(mcl.get(k), (int, float))
+                                             for k in ("m", "obstacle", "t_s")):
+                tc, mc, j = float(mcl["t_s"]), float(mcl["m"]), int(mcl["obstacle"])
+            q = np.array([np.interp(tc, t, self.tr[c]) for c in ("qx", "qy", "qz")])
+            self.closest = (tc, q, mc, j)
 
         # Hover speed from the vehicle parameters (3048 RPM for the paper's OS4 values).
         try:
@@ -204,6 +233,14 @@ class Flight:
             ut = s.get("unrealizable_time")
             out.append("rotor speeds outside [w_min, w_max]" +
                        (" for %.3g s" % ut if isinstance(ut, (int, float)) else ""))
+        mc = s.get("min_clearance")
+        if isinstance(mc, dict) and isinstance(mc.get("m"), (int, float)):
+            out.append("min clearance %.3g m (obstacle %d, t=%.1f s)"
+                       % (mc["m"], mc.get("obstacle", -1), mc.get("t_s", float("nan"))))
+        mf = s.get("min_forbidden_distance")
+        if isinstance(mf, dict) and isinstance(mf.get("rad"), (int, float)):
+            out.append("min distance to a forbidden attitude %.3g rad (t=%.1f s)"
+                       % (mf["rad"], mf.get("t_s", float("nan"))))
         if "targets_reached" in s:
             out.append("targets reached %s of %d" % (s["targets_reached"], self.n_targets))
         return ", ".join(out)
@@ -331,7 +368,112 @@ def _draw_markers_3d(ax, fl, with_labels=True, ideal=True):
     return handles
 
 
+# -- obstacles -------------------------------------------------------------------------------------
+OBSTACLE_COLOR = "#8c564b"
+
+
+def _draw_spheres_3d(ax, fl):
+    """Each obstacle as a sphere surface to scale."""
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(0, np.pi, 20))
+    for c, r in fl.spheres:
+        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
+                        c[2] + r * np.cos(v), color=OBSTACLE_COLOR, alpha=0.35, linewidth=0,
+                        shade=True, zorder=2)
+
+
+def _sphere_points(fl):
+    """The extreme points of the spheres along each axis (so that the limits include them)."""
+    pts = []
+    for c, r in fl.spheres:
+        for k in range(3):
+            for sgn in (-1, 1):
+                q = np.array(c, float)
+                q[k] += sgn * r
+                pts.append(q)
+    return np.array(pts) if pts else np.zeros((0, 3))
+
+
+def _plan_view(ax, fl, i, j, title):
+    """Projection on the plane of axes (i, j): the path, the spheres as circles of their true
+    radius (a sphere projects on a circle of its radius), the body radius as a dashed circle
+    around the centre of mass at the closest approach, start, targets and the closest point."""
+    from matplotlib.patches import Circle
+    p = fl.pos()
+    names = "xyz"
+    for k, (c, r) in enumerate(fl.spheres):
+        ax.add_patch(Circle((c[i], c[j]), r, fc=OBSTACLE_COLOR, ec=OBSTACLE_COLOR, alpha=0.35,
+                            lw=1.2, label="obstacle (true radius)" if k == 0 else None))
+    ax.plot(p[:, i], p[:, j], color="tab:blue", lw=1.5, label="trajectory (centre of mass)")
+    ax.plot([p[0, i]], [p[0, j]], "o", mfc="none", mec="red", ms=10, mew=1.6)
+    ax.annotate("S", (p[0, i], p[0, j]), xytext=(6, 6), textcoords="offset points",
+                fontweight="bold")
+    tg = np.array([q for _, q in fl.targets])
+    ax.plot(tg[:, i], tg[:, j], "x", color="magenta", ms=10, mew=2.2, label="target")
+    if fl.closest:
+        tc, q, mc, k = fl.closest
+        ax.add_patch(Circle((q[i], q[j]), fl.body_radius, fc="none", ec="black", ls="--", lw=1.3,
+                            label="body radius %.2f m at the closest approach" % fl.body_radius))
+        ax.plot([q[i]], [q[j]], "o", color="black", ms=5)
+        c = np.array(fl.spheres[k][0])
+        d = c - q
+        n = np.linalg.norm(d)
+        if n > 0:  # the gap: from the body's edge towards the sphere's surface
+            a = q + d / n * fl.body_radius
+            b = q + d / n * (n - fl.spheres[k][1])
+            ax.plot([a[i], b[i]], [a[j], b[j]], color="red", lw=2.0)
+        ax.annotate("closest: clearance %.3g m\nat t = %.1f s (obstacle %d)" % (mc, tc, k),
+                    (q[i], q[j]), xytext=(12, -30), textcoords="offset points", fontsize=10,
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="grey", alpha=0.9),
+                    arrowprops=dict(arrowstyle="-", color="grey"))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("%s (m)" % names[i])
+    ax.set_ylabel("%s (m)" % names[j])
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+
+
+def plot_trajectory_obstacles(fl, out):
+    """With obstacles: one 3-D view (equal scales, spheres as surfaces) and the two plan views
+    from above (x, y) and from the side (x, z)."""
+    pc.apply_style()
+    fig = plt.figure(figsize=(16, 10))
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1], hspace=0.28, wspace=0.12, left=0.02,
+                          right=0.97, top=0.88, bottom=0.14)
+    p = fl.pos()
+    tg = np.array([q for _, q in fl.targets])
+    allpts = np.vstack([p, tg, _sphere_points(fl)])
+    ax = fig.add_subplot(gs[:, 0], projection="3d")
+    h_traj, = ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:blue", lw=1.6,
+                      label="trajectory (centre of mass)")
+    _draw_spheres_3d(ax, fl)
+    (elev, azim), sub = VIEWS[0]
+    _set_3d_limits(ax, allpts, equal=True)
+    ax.view_init(elev=elev, azim=azim)
+    hs = _draw_markers_3d(ax, fl)
+    handles = [h_traj] + hs
+    if fl.closest:
+        q = fl.closest[1]
+        handles.append(ax.scatter([q[0]], [q[1]], [q[2]], s=40, c="black", depthshade=False,
+                                  label="closest approach", zorder=9))
+    _label_axes_3d(ax)
+    ax.set_title("%s (elev %d, azim %d); obstacles to scale" % (sub, elev, azim))
+    _plan_view(fig.add_subplot(gs[0, 1]), fl, 0, 1, "from above (x, y)")
+    ax2 = fig.add_subplot(gs[1, 1])
+    _plan_view(ax2, fl, 0, 2, "from the side (x, z)")
+    h2, l2 = ax2.get_legend_handles_labels()
+    fig.legend(handles=handles + [h for h, l in zip(h2, l2) if l.startswith(("obstacle", "body"))],
+               loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, 0.03))
+    fig.suptitle("%s: target approaching trajectory among %d obstacle(s)\n%s"
+                 % (fl.title(), len(fl.spheres), fl.params_line()), fontsize=13)
+    st = fl.status_line()
+    if st:
+        fig.text(0.5, 0.008, st, ha="center", va="bottom", fontsize=10)
+    return pc.save_png(fig, out)
+
+
 def plot_trajectory(fl, out):
+    if fl.spheres:
+        return plot_trajectory_obstacles(fl, out)
     pc.apply_style()
     fig = plt.figure(figsize=(16, 9.5))
     p = fl.pos()
@@ -412,13 +554,33 @@ def _rpm_panel(ax, fl, mask, title, hover=True):
     ax.ticklabel_format(axis="y", useOffset=False)
 
 
+def _clearance_panel(ax, fl):
+    t = fl.tr["t"]
+    ax.plot(t, fl.tr["clearance"], color=OBSTACLE_COLOR, label="clearance to the nearest obstacle")
+    ax.axhline(0, color="red", lw=1.2, ls="-", label="contact (collision below)")
+    if fl.closest:
+        tc, _, mc, k = fl.closest
+        ax.plot([tc], [mc], "o", color="black")
+        ax.annotate("min %.3g m at t = %.1f s (obstacle %d)" % (mc, tc, k), (tc, mc),
+                    xytext=(10, 12), textcoords="offset points", fontsize=10)
+    _mark_events(ax, fl)
+    ax.set_title(r"clearance $\min_j\,|q - c_j| - r_j - r_{body}$ (body radius %.2f m)"
+                 % fl.body_radius)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("clearance (m)")
+    ax.legend(loc="upper right")
+
+
 def plot_control(fl, out, window=None):
     pc.apply_style()
     tr = fl.tr
     t = tr["t"]
-    fig = plt.figure(figsize=(16, 11))
-    gs = fig.add_gridspec(3, 6, hspace=0.42, wspace=0.9, left=0.06, right=0.985, top=0.9,
-                          bottom=0.06)
+    clear = "clearance" in tr
+    fig = plt.figure(figsize=(16, 14 if clear else 11))
+    gs = fig.add_gridspec(4 if clear else 3, 6, hspace=0.5 if clear else 0.42, wspace=0.9,
+                          left=0.06, right=0.985, top=0.92 if clear else 0.9, bottom=0.05)
+    if clear:
+        _clearance_panel(fig.add_subplot(gs[3, :]), fl)
 
     ax = fig.add_subplot(gs[0, 0:3])
     ax.plot(t, tr["effort"], color="tab:blue")

@@ -21,7 +21,12 @@
             the base flight's settling time as a fraction of its floor, the margin line marked;
         rate.csv                                -> rate.png: the largest stable control period per
             variant and delay (s), bisected on flights, with the bracket's unstable end and the
-            period where the sampled-data map at hover has spectral radius 1.
+            period where the sampled-data map at hover has spectral radius 1;
+        traps.csv (+ traps_yaw.csv)             -> traps.png: the outcome (reached, trapped,
+            collision, other) of the flight from each start of the grid, with the obstacles drawn
+            to scale (the circle of each sphere's radius, dashed: the radius plus the body radius,
+            which the centre of mass cannot enter) and the target; and the outcome against the
+            initial yaw at the scenario's start.
       A directory with none of these files is an error.
 """
 
@@ -540,6 +545,85 @@ def plot_floor(d, out_dir, sub, ini, ini_path):
     return pc.save_png(fig, os.path.join(out_dir, "floor.png"))
 
 
+# -- the trap map ----------------------------------------------------------------------------------
+TRAP_COLORS = {"reached": "#2ca02c", "trapped": "#ff7f0e", "collision": "#d62728", "other": "#7f7f7f",
+               "inside": "#ffffff"}
+TRAP_ORDER = ["reached", "trapped", "collision", "other", "inside"]
+
+
+def plot_traps(d, out_dir, sub, ini, ini_path):
+    from matplotlib.patches import Circle, Patch
+    path = os.path.join(d, "traps.csv")
+    cols = ["x", "y", "z", "yaw_deg", "final_distance"]
+    tab = pc.load_csv(path, cols, text=["outcome", "status"], min_rows=1)
+    for o in tab["outcome"]:
+        if o not in TRAP_COLORS:
+            raise InputError("%s: unknown outcome %r" % (path, o))
+    ypath = os.path.join(d, "traps_yaw.csv")
+    ytab = pc.load_csv(ypath, cols, text=["outcome", "status"], min_rows=1) if os.path.exists(ypath) else None
+    spheres = pc.parse_spheres(pc.ini_get(ini, ini_path, "obstacles", "spheres", ""), ini_path + " [obstacles] spheres")
+    body = pc.ini_float(ini, ini_path, "vehicle", "body_radius", 0.0)
+    start = pc.parse_vec(pc.ini_get(ini, ini_path, "init", "q", "0,0,0"), 3, ini_path + " [init] q")
+    target = pc.parse_vec(pc.ini_get(ini, ini_path, "target", "q", "0,0,0"), 3, ini_path + " [target] q")
+    xs, ys = np.unique(tab["x"]), np.unique(tab["y"])
+    if len(xs) * len(ys) != len(tab["x"]):
+        raise InputError("%s: the starts are not a full grid (%d x values, %d y values, %d rows)"
+                         % (path, len(xs), len(ys), len(tab["x"])))
+    pc.apply_style()
+    ncol = 2 if ytab is not None else 1
+    fig, axes = plt.subplots(1, ncol, figsize=(8.2 * ncol, 7.6), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.3, 1][:ncol]})
+    fig.subplots_adjust(left=0.06, right=0.98, top=0.84, bottom=0.17, wspace=0.22)
+    ax = axes[0][0]
+    dx = (xs[1] - xs[0]) if len(xs) > 1 else 1.0
+    dy = (ys[1] - ys[0]) if len(ys) > 1 else 1.0
+    from matplotlib.patches import Rectangle
+    for x, y, o in zip(tab["x"], tab["y"], tab["outcome"]):
+        ax.add_patch(Rectangle((x - dx / 2, y - dy / 2), dx, dy, fc=TRAP_COLORS[o], ec="white", lw=0.6,
+                               alpha=0.85, zorder=1))
+    for c, r in spheres:
+        ax.add_patch(Circle((c[0], c[1]), r, fc="#8c564b", ec="#5a3a2e", alpha=0.55, zorder=3))
+        if body > 0:
+            ax.add_patch(Circle((c[0], c[1]), r + body, fc="none", ec="#5a3a2e", ls="--", lw=1.0, zorder=3))
+    ax.plot([start[0]], [start[1]], "o", mfc="none", mec="black", ms=11, mew=1.8, zorder=5)
+    ax.annotate("S", (start[0], start[1]), xytext=(7, 7), textcoords="offset points", fontweight="bold")
+    ax.plot([target[0]], [target[1]], "x", color="magenta", ms=12, mew=2.5, zorder=5)
+    ax.annotate("T", (target[0], target[1]), xytext=(7, 7), textcoords="offset points", fontweight="bold",
+                color="darkmagenta")
+    lo = [min(xs.min() - dx / 2, target[0] - 0.3), min(ys.min() - dy / 2, target[1] - 0.3)]
+    hi = [max(xs.max() + dx / 2, target[0] + 0.3), max(ys.max() + dy / 2, target[1] + 0.3)]
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("start x (m)")
+    ax.set_ylabel("start y (m)")
+    counts = {o: tab["outcome"].count(o) for o in TRAP_ORDER}
+    ax.set_title("outcome by start (z = %g m, yaw 0): %s" % (
+        tab["z"][0], ", ".join("%d %s" % (counts[o], o) for o in TRAP_ORDER if counts[o])))
+    ax.grid(False)
+    if ytab is not None:
+        ax = axes[0][1]
+        yaw = np.array(ytab["yaw_deg"])
+        fd = np.array(ytab["final_distance"])
+        for k, o in enumerate(ytab["outcome"]):
+            ax.bar(yaw[k], 1, width=0.9 * (360.0 / len(yaw)), color=TRAP_COLORS[o], ec="white")
+            ax.text(yaw[k], 1.02, "%.2g" % fd[k] if math.isfinite(fd[k]) else "", ha="center", va="bottom",
+                    fontsize=8, rotation=90)
+        ax.set_xlim(-180 - 180.0 / len(yaw), 180 - 180.0 / len(yaw))
+        ax.set_ylim(0, 1.35)
+        ax.set_yticks([])
+        ax.set_xlabel("initial yaw (deg)")
+        ax.set_title("outcome by initial yaw at S (labels: final distance, m)")
+    handles = [Patch(fc=TRAP_COLORS[o], ec="grey", label=o) for o in TRAP_ORDER]
+    handles.append(Patch(fc="#8c564b", alpha=0.55, label="obstacle (true radius)"))
+    if body > 0:
+        handles.append(Patch(fc="none", ec="#5a3a2e", ls="--", label="radius + body radius %.2f m" % body))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, bbox_to_anchor=(0.5, 0.02))
+    fig.suptitle("Trap map: where the flight reaches the target, stalls in a local minimum of the field "
+                 "(trapped) or collides\n" + sub, fontsize=11)
+    return pc.save_png(fig, os.path.join(out_dir, "traps.png"))
+
+
 def main():
     a = pc.figure_parser(PROG, __doc__, "a varp stability output directory").parse_args()
     d = pc.require_dir(a.dir)
@@ -561,9 +645,11 @@ def main():
         wrote.append(plot_floor(d, od, sub, ini, ini_path))
     if ex("rate.csv"):
         wrote.append(plot_rate(d, od, sub))
+    if ex("traps.csv"):
+        wrote.append(plot_traps(d, od, sub, ini, ini_path))
     if not wrote:
         raise InputError("%s has none of drag_sweep.csv, hover.json, max_dt.csv, gain_map.csv, basin.csv, floor.json, "
-                         "rate.csv" % d)
+                         "rate.csv, traps.csv" % d)
     pc.report_written(wrote)
     return 0
 

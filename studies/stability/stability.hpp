@@ -15,6 +15,9 @@
 //          its best slowest hover mode over the search box per channel, and the closed-form
 //          abscissa with the base flight flown over the gain planes (C1, mu) and (C2, l2)
 //          (floor.json, floor_grid.csv);
+//   traps  traps_analysis: the outcome (reached, trapped, collision, other) of the flights from an
+//          N x N grid of starts around init.q and from K initial yaws, for the configured obstacles
+//          (stability_traps.cpp) (traps.csv, traps_yaw.csv);
 //   rate   rate_analysis: the largest stable control period (zero-order hold, no delay, one period
 //          of delay, and the configured controller.delay) of every variant, bisected on flights
 //          with controller.rate = 1/T and predicted from the sampled-data linearisation at hover
@@ -29,6 +32,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -51,9 +55,9 @@ namespace varp::studies {
 // Options
 // ---------------------------------------------------------------------------------------------
 
-enum class StabilityAnalysis { hover, drag, dt, gains, basin, floor, rate };
+enum class StabilityAnalysis { hover, drag, dt, gains, basin, floor, rate, traps };
 const char* to_string(StabilityAnalysis a);
-/// "hover", "drag", "dt", "gains", "basin", "floor", "rate": the order in which run_stability runs them.
+/// "hover", "drag", "dt", "gains", "basin", "floor", "rate", "traps": the order in which run_stability runs them.
 const std::vector<std::string>& stability_analysis_names();
 
 /// A controller variant compared by the study: a name and how it changes a Config (law and
@@ -125,6 +129,11 @@ struct StabilityOptions {
   double rate_cap = 0.0;   // largest period tried (s); 0: min(2 s, sim.tf / 10)
   double rate_rel = 0.01;  // bisect to (T_unstable - T_stable) <= rate_rel T_stable
   double rate_dt = 0.0;    // the flights' finest step (s): sim.dt = T / ceil(T / rate_dt); 0: sim.dt
+  // traps: an N x N grid of starts in the start's horizontal plane (a square of side trap_span
+  // centred on init.q), and trap_yaws initial yaws in [-180, 180) deg at init.q
+  int trap_grid = 9;
+  double trap_span = 4.0;  // (m)
+  int trap_yaws = 12;
   std::uint64_t seed = 1;                // the study seed (--seed; nothing here is random)
 
   bool has(StabilityAnalysis a) const;
@@ -489,6 +498,51 @@ struct RateResult {
 RateResult rate_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
 
 // ---------------------------------------------------------------------------------------------
+// traps
+// ---------------------------------------------------------------------------------------------
+
+/// What a flight of the trap map did: reached (met_target), trapped (status trapped: a local
+/// minimum of the field, docs/obstacles.md), collision, other (any other status, or ok without
+/// settling by sim.tf); inside: the start lies inside an obstacle (clearance <= 0), not flown.
+enum class TrapOutcome { reached, trapped, collision, other, inside };
+const char* to_string(TrapOutcome o);
+TrapOutcome trap_outcome(const Summary& s);
+
+/// A traps.csv / traps_yaw.csv row: one start (position and initial yaw) and its flight.
+struct TrapRow {
+  Vec3 q0 = Vec3::Zero();  // start (m)
+  double yaw_deg = 0.0;    // initial yaw about the world z axis, composed with init.rotvec (deg)
+  double start_clearance = 0.0;  // min_j s_j(q0) (m); +inf without obstacles (written empty)
+  TrapOutcome outcome = TrapOutcome::other;
+  FlightStatus status = FlightStatus::ok;  // inside: ok, not flown
+  std::optional<double> time_to_target;
+  double final_distance = 0.0, t_end = 0.0;
+  std::optional<double> min_clearance;  // over the flight (m)
+  std::string csv() const;  // the CSV row; exact
+  std::string to_text() const { return csv(); }
+  static TrapRow from_text(std::string_view row);
+  bool operator==(const TrapRow&) const = default;
+};
+std::string trap_header();
+
+/// The start grid's points: trap_grid values per axis over [x0 - span/2, x0 + span/2] (and y).
+std::vector<double> trap_axis(const StabilityOptions& o, double centre_m);
+/// The trap_yaws yaws -180 + 360 k / K (deg), k = 0..K-1.
+std::vector<double> trap_yaws(const StabilityOptions& o);
+/// base started at q0 with the initial attitude Exp(yaw e_z) Exp(init.rotvec) (init.random off).
+Config trap_config(const Config& base, const Vec3& q0, double yaw_deg);
+
+struct TrapResult {
+  std::vector<TrapRow> grid;  // x, then y (traps.csv)
+  std::vector<TrapRow> yaw;   // yaw order (traps_yaw.csv)
+  /// Rows per outcome (reached, trapped, collision, other, inside) over grid, then yaw.
+  std::array<std::size_t, 5> grid_counts{}, yaw_counts{};
+};
+
+/// The flights of both maps through ctx.map (independent of the thread and rank count).
+TrapResult traps_analysis(const StabilityOptions& o, const Config& base, engine::Context& ctx);
+
+// ---------------------------------------------------------------------------------------------
 // The study
 // ---------------------------------------------------------------------------------------------
 
@@ -502,6 +556,7 @@ struct StabilityResult {
   std::optional<BasinResult> basin;
   std::optional<FloorResult> floor;
   std::optional<RateResult> rate;
+  std::optional<TrapResult> traps;
 };
 
 /// Validate the options (validate_stability; base is validated by the caller), fly the dt

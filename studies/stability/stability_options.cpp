@@ -86,7 +86,7 @@ std::vector<std::string> variant_names() {
 // ---------------------------------------------------------------------------------------------
 
 const std::vector<std::string>& stability_analysis_names() {
-  static const std::vector<std::string> names{"hover", "drag", "dt", "gains", "basin", "floor", "rate"};
+  static const std::vector<std::string> names{"hover", "drag", "dt", "gains", "basin", "floor", "rate", "traps"};
   return names;
 }
 
@@ -309,6 +309,20 @@ void check_axes(const StabilityOptions& o, const Config& base) {
     }
 }
 
+/// The trap map's grid: sizes, span, and a layout to map (obstacles, or forbidden attitudes).
+void check_traps(const StabilityOptions& o, const Config& base) {
+  if (!(o.trap_grid >= 1 && o.trap_grid <= 201))
+    throw ConfigError("--trap-grid: must be in [1, 201], got " + std::to_string(o.trap_grid));
+  if (!(o.trap_span > 0.0) || !std::isfinite(o.trap_span))
+    throw ConfigError("--trap-span: must be positive (m), got " + format_number(o.trap_span));
+  if (!(o.trap_yaws >= 1 && o.trap_yaws <= 360))
+    throw ConfigError("--trap-yaws: must be in [1, 360], got " + std::to_string(o.trap_yaws));
+  if (o.has(StabilityAnalysis::traps) && !base.repulsive())
+    throw ConfigError(
+        "--analyses: traps needs obstacles (obstacles.spheres) or forbidden attitudes (attitude.forbidden): "
+        "a purely attractive field has no stationary point but the target (e.g. --scenario obstacle-trap)");
+}
+
 }  // namespace
 
 void validate_stability(const StabilityOptions& o, const Config& base) {
@@ -322,6 +336,7 @@ void validate_stability(const StabilityOptions& o, const Config& base) {
   for (const auto& v : o.variants) validate(with_variant(base, v));
   if (!(o.floor_points >= 2 && o.floor_points <= 201))
     throw ConfigError("--floor-points: must be in [2, 201], got " + std::to_string(o.floor_points));
+  check_traps(o, base);
   if (o.has(StabilityAnalysis::floor) && !(base.vehicle.drag.minCoeff() > 0.0))
     throw ConfigError("--analyses: floor needs vehicle.drag > 0 in every axis, got " +
                       find_param("vehicle.drag")->get(base) +
@@ -348,6 +363,9 @@ std::string stability_fingerprint(const StabilityOptions& o, const Config& base)
   f << "\nfloor_points=" << o.floor_points;
   f << "\nrate_cap=" << format_number(o.rate_cap) << "\nrate_rel=" << format_number(o.rate_rel)
     << "\nrate_dt=" << format_number(o.rate_dt);
+  if (o.has(StabilityAnalysis::traps))
+    f << "\ntrap_grid=" << o.trap_grid << "\ntrap_span=" << format_number(o.trap_span)
+      << "\ntrap_yaws=" << o.trap_yaws;
   f << "\nseed=" << o.seed << "\n";
   f << "all_schemes=" << text::join(scheme_names(), ",") << "\n";
   f << to_ini(base);

@@ -18,6 +18,7 @@ StabilityResult run_stability(const StabilityOptions& o, const Config& base, eng
   if (o.has(StabilityAnalysis::basin)) r.basin = basin_analysis(o, base, ctx);
   if (o.has(StabilityAnalysis::floor)) r.floor = floor_analysis(o, base, ctx);
   if (o.has(StabilityAnalysis::rate)) r.rate = rate_analysis(o, base, ctx);
+  if (o.has(StabilityAnalysis::traps)) r.traps = traps_analysis(o, base, ctx);
   return r;
 }
 

@@ -1,5 +1,6 @@
 // write_stability and the summary lines (stability.hpp): hover.json, drag_sweep.csv,
 // drag_crossing.json, max_dt.csv, gain_map.csv, basin.csv, floor.json, floor_grid.csv, rate.csv,
+// traps.csv, traps_yaw.csv,
 // config.ini, manifest.json.
 #include <cmath>
 
@@ -249,6 +250,17 @@ std::string basin_csv(const BasinResult& b) {
                       [](const BasinRow& row) { return row.csv(); });
 }
 
+std::string traps_csv(const std::vector<TrapRow>& rows) {
+  return csv_document(trap_header(), rows, [](const TrapRow& row) { return row.csv(); });
+}
+
+std::string traps_line(const char* what, const std::array<std::size_t, 5>& c, std::size_t n) {
+  std::string s = std::string("traps ") + what + ": ";
+  for (std::size_t k = 0; k < c.size(); ++k)
+    s += (k ? ", " : "") + std::to_string(c[k]) + " " + to_string(static_cast<TrapOutcome>(k));
+  return s + " of " + std::to_string(n);
+}
+
 /// The files of r's analyses with their contents, in order.
 std::vector<std::pair<std::string, std::string>> analysis_files(const StabilityResult& r) {
   std::vector<std::pair<std::string, std::string>> f;
@@ -265,6 +277,10 @@ std::vector<std::pair<std::string, std::string>> analysis_files(const StabilityR
     f.emplace_back("floor_grid.csv", floor_grid_csv(*r.floor));
   }
   if (r.rate) f.emplace_back("rate.csv", rate_csv(*r.rate));
+  if (r.traps) {
+    f.emplace_back("traps.csv", traps_csv(r.traps->grid));
+    f.emplace_back("traps_yaw.csv", traps_csv(r.traps->yaw));
+  }
   return f;
 }
 
@@ -327,6 +343,7 @@ std::vector<std::string> stability_files(const StabilityResult& r) {
   if (r.basin) names.push_back("basin.csv");
   if (r.floor) names.insert(names.end(), {"floor.json", "floor_grid.csv"});
   if (r.rate) names.push_back("rate.csv");
+  if (r.traps) names.insert(names.end(), {"traps.csv", "traps_yaw.csv"});
   names.insert(names.end(), {"config.ini", "manifest.json"});
   return names;
 }
@@ -357,6 +374,10 @@ std::vector<std::string> stability_summary(const StabilityResult& r) {
   if (r.floor) lines.push_back(floor_line(*r.floor));
   if (r.rate)
     for (const auto& row : r.rate->rows) lines.push_back(rate_line(row));
+  if (r.traps) {
+    lines.push_back(traps_line("start grid", r.traps->grid_counts, r.traps->grid.size()));
+    lines.push_back(traps_line("initial yaw", r.traps->yaw_counts, r.traps->yaw.size()));
+  }
   return lines;
 }
 

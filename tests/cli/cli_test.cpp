@@ -360,7 +360,9 @@ TEST_F(cli_command, ScenariosListsTheCatalogOnePerLine) {
   std::istringstream lines(r.out);
   std::string line;
   std::size_t n = 0;
-  for (const auto& s : scenario_catalog()) {
+  std::vector<Scenario> all = scenario_catalog();
+  all.insert(all.end(), obstacle_catalog().begin(), obstacle_catalog().end());
+  for (const auto& s : all) {
     ASSERT_TRUE(std::getline(lines, line));
     EXPECT_EQ(line.rfind(s.name + " ", 0), 0u) << line;
     EXPECT_NE(line.find(s.figure), std::string::npos) << line;
@@ -368,7 +370,7 @@ TEST_F(cli_command, ScenariosListsTheCatalogOnePerLine) {
     ++n;
   }
   EXPECT_FALSE(std::getline(lines, line)) << line;
-  EXPECT_EQ(n, scenario_catalog().size());
+  EXPECT_EQ(n, all.size());
   EXPECT_EQ(run("scenarios --bogus").code, 2);
 }
 

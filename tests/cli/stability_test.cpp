@@ -718,7 +718,7 @@ TEST_F(stability_command, BadOptionsExitTwoNamingTheOptionAndLeaveNoOutput) {
     std::string args, message;
   };
   const std::vector<Bad> cases{
-      {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin, floor, rate)"},
+      {"--analyses hover,foo", "--analyses: unknown analysis 'foo' (valid: hover, drag, dt, gains, basin, floor, rate, traps)"},
       {"--analyses rate --rate-rel 0", "--rate-rel: must be in (0, 1], got 0"},
       {"--analyses rate --rate-cap -1", "--rate-cap: must be 0 (min(2 s, sim.tf/10)) or positive, got -1"},
       {"--analyses rate --rate-cap 0.001", "--rate-cap: the cap 0.001 s must lie in [sim.dt, sim.tf]"},

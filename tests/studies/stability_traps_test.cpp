@@ -1,0 +1,127 @@
+// The trap map of the stability study (studies/stability/stability_traps.cpp) through its C++ API:
+// the outcomes of known cells of the obstacle-trap layout (a start in front of the cup stalls, a
+// start off to the side goes round it, a start inside a sphere is not flown, and without repulsion
+// the straight path collides), the grid's and the yaws' points, the rows' exact round trip, the
+// option checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "varp/sim/catalog.hpp"
+#include "varp/studies/stability/stability.hpp"
+
+namespace varp {
+namespace {
+
+using namespace varp::studies;
+
+StabilityOptions traps_only(int grid, double span, int yaws) {
+  StabilityOptions o;
+  o.analyses = {StabilityAnalysis::traps};
+  o.trap_grid = grid;
+  o.trap_span = span;
+  o.trap_yaws = yaws;
+  return o;
+}
+
+const TrapRow& cell(const TrapResult& r, double x, double y) {
+  for (const auto& row : r.grid)
+    if (row.q0.x() == x && row.q0.y() == y) return row;
+  throw std::runtime_error("no cell at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+}
+
+TEST(trap_map, KnownCellsOfTheCupLayout) {
+  const Config base = scenario_config("obstacle-trap");
+  engine::Context ctx(1);
+  // Starts x, y in {-2, 0, 2} (a 4 m square centred on the scenario's start, the origin).
+  const TrapResult r = traps_analysis(traps_only(3, 4.0, 1), base, ctx);
+  ASSERT_EQ(r.grid.size(), 9u);
+  ASSERT_EQ(r.yaw.size(), 1u);
+  EXPECT_EQ(cell(r, 0.0, 0.0).outcome, TrapOutcome::trapped);  // head-on, in front of the cup
+  EXPECT_EQ(cell(r, 0.0, 2.0).outcome, TrapOutcome::reached);  // off to the side: round the cup
+  EXPECT_EQ(cell(r, 0.0, -2.0).outcome, TrapOutcome::reached);
+  // (2, 0, 0) lies inside the centre sphere (2.5, 0, 0), radius 0.35, with the body radius: not flown.
+  const TrapRow& in = cell(r, 2.0, 0.0);
+  EXPECT_EQ(in.outcome, TrapOutcome::inside);
+  EXPECT_NEAR(in.start_clearance, 0.5 - 0.35 - base.vehicle.body_radius, 1e-12);
+  std::size_t total = 0;
+  for (const auto n : r.grid_counts) total += n;
+  EXPECT_EQ(total, r.grid.size());
+  EXPECT_EQ(r.grid_counts[static_cast<std::size_t>(TrapOutcome::inside)], 1u);
+  // The yaw map's one yaw, -180 deg, at the scenario's start.
+  EXPECT_EQ(r.yaw[0].yaw_deg, -180.0);
+  EXPECT_EQ(r.yaw[0].q0, base.init.q);
+}
+
+TEST(trap_map, WithoutRepulsionTheStraightPathCollides) {
+  Config base = scenario_config("obstacle-trap");
+  base.obstacles.Cr = 0.0;
+  engine::Context ctx(1);
+  const TrapResult r = traps_analysis(traps_only(1, 1.0, 1), base, ctx);
+  ASSERT_EQ(r.grid.size(), 1u);
+  EXPECT_EQ(r.grid[0].q0, base.init.q);
+  EXPECT_EQ(r.grid[0].outcome, TrapOutcome::collision);
+  EXPECT_EQ(r.grid[0].status, FlightStatus::collision);
+  ASSERT_TRUE(r.grid[0].min_clearance.has_value());
+  EXPECT_LE(*r.grid[0].min_clearance, 0.0);
+}
+
+TEST(trap_map, GridAndYawPoints) {
+  const StabilityOptions o = traps_only(5, 2.0, 4);
+  EXPECT_EQ(trap_axis(o, 1.0), (std::vector<double>{0.0, 0.5, 1.0, 1.5, 2.0}));
+  EXPECT_EQ(trap_yaws(o), (std::vector<double>{-180.0, -90.0, 0.0, 90.0}));
+  EXPECT_EQ(trap_axis(traps_only(1, 2.0, 1), -0.3), std::vector<double>{-0.3});
+  // trap_config: the start moved, yaw composed about the world z axis, init.random off.
+  Config base = scenario_config("obstacle-trap");
+  base.init.random = true;
+  const Config c = trap_config(base, Vec3(1.0, 2.0, 0.0), 90.0);
+  EXPECT_FALSE(c.init.random);
+  EXPECT_EQ(c.init.q, Vec3(1.0, 2.0, 0.0));
+  EXPECT_NEAR((c.init.rotvec - Vec3(0.0, 0.0, M_PI / 2)).norm(), 0.0, 1e-15);
+}
+
+TEST(trap_map, RowsRoundTripExactly) {
+  TrapRow a;
+  a.q0 = Vec3(0.1, -1.0 / 3.0, 2.0);
+  a.yaw_deg = -150.0;
+  a.start_clearance = 0.1 + 1e-17;
+  a.outcome = TrapOutcome::trapped;
+  a.status = FlightStatus::trapped;
+  a.final_distance = 3.25;
+  a.t_end = 61.23;
+  a.min_clearance = 1.0 / 7.0;
+  EXPECT_EQ(TrapRow::from_text(a.to_text()), a);
+  TrapRow in;  // a start inside an obstacle: no flight fields
+  in.outcome = TrapOutcome::inside;
+  in.start_clearance = -0.2;
+  EXPECT_EQ(TrapRow::from_text(in.to_text()), in);
+  TrapRow none;  // no obstacles (forbidden attitudes only): the clearance is +inf, written empty
+  none.start_clearance = std::numeric_limits<double>::infinity();
+  none.outcome = TrapOutcome::reached;
+  none.time_to_target = 12.5;
+  EXPECT_EQ(TrapRow::from_text(none.to_text()), none);
+  EXPECT_EQ(trap_header().substr(0, 6), "x,y,z,");
+}
+
+TEST(trap_map, OptionChecksNameTheOption) {
+  const Config base = scenario_config("obstacle-trap");
+  const auto error_of = [&](const StabilityOptions& o, const Config& c) {
+    try {
+      validate_stability(o, c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(traps_only(0, 4.0, 1), base).rfind("--trap-grid: must be in [1, 201]", 0), 0u);
+  EXPECT_EQ(error_of(traps_only(3, 0.0, 1), base).rfind("--trap-span: must be positive", 0), 0u);
+  EXPECT_EQ(error_of(traps_only(3, 4.0, 0), base).rfind("--trap-yaws: must be in [1, 360]", 0), 0u);
+  EXPECT_EQ(error_of(traps_only(3, 4.0, 1), scenario_config("horizontal")).rfind("--analyses: traps needs obstacles", 0),
+            0u);
+  EXPECT_EQ(error_of(traps_only(3, 4.0, 1), base), "");
+}
+
+}  // namespace
+}  // namespace varp
