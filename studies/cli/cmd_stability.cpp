@@ -95,11 +95,11 @@ void add_stability_options(po::options_description& o) {
        "rate: bisect until (T_unstable - T_stable) <= R T_stable")
       ("rate-dt", po::value<double>()->default_value(0.0)->value_name("S"),
        "rate: the flights' largest integration step (s), at most sim.dt; 0 = sim.dt")
-      ("trap-grid", po::value<int>()->default_value(9)->value_name("N"),
+      ("trap-grid", po::value<int>()->default_value(21)->value_name("N"),
        "traps: starts per axis of the grid around init.q (1 to 201)")
       ("trap-span", po::value<double>()->default_value(4.0, "4")->value_name("M"),
        "traps: side of the square of starts, centred on init.q (m)")
-      ("trap-yaws", po::value<int>()->default_value(12)->value_name("K"),
+      ("trap-yaws", po::value<int>()->default_value(24)->value_name("K"),
        "traps: initial yaws -180 + 360 k/K deg at init.q (1 to 360)");
   add_common_options(o);
 }

@@ -443,13 +443,16 @@ def plot_trajectory_obstacles(fl, out):
     tg = np.array([q for _, q in fl.targets])
     allpts = np.vstack([p, tg, _sphere_points(fl)])
     ax = fig.add_subplot(gs[:, 0], projection="3d")
-    h_traj, = ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:blue", lw=1.6,
-                      label="trajectory (centre of mass)")
     _draw_spheres_3d(ax, fl)
     (elev, azim), sub = VIEWS[0]
     _set_3d_limits(ax, allpts, equal=True)
     ax.view_init(elev=elev, azim=azim)
     hs = _draw_markers_3d(ax, fl)
+    for h in hs[:1]:  # the ideal path (the straight chain) under the flown one
+        h.set_color("grey")
+        h.set_linewidth(0.9)
+    h_traj, = ax.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:blue", lw=2.0, zorder=6,
+                      label="trajectory (centre of mass)")
     handles = [h_traj] + hs
     if fl.closest:
         q = fl.closest[1]

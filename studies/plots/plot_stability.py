@@ -579,8 +579,9 @@ def plot_traps(d, out_dir, sub, ini, ini_path):
     dy = (ys[1] - ys[0]) if len(ys) > 1 else 1.0
     from matplotlib.patches import Rectangle
     for x, y, o in zip(tab["x"], tab["y"], tab["outcome"]):
-        ax.add_patch(Rectangle((x - dx / 2, y - dy / 2), dx, dy, fc=TRAP_COLORS[o], ec="white", lw=0.6,
-                               alpha=0.85, zorder=1))
+        ax.add_patch(Rectangle((x - dx / 2, y - dy / 2), dx, dy, fc=TRAP_COLORS[o],
+                               ec="#bdbdbd" if o == "inside" else "white", lw=0.6, alpha=0.85, zorder=1,
+                               hatch="///" if o == "inside" else None))
     for c, r in spheres:
         ax.add_patch(Circle((c[0], c[1]), r, fc="#8c564b", ec="#5a3a2e", alpha=0.55, zorder=3))
         if body > 0:
@@ -614,11 +615,13 @@ def plot_traps(d, out_dir, sub, ini, ini_path):
         ax.set_yticks([])
         ax.set_xlabel("initial yaw (deg)")
         ax.set_title("outcome by initial yaw at S (labels: final distance, m)")
-    handles = [Patch(fc=TRAP_COLORS[o], ec="grey", label=o) for o in TRAP_ORDER]
+    names = {"other": "other (not settled by sim.tf, or failed)", "inside": "inside an obstacle (not flown)"}
+    handles = [Patch(fc=TRAP_COLORS[o], ec="grey", hatch="///" if o == "inside" else None, label=names.get(o, o))
+               for o in TRAP_ORDER]
     handles.append(Patch(fc="#8c564b", alpha=0.55, label="obstacle (true radius)"))
     if body > 0:
         handles.append(Patch(fc="none", ec="#5a3a2e", ls="--", label="radius + body radius %.2f m" % body))
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, bbox_to_anchor=(0.5, 0.02))
+    fig.legend(handles=handles, loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, 0.01))
     fig.suptitle("Trap map: where the flight reaches the target, stalls in a local minimum of the field "
                  "(trapped) or collides\n" + sub, fontsize=11)
     return pc.save_png(fig, os.path.join(out_dir, "traps.png"))

@@ -131,9 +131,9 @@ struct StabilityOptions {
   double rate_dt = 0.0;    // the flights' finest step (s): sim.dt = T / ceil(T / rate_dt); 0: sim.dt
   // traps: an N x N grid of starts in the start's horizontal plane (a square of side trap_span
   // centred on init.q), and trap_yaws initial yaws in [-180, 180) deg at init.q
-  int trap_grid = 9;
+  int trap_grid = 21;
   double trap_span = 4.0;  // (m)
-  int trap_yaws = 12;
+  int trap_yaws = 24;
   std::uint64_t seed = 1;                // the study seed (--seed; nothing here is random)
 
   bool has(StabilityAnalysis a) const;
