@@ -1,6 +1,7 @@
 #include "varp/sim/catalog.hpp"
 
 #include <functional>
+#include <utility>
 
 namespace varp {
 
@@ -149,17 +150,22 @@ const std::vector<Entry>& obstacle_entries() {
          for (const double y : {-2.4, -1.7, -1.0, 1.0, 1.7, 2.4}) wall.push_back(ball(1.5, y, 0.0, 0.35));
          spheres(c, wall);
        }},
-      {{"obstacle-trap", "obstacles", "a cup of five spheres facing the start: the paper's gains stall in front of it"},
+      {{"obstacle-trap", "obstacles", "a cup of nine spheres facing the start: the paper's gains stall in front of it"},
        [](Config& c) {
-         base(c, Vec3(5.0, 0.0, 0.0), 90.0);
-         // A sphere on the path and four around it, a little nearer: in front of the cup the
-         // field is a local minimum in every direction (one sphere alone gives a saddle, which the
-         // flight leaves sideways or vertically, docs/obstacles.md). A range of 0.3 m keeps the
-         // stall stable (with 0.25 m the paper's weakly damped law oscillates about it with a
-         // growing amplitude); it also offsets the equilibrium at the target by about 7 cm,
-         // hence sim.arrive_tol = 0.1 m, so that the flights that go round the cup count as arrived.
-         spheres(c, {ball(2.5, 0.0, 0.0, 0.35), ball(2.2, 0.7, 0.0, 0.35), ball(2.2, -0.7, 0.0, 0.35),
-                     ball(2.2, 0.0, 0.7, 0.35), ball(2.2, 0.0, -0.7, 0.35)});
+         base(c, Vec3(6.0, 0.0, 0.0), 90.0);
+         // A sphere on the path and two rings of four around it, each nearer and wider: in front
+         // of the cup the field has a local minimum in every direction. One sphere alone gives a
+         // saddle, which the flight leaves sideways or vertically (docs/obstacles.md); a cup of
+         // one ring still lets starts 0.2 m off the axis slide round it. A range of 0.3 m keeps
+         // the stall stable (with 0.25 m the paper's weakly damped law oscillates about it with a
+         // growing amplitude); it also moves the equilibrium at the target by 5.2 cm, beyond the
+         // default sim.arrive_tol, hence 0.1 m here, so that the flights that go round the cup
+         // count as arrived (with 0.05 m they stop as trapped 5 cm from the target).
+         std::vector<SphereSpec> cup{ball(3.3, 0.0, 0.0, 0.35)};
+         for (const auto& [x, off] : {std::pair{2.8, 0.65}, std::pair{2.3, 1.0}})
+           for (const Vec3& d : {Vec3(0, off, 0), Vec3(0, -off, 0), Vec3(0, 0, off), Vec3(0, 0, -off)})
+             cup.push_back(ball(x, d.y(), d.z(), 0.35));
+         spheres(c, cup);
          c.obstacles.lr = 0.3;
          c.sim.arrive_tol = 0.1;
        }},

@@ -1,7 +1,7 @@
 // The trap map of the stability study (studies/stability/stability_traps.cpp) through its C++ API:
 // the outcomes of known cells of the obstacle-trap layout (a start in front of the cup stalls, a
-// start off to the side goes round it, a start inside a sphere is not flown, and without repulsion
-// the straight path collides), the grid's and the yaws' points, the rows' exact round trip, the
+// start 2 m off to the side goes round it, a start inside a sphere is not flown, and without
+// repulsion the straight path collides), the grid's and the yaws' points, the rows' exact round trip, the
 // option checks.
 #include <gtest/gtest.h>
 
@@ -42,17 +42,22 @@ TEST(trap_map, KnownCellsOfTheCupLayout) {
   EXPECT_EQ(cell(r, 0.0, 0.0).outcome, TrapOutcome::trapped);  // head-on, in front of the cup
   EXPECT_EQ(cell(r, 0.0, 2.0).outcome, TrapOutcome::reached);  // off to the side: round the cup
   EXPECT_EQ(cell(r, 0.0, -2.0).outcome, TrapOutcome::reached);
-  // (2, 0, 0) lies inside the centre sphere (2.5, 0, 0), radius 0.35, with the body radius: not flown.
-  const TrapRow& in = cell(r, 2.0, 0.0);
-  EXPECT_EQ(in.outcome, TrapOutcome::inside);
-  EXPECT_NEAR(in.start_clearance, 0.5 - 0.35 - base.vehicle.body_radius, 1e-12);
   std::size_t total = 0;
   for (const auto n : r.grid_counts) total += n;
   EXPECT_EQ(total, r.grid.size());
-  EXPECT_EQ(r.grid_counts[static_cast<std::size_t>(TrapOutcome::inside)], 1u);
   // The yaw map's one yaw, -180 deg, at the scenario's start.
   EXPECT_EQ(r.yaw[0].yaw_deg, -180.0);
   EXPECT_EQ(r.yaw[0].q0, base.init.q);
+  // A start at the centre of the sphere on the path (3.3, 0, 0), radius 0.35: not flown, on
+  // either map, with its clearance in closed form.
+  Config at_centre = base;
+  at_centre.init.q = Vec3(3.3, 0.0, 0.0);
+  const TrapResult in = traps_analysis(traps_only(1, 1.0, 1), at_centre, ctx);
+  for (const TrapRow* row : {&in.grid[0], &in.yaw[0]}) {
+    EXPECT_EQ(row->outcome, TrapOutcome::inside);
+    EXPECT_NEAR(row->start_clearance, -0.35 - base.vehicle.body_radius, 1e-12);
+  }
+  EXPECT_EQ(in.grid_counts[static_cast<std::size_t>(TrapOutcome::inside)], 1u);
 }
 
 TEST(trap_map, WithoutRepulsionTheStraightPathCollides) {
