@@ -155,8 +155,19 @@ struct ObstacleOptions {
   std::vector<SphereSpec> spheres;  // obstacles.spheres: "x,y,z,radius[,Cr,lr]; ..." (m, rad/s^2, m)
   double Cr = 0.1;                  // obstacles.Cr (rad/s^2): strength of a sphere without its own
   double lr = 0.5;                  // obstacles.lr (m): range of a sphere without its own
-  bool any() const { return !spheres.empty(); }
-  /// The spheres with their strengths and ranges resolved.
+  // Random spheres (docs/obstacles.md, flight_obstacles): drawn per flight from
+  // derive_seed(sim.seed, 5) after the configured ones; each centre at a fraction uniform in
+  // [0.2, 0.8] of the straight segment init.q -> target.q plus an offset uniform in the disc of
+  // radius random_spread perpendicular to it, its radius uniform in [random_radius_min,
+  // random_radius_max]; strength and range obstacles.Cr, obstacles.lr. A draw that puts the start
+  // or a target inside it (clearance <= 0 with vehicle.body_radius) is redrawn.
+  int random_count = 0;             // obstacles.random_count
+  double random_radius_min = 0.2;   // obstacles.random_radius_min (m)
+  double random_radius_max = 0.5;   // obstacles.random_radius_max (m)
+  double random_spread = 1.0;       // obstacles.random_spread (m)
+  bool any() const { return !spheres.empty() || random_count > 0; }
+  /// The configured spheres with their strengths and ranges resolved (without the random ones:
+  /// the obstacles a flight meets are flight_obstacles(cfg), varp/sim/flight_obstacles.hpp).
   std::vector<Sphere> resolved() const {
     std::vector<Sphere> out;
     out.reserve(spheres.size());

@@ -1,13 +1,14 @@
 // The laws double-varp and double-varp-damped (VarpLaw) on every plant: their registry rows, and
 // with them the instantiation of every scheme for their loops.
 #include "varp/sim/law_factories.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/system_model.hpp"
 
 namespace varp {
 
 RepulsiveField repulsive_field(const Config& cfg) {
   RepulsiveField f;
-  f.spheres = cfg.obstacles.resolved();
+  f.spheres = flight_obstacles(cfg);  // configured and random spheres, as the metrics see them
   f.body_radius_m = model_vehicle(cfg.vehicle, cfg.model).body_radius;
   f.forbidden = forbidden_attitudes(cfg.attitude.forbidden, cfg.attitude.Cr, cfg.attitude.lr);
   return f;

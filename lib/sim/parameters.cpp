@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/laws.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/suggest.hpp"
@@ -756,6 +757,18 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("obstacles.Cr", obstacles.Cr,
                "repulsion strength of a sphere without its own, Cr exp(-s/lr) (rad/s^2)", non_negative),
       VARP_NUM("obstacles.lr", obstacles.lr, "repulsion range of a sphere without its own (m)", positive),
+      VARP_PARAM("obstacles.random_count", integer,
+                 "random spheres drawn per flight from sim.seed along the segment init.q -> target.q, "
+                 "added to obstacles.spheres",
+                 obstacles.random_count, non_negative, std::to_string(c.obstacles.random_count),
+                 c.obstacles.random_count = parse_int("obstacles.random_count", s)),
+      VARP_NUM("obstacles.random_radius_min", obstacles.random_radius_min,
+               "random spheres: smallest radius (m)", positive),
+      VARP_NUM("obstacles.random_radius_max", obstacles.random_radius_max,
+               "random spheres: largest radius (m)", any),  // >= random_radius_min
+      VARP_NUM("obstacles.random_spread", obstacles.random_spread,
+               "random spheres: largest distance of a centre from the segment init.q -> target.q (m)",
+               non_negative),
       // [attitude]: forbidden attitudes in VARP_1 (docs/obstacles.md).
       VARP_PARAM("attitude.forbidden", vec3_list,
                  "forbidden attitudes as rotation vectors 'rx,ry,rz; ...' (rad, angle <= pi); empty = none",
@@ -1010,6 +1023,18 @@ void points_outside_obstacles(const Config& c) {
     check(c.target.list[i], "target.list point " + std::to_string(i + 1));
 }
 
+/// The random spheres' radius interval is ordered, and every random sphere of cfg's flight
+/// (sim.seed) finds a place that leaves the start and the targets outside it.
+void random_obstacles_placeable(const Config& c) {
+  const ObstacleOptions& o = c.obstacles;
+  if (o.random_count <= 0) return;
+  if (!(o.random_radius_max >= o.random_radius_min) || !std::isfinite(o.random_radius_max))
+    invalid("obstacles.random_radius_max", "must be finite and at least obstacles.random_radius_min = " +
+                                               format_number(o.random_radius_min) + ", got " +
+                                               format_number(o.random_radius_max));
+  (void)flight_obstacles(c);  // throws ConfigError naming --obstacles.random_count
+}
+
 }  // namespace
 
 const std::vector<CrossCheck>& cross_checks() {
@@ -1037,6 +1062,11 @@ const std::vector<CrossCheck>& cross_checks() {
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {"obstacles.spheres", "init.q", "target.q", "target.list", "vehicle.body_radius"},
        points_outside_obstacles},
+      {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q and "
+       "the targets outside it",
+       {"obstacles.random_count", "obstacles.random_radius_min", "obstacles.random_radius_max",
+        "obstacles.random_spread", "init.q", "target.q", "target.list", "vehicle.body_radius", "sim.seed"},
+       random_obstacles_placeable},
   };
   return checks;
 }

@@ -66,6 +66,9 @@ void add_objective_options(po::options_description& d) {
       ("time-measure", po::value<std::string>()->default_value("settling")->value_name("M"),
        "settling (time to target, with the miss penalty) | itae (int t |q_t - q| dt, smooth)")
       ("max-tilt", po::value<double>()->value_name("DEG"), "also constrain the tilt to at most DEG degrees")
+      ("min-clearance", po::value<double>()->value_name("M"),
+       "also constrain the worst clearance to the obstacles over the flights to at least M metres "
+       "(c_clearance; a collision counts with its negative penetration)")
       ("pareto", po::value<std::size_t>()->default_value(0)->value_name("K"),
        "K epsilon-constraint levels of the effort (time against effort) into pareto.csv")
       ("pareto-range", po::value<std::string>()->default_value("0.5:1.5")->value_name("LO:HI"),
@@ -138,6 +141,7 @@ studies::ObjectiveSpec read_objective(const po::variables_map& vm) {
     throw ConfigError("--time-measure: expected settling or itae, got '" + measure + "'");
   o.measure = measure == "itae" ? studies::TimeMeasure::itae : studies::TimeMeasure::settling;
   if (vm.count("max-tilt")) o.max_tilt = vm["max-tilt"].as<double>();
+  if (vm.count("min-clearance")) o.min_clearance = vm["min-clearance"].as<double>();
   studies::check_objective(o);
   return o;
 }

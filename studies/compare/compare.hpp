@@ -77,6 +77,7 @@ struct CompareRow {
   double max_torque_error = 0.0, max_thrust_error = 0.0;
   bool realizable = false;
   double t_end = 0.0;
+  std::optional<double> min_clearance;  // (m) with obstacles: Summary::min_clearance (negative after a collision)
   // Why the flight stopped, as compare.csv's last field holds it: csv_quote(Summary::reason), i.e.
   // quoted when it has a comma, a quote or a line break, line breaks written as spaces. Kept as
   // written (not unquoted) because a reason whose only special character was a line break is
@@ -103,6 +104,10 @@ struct CompareLawSummary {
   // Medians over every flight of the law (empty only without flights).
   std::optional<double> final_distance, peak_effort, integrated_effort, max_tilt_deg, saturation_time,
       max_torque_error;
+  // With obstacles: the flights that collided or were trapped, and the worst (smallest) clearance
+  // over the law's flights with obstacles (empty without any).
+  std::size_t collisions = 0, trapped = 0;
+  std::optional<double> min_clearance;
 };
 
 /// The summary of `law` over its rows among `rows` (the rows of other laws are ignored; the result

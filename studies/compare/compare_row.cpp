@@ -16,7 +16,7 @@ const std::vector<std::string>& columns() {
       "law", "flight", "scenario", "seed", "status", "success", "met_target", "time_to_target",
       "final_distance", "peak_effort", "integrated_effort", "max_tilt_deg", "saturation_time",
       "saturation_time_1", "saturation_time_2", "saturation_time_3", "saturation_time_4",
-      "max_torque_error", "max_thrust_error", "realizable", "t_end", "reason"};
+      "max_torque_error", "max_thrust_error", "realizable", "t_end", "min_clearance", "reason"};
   return c;
 }
 
@@ -73,6 +73,7 @@ CompareRow CompareRow::of(const std::string& law, const CompareFlight& f, const 
   r.max_thrust_error = s.max_thrust_error;
   r.realizable = s.realizable;
   r.t_end = s.t_end;
+  if (s.min_clearance) r.min_clearance = s.min_clearance->m;
   r.reason = csv_quote(s.reason);
   return r;
 }
@@ -90,7 +91,7 @@ std::string CompareRow::to_text() const {
   r += format_number(integrated_effort) + ',' + format_number(max_tilt_deg) + ',' + format_number(max_saturation_time()) + ',';
   for (const double t : saturation_time) r += format_number(t) + ',';
   r += format_number(max_torque_error) + ',' + format_number(max_thrust_error) + ',' + (realizable ? "1," : "0,");
-  r += format_number(t_end) + ',' + reason;
+  r += format_number(t_end) + ',' + format_number(min_clearance) + ',' + reason;
   return r;
 }
 
@@ -114,7 +115,8 @@ CompareRow CompareRow::from_text(std::string_view row) {
   r.max_thrust_error = number(f[18]);
   r.realizable = f[19] == "1";
   r.t_end = number(f[20]);
-  r.reason = f[21];
+  r.min_clearance = optional_number(f[21]);
+  r.reason = f[22];
   return r;
 }
 
@@ -133,6 +135,9 @@ CompareLawSummary aggregate_law(const std::string& law, const std::vector<Compar
     tilt.push_back(r.max_tilt_deg);
     sat.push_back(r.max_saturation_time());
     terr.push_back(r.max_torque_error);
+    a.collisions += r.status == FlightStatus::collision;
+    a.trapped += r.status == FlightStatus::trapped;
+    if (r.min_clearance && (!a.min_clearance || *r.min_clearance < *a.min_clearance)) a.min_clearance = r.min_clearance;
   }
   a.time_to_target = median(ttt);
   a.final_distance = median(dist);

@@ -94,7 +94,7 @@ void validate_compare(const CompareOptions& o, const std::vector<CompareFlight>&
 }
 
 std::string compare_fingerprint(const CompareOptions& o, const std::vector<CompareFlight>& flights) {
-  std::string fp = "varp compare 1\nlaws = " + text::join(o.laws, ",") + "\nplant = " + o.plant +
+  std::string fp = "varp compare 2\nlaws = " + text::join(o.laws, ",") + "\nplant = " + o.plant +
                    "\nscenarios = " + text::join(o.scenarios, ",") +
                    "\nmontecarlo = " + std::to_string(o.montecarlo) +
                    "\nmontecarlo_scenario = " + o.montecarlo_scenario +

@@ -34,16 +34,51 @@ std::string compare_csv(const CompareResult& r) {
   return csv;
 }
 
+/// Whether a flight of the comparison has obstacles: the tables then show the outcomes and the
+/// clearance (obstacle-free comparisons keep their tables).
+bool with_obstacles(const CompareResult& r) {
+  for (const auto& f : r.flights)
+    if (f.cfg.obstacles.any()) return true;
+  return false;
+}
+
 std::string summary_table(const CompareResult& r) {
+  const bool obstacles = with_obstacles(r);
   std::string md =
       "| law | success | time to target (s) | final distance (m) | peak effort (rad/s^2) | "
-      "integrated effort (rad/s) | max tilt (deg) | saturation time (s) | max torque error (N m) |\n"
-      "|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& a : r.laws)
+      "integrated effort (rad/s) | max tilt (deg) | saturation time (s) | max torque error (N m) |";
+  md += obstacles ? " collision | trapped | worst clearance (m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+                  : "\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& a : r.laws) {
     md += "| " + a.law + " | " + std::to_string(a.successes) + "/" + std::to_string(a.flights) + " | " +
           cell(a.time_to_target) + " | " + cell(a.final_distance) + " | " + cell(a.peak_effort) + " | " +
           cell(a.integrated_effort) + " | " + cell(a.max_tilt_deg) + " | " + cell(a.saturation_time) + " | " +
-          cell(a.max_torque_error) + " |\n";
+          cell(a.max_torque_error) + " |";
+    if (obstacles)
+      md += " " + std::to_string(a.collisions) + "/" + std::to_string(a.flights) + " | " + std::to_string(a.trapped) +
+            "/" + std::to_string(a.flights) + " | " + cell(a.min_clearance) + " |";
+    md += "\n";
+  }
+  return md;
+}
+
+/// With obstacles: each flight's outcome and smallest clearance (m) per law, "status (clearance)".
+std::string clearance_table(const CompareResult& r) {
+  const auto& laws = r.options.laws;
+  std::string md = "| flight |";
+  for (const auto& l : laws) md += " " + l + " |";
+  md += "\n|---|";
+  for (std::size_t l = 0; l < laws.size(); ++l) md += "---|";
+  md += "\n";
+  for (std::size_t k = 0; k < r.flights.size(); ++k) {
+    md += "| " + r.flights[k].name + " |";
+    for (std::size_t l = 0; l < laws.size(); ++l) {
+      const CompareRow& row = r.row(l, k);
+      const std::string outcome = row.success ? std::string("success") : std::string(to_string(row.status));
+      md += " " + outcome + " (" + cell(row.min_clearance) + ") |";
+    }
+    md += "\n";
+  }
   return md;
 }
 
@@ -103,7 +138,13 @@ std::string compare_markdown(const CompareResult& r) {
   md += summary_table(r);
   md += "\n## Time to target (s) per flight\n\n\"-\": not settled by sim.tf; a stopped flight shows "
         "its status.\n\n";
-  return md + time_table(r);
+  md += time_table(r);
+  if (with_obstacles(r))
+    md += "\n## Outcome and smallest clearance (m) per flight\n\nThe outcome is success, or the status "
+          "(ok: not a success; collision; trapped); the clearance |q - c_j| - radius_j - body_radius is the "
+          "smallest over the flight, negative after a collision; \"-\": no obstacles.\n\n" +
+          clearance_table(r);
+  return md;
 }
 
 std::filesystem::path write_compare(const CompareResult& r, const engine::RunRecord& run,

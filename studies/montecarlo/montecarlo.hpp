@@ -7,7 +7,9 @@
 // only through unrealizable rotor speeds (or clipped ones) is a failure here. The
 // study reports the success rate with its 95 % Wilson score interval, the distributions of time to
 // target (settled flights), peak effort, max tilt, min and max rotor speed (every flight), and the
-// failures with a `varp simulate` command line that replays each one exactly.
+// failures with a `varp simulate` command line that replays each one exactly. With obstacles it
+// also reports the collision and trapped rates with their Wilson intervals and each flight's
+// min_clearance (the random obstacles of obstacles.random_* are drawn per flight from its sim.seed).
 //
 //   MonteCarloOptions o;  o.samples = 200;
 //   engine::Context ctx(2);
@@ -57,6 +59,11 @@ struct MonteCarloSample {
   double init_tilt_deg = 0.0, init_omega = 0.0, init_speed = 0.0;
   // Station keeping (under wind): the mean and worst distance after the first arrival (m).
   std::optional<double> station_keeping_mean, station_keeping_max;
+  // With obstacles (docs/obstacles.md): the smallest clearance over the flight (m, negative after a
+  // collision: the penetration on the last chord), which obstacle (0-based) and when (s).
+  std::optional<double> min_clearance;
+  std::optional<int> min_clearance_obstacle;
+  std::optional<double> min_clearance_t;
   std::string reason;
 
   static MonteCarloSample of(std::size_t index, std::uint64_t seed, const Summary& s);
@@ -68,6 +75,19 @@ struct MonteCarloSample {
 /// samples.csv's header (no newline).
 std::string montecarlo_sample_header();
 
+/// A rate k / n with its 95 % Wilson score interval.
+struct OutcomeRate {
+  std::size_t count = 0;
+  double rate = 0.0;
+  std::pair<double, double> interval;
+  static OutcomeRate of(std::size_t k, std::size_t n);
+};
+
+/// The outcomes whose rates the study reports (summary.json `outcomes`, levels.csv): success
+/// (kMonteCarloSuccess), collision and trapped (the flight statuses of that name). A flight has at
+/// most one of them; the rest are other failures (diverged, not settled, unrealizable, ...).
+const std::vector<std::string>& montecarlo_outcomes();
+
 struct MonteCarloResult {
   MonteCarloOptions options;
   Config base;  // init.random = true
@@ -76,6 +96,7 @@ struct MonteCarloResult {
   double rate = 0.0;
   std::pair<double, double> interval;                  // 95 % Wilson
   std::map<std::string, std::size_t> by_status;        // every status, also those with 0 flights
+  std::map<std::string, OutcomeRate> outcomes;         // by montecarlo_outcomes() name
   std::map<std::string, engine::Distribution> distributions;  // by samples.csv column
   std::size_t evaluated = 0, resumed = 0;              // by this process / from the partial logs
 };

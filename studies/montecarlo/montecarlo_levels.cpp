@@ -138,7 +138,9 @@ std::string levels_csv(const MonteCarloLevels& r) {
   std::string s = "level,dir," + r.vary.param + ",samples,successes,success_rate,wilson_lower,wilson_upper,settled,realizable";
   for (const auto& [status, count] : r.levels.front().by_status) s += "," + status;
   for (const auto& c : level_median_columns()) s += "," + c + "_median";
-  s += ",time_to_target_q95,station_keeping_mean_median,station_keeping_max_median,station_keeping_max_worst\n";
+  s += ",time_to_target_q95,station_keeping_mean_median,station_keeping_max_median,station_keeping_max_worst";
+  for (const char* o : {"collision", "trapped"}) s += std::string(",") + o + "_rate," + o + "_lower," + o + "_upper";
+  s += ",min_clearance_min\n";
   for (std::size_t k = 0; k < r.levels.size(); ++k) {
     const MonteCarloResult& m = r.levels[k];
     s += std::to_string(k + 1) + "," + level_dir(k) + "," + csv_quote(r.vary.values[k]) + "," +
@@ -160,7 +162,12 @@ std::string levels_csv(const MonteCarloLevels& r) {
       s += ',';
       s += format_number(x);
     }
-    s += '\n';
+    for (const char* o : {"collision", "trapped"}) {
+      const OutcomeRate& rate = m.outcomes.at(o);
+      s += ',' + format_number(rate.rate) + ',' + format_number(rate.interval.first) + ',' +
+           format_number(rate.interval.second);
+    }
+    s += ',' + format_number(m.distributions.at("min_clearance").min) + '\n';
   }
   return s;
 }
@@ -191,6 +198,12 @@ std::string levels_json(const MonteCarloLevels& r) {
     j.key("success_rate").value(m.rate);
     j.key("wilson_95").begin_array(true).value(m.interval.first).value(m.interval.second).end_array();
     j.key("settled").value(m.settled);
+    for (const char* o : {"collision", "trapped"}) {
+      const OutcomeRate& rate = m.outcomes.at(o);
+      j.key(std::string(o) + "_count").value(rate.count);
+      j.key(std::string(o) + "_rate").value(rate.rate);
+      j.key(std::string(o) + "_wilson_95").begin_array(true).value(rate.interval.first).value(rate.interval.second).end_array();
+    }
     j.key("time_to_target_median").value(m.distributions.at("time_to_target").median);
     j.end_object();
   }

@@ -52,11 +52,25 @@ const std::vector<std::string>& sample_columns() {
       "index", "seed", "status", "success", "time_to_target", "first_arrival", "final_distance",
       "targets_reached", "max_tilt_deg", "peak_effort", "integrated_effort", "min_rotor_speed",
       "max_rotor_speed", "realizable", "unrealizable_time", "t_end", "init_tilt_deg",
-      "init_omega", "init_speed", "station_keeping_mean", "station_keeping_max", "reason"};
+      "init_omega", "init_speed", "station_keeping_mean", "station_keeping_max", "min_clearance",
+      "min_clearance_obstacle", "min_clearance_t", "reason"};
   return c;
 }
 
 }  // namespace
+
+OutcomeRate OutcomeRate::of(std::size_t k, std::size_t n) {
+  OutcomeRate o;
+  o.count = k;
+  o.rate = static_cast<double>(k) / static_cast<double>(n);
+  o.interval = engine::wilson(k, n);
+  return o;
+}
+
+const std::vector<std::string>& montecarlo_outcomes() {
+  static const std::vector<std::string> o{"success", "collision", "trapped"};
+  return o;
+}
 
 std::string montecarlo_sample_header() { return text::join(sample_columns(), ","); }
 
@@ -85,6 +99,11 @@ MonteCarloSample MonteCarloSample::of(std::size_t index, std::uint64_t seed, con
     m.station_keeping_mean = s.station_keeping->mean_m;
     m.station_keeping_max = s.station_keeping->max_m;
   }
+  if (s.min_clearance) {
+    m.min_clearance = s.min_clearance->m;
+    m.min_clearance_obstacle = s.min_clearance->obstacle;
+    m.min_clearance_t = s.min_clearance->t_s;
+  }
   m.reason = unquote(csv_quote(s.reason));  // line breaks as csv_quote writes them (spaces)
   return m;
 }
@@ -99,7 +118,9 @@ std::string MonteCarloSample::to_text() const {
   r += realizable ? "1," : "0,";
   r += format_number(unrealizable_time) + ',' + format_number(t_end) + ',' + format_number(init_tilt_deg) + ',';
   r += format_number(init_omega) + ',' + format_number(init_speed) + ',' + format_number(station_keeping_mean) + ',';
-  r += format_number(station_keeping_max) + ',' + csv_quote(reason);
+  r += format_number(station_keeping_max) + ',' + format_number(min_clearance) + ',';
+  r += (min_clearance_obstacle ? std::to_string(*min_clearance_obstacle) : std::string()) + ',';
+  r += format_number(min_clearance_t) + ',' + csv_quote(reason);
   return r;
 }
 
@@ -127,18 +148,21 @@ MonteCarloSample MonteCarloSample::from_text(std::string_view row) {
   m.init_speed = *cell(f[18]);
   m.station_keeping_mean = cell(f[19]);
   m.station_keeping_max = cell(f[20]);
-  m.reason = unquote(f[21]);
+  m.min_clearance = cell(f[21]);
+  if (!f[22].empty()) m.min_clearance_obstacle = std::stoi(f[22]);
+  m.min_clearance_t = cell(f[23]);
+  m.reason = unquote(f[24]);
   return m;
 }
 
 const std::vector<std::string>& montecarlo_distribution_columns() {
   static const std::vector<std::string> c{"time_to_target", "peak_effort", "max_tilt_deg", "min_rotor_speed",
-                                          "max_rotor_speed"};
+                                          "max_rotor_speed", "min_clearance"};
   return c;
 }
 
 std::string montecarlo_fingerprint(const MonteCarloOptions& o, const Config& base) {
-  return "varp montecarlo 1\nsamples = " + std::to_string(o.samples) + "\nseed = " + std::to_string(o.seed) +
+  return "varp montecarlo 2\nsamples = " + std::to_string(o.samples) + "\nseed = " + std::to_string(o.seed) +
          "\n" + to_ini(base);
 }
 
@@ -156,6 +180,8 @@ std::vector<double> column_values(const std::vector<MonteCarloSample>& samples, 
       v.push_back(s.max_tilt_deg);
     } else if (column == "min_rotor_speed") {
       v.push_back(s.min_rotor_speed);
+    } else if (column == "min_clearance") {
+      if (s.min_clearance) v.push_back(*s.min_clearance);
     } else {
       v.push_back(s.max_rotor_speed);
     }
@@ -164,9 +190,7 @@ std::vector<double> column_values(const std::vector<MonteCarloSample>& samples, 
 }
 
 void tally(MonteCarloResult& r) {
-  for (const FlightStatus st : {FlightStatus::ok, FlightStatus::diverged, FlightStatus::undefined_state,
-                                FlightStatus::integrator_failure})
-    r.by_status[to_string(st)] = 0;
+  for (const FlightStatus st : flight_statuses()) r.by_status[to_string(st)] = 0;
   for (const auto& s : r.samples) {
     ++r.by_status[to_string(s.status)];
     r.successes += s.success;
@@ -176,6 +200,9 @@ void tally(MonteCarloResult& r) {
   const std::size_t n = r.samples.size();
   r.rate = static_cast<double>(r.successes) / static_cast<double>(n);
   r.interval = engine::wilson(r.successes, n);
+  r.outcomes["success"] = OutcomeRate::of(r.successes, n);
+  for (const FlightStatus st : {FlightStatus::collision, FlightStatus::trapped})
+    r.outcomes[to_string(st)] = OutcomeRate::of(r.by_status.at(to_string(st)), n);
   for (const auto& c : montecarlo_distribution_columns()) r.distributions[c] = engine::distribution(column_values(r.samples, c));
 }
 

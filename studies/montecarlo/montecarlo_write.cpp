@@ -66,13 +66,26 @@ void write_statistics(JsonWriter& j, const MonteCarloResult& r) {
   j.key("status").begin_object();
   for (const auto& [s, k] : r.by_status) j.key(s).value(k);
   j.end_object();
+  j.key("outcomes").begin_object();  // success, collision, trapped: each with its Wilson interval
+  for (const auto& name : montecarlo_outcomes()) {
+    const OutcomeRate& o = r.outcomes.at(name);
+    j.key(name).begin_object();
+    j.key("count").value(o.count);
+    j.key("rate").value(o.rate);
+    j.key("lower").value(o.interval.first);
+    j.key("upper").value(o.interval.second);
+    j.end_object();
+  }
+  j.end_object();
   j.key("settled").value(r.settled);
   j.key("realizable").value(r.realizable);
   j.key("distributions").begin_object();
   j.key("quantile_method").value("linear interpolation at (n - 1) p (type 7)");
   for (const auto& c : montecarlo_distribution_columns()) {
     j.key(c);
-    write_distribution(j, r.distributions.at(c), c == "time_to_target" ? "settled flights" : "all flights");
+    write_distribution(j, r.distributions.at(c), c == "time_to_target"  ? "settled flights"
+                                                 : c == "min_clearance" ? "flights with obstacles"
+                                                                        : "all flights");
   }
   for (const auto& [rad, rpm] :
        {std::pair{"min_rotor_speed", "min_rpm"}, std::pair{"max_rotor_speed", "max_rpm"}}) {

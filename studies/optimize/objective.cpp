@@ -48,23 +48,26 @@ FlightResult FlightResult::of(const Summary& s, const Config& c, const Objective
   r.min_w2 = s.limits.min_w2;
   r.min_r33 = s.limits.min_r33;
   r.max_tilt = s.max_tilt_deg;
+  if (s.min_clearance) r.clearance = s.min_clearance->m;
   return r;
 }
 
 bool FlightResult::within_limits(const ObjectiveSpec& o) const {
   return band <= 0.0 && min_w2 >= 0.0 && min_r33 > 0.0 && status == FlightStatus::ok &&
-         (!o.max_tilt || max_tilt <= *o.max_tilt);
+         (!o.max_tilt || max_tilt <= *o.max_tilt) &&
+         (!o.min_clearance || (clearance && *clearance >= *o.min_clearance));
 }
 
 std::string FlightResult::to_text() const {
   return std::string(varp::to_string(status)) + ' ' + (met ? "1 " : "0 ") + format_number(time) + ' ' + format_number(effort) + ' ' +
          format_number(band) + ' ' + format_number(min_w2) + ' ' + format_number(min_r33) + ' ' + format_number(max_tilt) + ' ' +
-         (time_to_target ? format_number(*time_to_target) : std::string("-"));
+         (time_to_target ? format_number(*time_to_target) : std::string("-")) + ' ' +
+         (clearance ? format_number(*clearance) : std::string("-"));
 }
 
 FlightResult FlightResult::from_text(std::string_view text) {
   const std::vector<std::string> f = text::split_fields(text, ' ');
-  if (f.size() != 9) throw std::runtime_error("optimize: malformed flight row '" + std::string(text) + "'");
+  if (f.size() != 10) throw std::runtime_error("optimize: malformed flight row '" + std::string(text) + "'");
   FlightResult r;
   r.status = parse_flight_status(f[0], "optimize");
   r.met = f[1] == "1";
@@ -75,6 +78,7 @@ FlightResult FlightResult::from_text(std::string_view text) {
   r.min_r33 = number_of(f[6]);
   r.max_tilt = number_of(f[7]);
   if (f[8] != "-") r.time_to_target = number_of(f[8]);
+  if (f[9] != "-") r.clearance = number_of(f[9]);
   return r;
 }
 
@@ -96,6 +100,7 @@ double Evaluation::violation() const {
 std::vector<std::string> constraint_names(const ObjectiveSpec& o, bool pareto) {
   std::vector<std::string> n{"c_band", "c_w2", "c_r33", "c_stopped"};
   if (o.max_tilt) n.push_back("c_tilt");
+  if (o.min_clearance) n.push_back("c_clearance");
   if (pareto) n.push_back("c_effort");
   return n;
 }
@@ -130,7 +135,7 @@ Evaluation aggregate(std::vector<double> x, std::vector<FlightResult> flights, c
   Evaluation e;
   e.x = std::move(x);
   e.flights = std::move(flights);
-  double band = -kInf, min_w2 = kInf, min_r33 = kInf, tilt = 0.0, stopped = 0.0;
+  double band = -kInf, min_w2 = kInf, min_r33 = kInf, tilt = 0.0, stopped = 0.0, clear = kInf;
   for (const FlightResult& f : e.flights) {
     e.settled += f.met;
     band = std::max(band, f.band);
@@ -138,10 +143,12 @@ Evaluation aggregate(std::vector<double> x, std::vector<FlightResult> flights, c
     min_r33 = std::min(min_r33, f.min_r33);
     tilt = std::max(tilt, f.max_tilt);
     stopped += f.status != FlightStatus::ok;
+    if (f.clearance) clear = std::min(clear, *f.clearance);
   }
   aggregate_terms(e, o);
   e.c = {band, -min_w2 / (w_min * w_min), -min_r33, stopped};
   if (o.max_tilt) e.c.push_back(tilt - *o.max_tilt);
+  if (o.min_clearance) e.c.push_back(*o.min_clearance - clear);  // -inf without obstacles (refused)
   if (effort_bound) e.c.push_back(e.effort_agg - *effort_bound);
   return e;
 }
@@ -152,12 +159,18 @@ void check_objective(const ObjectiveSpec& o) {
   if (o.w_t == 0.0 && o.w_e == 0.0) throw ConfigError("--w-time, --w-effort: both weights are 0");
   if (o.max_tilt && !(*o.max_tilt > 0.0 && *o.max_tilt < 180.0))
     throw ConfigError("--max-tilt: must be in (0, 180) degrees");
+  if (o.min_clearance && !std::isfinite(*o.min_clearance))
+    throw ConfigError("--min-clearance: must be a finite distance (m)");
 }
 
 SetSummary summarise(const std::vector<FlightResult>& flights, const ObjectiveSpec& o, double w_min) {
   const Evaluation e = aggregate({}, flights, o, w_min);
-  SetSummary s{e.objective, e.time_agg, e.effort_agg, e.c[0], e.settled, 0, flights.size()};
-  for (const auto& f : flights) s.within_limits += f.within_limits(o);
+  SetSummary s{e.objective, e.time_agg, e.effort_agg, e.c[0], e.settled, 0, flights.size(), std::nullopt, 0};
+  for (const auto& f : flights) {
+    s.within_limits += f.within_limits(o);
+    s.collisions += f.status == FlightStatus::collision;
+    if (f.clearance && (!s.min_clearance || *f.clearance < *s.min_clearance)) s.min_clearance = f.clearance;
+  }
   return s;
 }
 

@@ -14,6 +14,10 @@
 //   c_r33     = -min_i min_r33_i              (1)     R33 > 0
 //   c_stopped = number of flights not ok      (1)     no flight diverged or failed
 //   c_tilt    = max_i max_tilt_deg_i - max_tilt (deg), if a tilt bound is given
+//   c_clearance = M - min_i min_clearance_i  (m)   if --min-clearance M is given: the signed worst
+//               clearance to the obstacles over the flights (docs/obstacles.md); a collision counts
+//               with its negative penetration (the chord's minimum at the stop), so the constraint
+//               is continuous in the gains across the collision boundary
 //   c_effort  = E_agg - epsilon                        (Pareto levels only)
 #pragma once
 
@@ -42,10 +46,11 @@ struct ObjectiveSpec {
   Aggregate aggregate = Aggregate::mean;
   TimeMeasure measure = TimeMeasure::settling;
   std::optional<double> max_tilt;  // (deg)
+  std::optional<double> min_clearance;  // (m): c_clearance
 };
 
 /// Refuse weights and a tilt bound out of range: ConfigError naming --w-time, --w-effort (finite,
-/// >= 0, not both 0) or --max-tilt (in (0, 180) degrees), in that order.
+/// >= 0, not both 0), --max-tilt (in (0, 180) degrees) or --min-clearance (finite), in that order.
 void check_objective(const ObjectiveSpec& o);
 
 /// One flight's contribution: the typed row of a flight of the set (Context::map).
@@ -56,12 +61,14 @@ struct FlightResult {
   double effort = 0.0;   // E_i (rad/s)
   double band = 0.0, min_w2 = 0.0, min_r33 = 0.0, max_tilt = 0.0;  // Summary::limits, max_tilt_deg
   std::optional<double> time_to_target;
+  std::optional<double> clearance;  // Summary::min_clearance (m); none without obstacles
 
   /// The contribution of a flight of configuration c with summary s.
   static FlightResult of(const Summary& s, const Config& c, const ObjectiveSpec& o);
   /// J_i = w_t T_i + w_e E_i.
   double objective(const ObjectiveSpec& o) const { return o.w_t * time + o.w_e * effort; }
-  /// Within every limit: band, w^2 >= 0, R33 > 0, status ok and the tilt bound if any.
+  /// Within every limit: band, w^2 >= 0, R33 > 0, status ok, the tilt bound and the clearance
+  /// bound if any.
   bool within_limits(const ObjectiveSpec& o) const;
 
   /// Space-separated exact numbers (no tab, no newline); from_text(to_text()) gives back the row.
@@ -89,7 +96,7 @@ struct Evaluation {
 };
 
 /// The names of the constraints, in Evaluation::c order: c_band, c_w2, c_r33, c_stopped, then
-/// c_tilt with a tilt bound and c_effort with Pareto levels.
+/// c_tilt with a tilt bound, c_clearance with a clearance bound and c_effort with Pareto levels.
 std::vector<std::string> constraint_names(const ObjectiveSpec& o, bool pareto);
 
 /// The evaluation of the flights at x: the objective, its terms and the constraints (w_min: the
@@ -101,6 +108,8 @@ Evaluation aggregate(std::vector<double> x, std::vector<FlightResult> flights, c
 struct SetSummary {
   double objective = 0.0, time = 0.0, effort = 0.0, worst_band = 0.0;
   std::size_t settled = 0, within_limits = 0, n = 0;
+  std::optional<double> min_clearance;  // the smallest over the flights with obstacles (m)
+  std::size_t collisions = 0;
 };
 SetSummary summarise(const std::vector<FlightResult>& flights, const ObjectiveSpec& o, double w_min);
 

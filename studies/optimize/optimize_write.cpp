@@ -58,16 +58,25 @@ std::string history_csv(const OptimizeResult& r) {
   return out;
 }
 
-std::string flights_csv_header() {
-  return "flight,scenario,seed,status,met_target,time_to_target,time,effort,objective,band_violation,min_w2,"
-         "min_r33,max_tilt_deg\n";
+/// Whether a flight of the search has obstacles: the flights' files then have a min_clearance
+/// column (obstacle-free runs keep their columns).
+bool with_obstacles(const OptimizeResult& r) {
+  for (const Flight& f : r.set.flights)
+    if (f.cfg.obstacles.any()) return true;
+  return false;
 }
 
-std::string flight_csv_row(const Flight& f, const FlightResult& r, const ObjectiveSpec& o) {
+std::string flights_csv_header(bool clearance) {
+  return std::string("flight,scenario,seed,status,met_target,time_to_target,time,effort,objective,band_violation,min_w2,"
+                     "min_r33,max_tilt_deg") + (clearance ? ",min_clearance\n" : "\n");
+}
+
+std::string flight_csv_row(const Flight& f, const FlightResult& r, const ObjectiveSpec& o, bool clearance) {
   return f.name + "," + f.scenario + "," + std::to_string(f.cfg.sim.seed) + "," + to_string(r.status) + "," +
          (r.met ? "1" : "0") + "," + (r.time_to_target ? format_number(*r.time_to_target) : std::string()) + "," +
          format_number(r.time) + "," + format_number(r.effort) + "," + format_number(r.objective(o)) + "," + format_number(r.band) + "," + format_number(r.min_w2) +
-         "," + format_number(r.min_r33) + "," + format_number(r.max_tilt) + "\n";
+         "," + format_number(r.min_r33) + "," + format_number(r.max_tilt) +
+         (clearance ? "," + format_number(r.clearance) : std::string()) + "\n";
 }
 
 /// The settling floor of flight i at the best point (settling_floor.hpp): the paper's law only
@@ -81,12 +90,12 @@ std::optional<double> best_floor(const OptimizeResult& r, std::size_t i) {
 
 std::string best_flights_csv(const OptimizeResult& r) {
   // flights_csv_header and flight_csv_row end in a line break: the floor column goes before it.
-  std::string csv = flights_csv_header();
+  std::string csv = flights_csv_header(with_obstacles(r));
   csv.pop_back();
   csv += ",settling_floor\n";
   const auto& flights = r.set.searched();
   for (std::size_t i = 0; i < flights.size(); ++i) {
-    csv += flight_csv_row(flights[i], r.best_evaluation().flights[i], r.options.objective);
+    csv += flight_csv_row(flights[i], r.best_evaluation().flights[i], r.options.objective, with_obstacles(r));
     csv.pop_back();
     const auto floor = best_floor(r, i);
     field(csv, floor ? format_number(*floor) : std::string());
@@ -233,11 +242,12 @@ std::string best_config_ini(const OptimizeResult& r) {
 std::string validation_csv(const OptimizeResult& r) {
   const auto& held_out = r.set.held_out;
   const auto& o = r.options.objective;
-  std::string csv = "gains," + flights_csv_header();
+  const bool clearance = with_obstacles(r);
+  std::string csv = "gains," + flights_csv_header(clearance);
   for (std::size_t i = 0; i < held_out.size(); ++i)
-    csv += "start," + flight_csv_row(held_out[i], r.validation.start[i], o);
+    csv += "start," + flight_csv_row(held_out[i], r.validation.start[i], o, clearance);
   for (std::size_t i = 0; i < held_out.size(); ++i)
-    csv += "best," + flight_csv_row(held_out[i], r.validation.best[i], o);
+    csv += "best," + flight_csv_row(held_out[i], r.validation.best[i], o, clearance);
   return csv;
 }
 
@@ -249,12 +259,17 @@ std::string validation_md(const OptimizeResult& r) {
                    " + i), not used in the search).\n\n"
                    "| gains | objective (" + to_string(o.objective.aggregate) + ") | settled | mean time (" +
                    to_string(o.objective.measure) +
-                   ") | mean effort (rad/s) | worst band violation (rad/s) | flights within limits |\n"
-                   "|---|---|---|---|---|---|---|\n";
+                   ") | mean effort (rad/s) | worst band violation (rad/s) | flights within limits |" +
+                   (with_obstacles(r) ? " worst clearance (m) | collisions |\n|---|---|---|---|---|---|---|---|---|\n"
+                                      : "\n|---|---|---|---|---|---|---|\n");
   const auto line = [&](const char* name, const SetSummary& a) {
-    return std::string("| ") + name + " | " + report_number(a.objective) + " | " + std::to_string(a.settled) + "/" +
+    std::string l = std::string("| ") + name + " | " + report_number(a.objective) + " | " + std::to_string(a.settled) + "/" +
            std::to_string(a.n) + " | " + report_number(a.time) + " | " + report_number(a.effort) + " | " + report_number(a.worst_band) + " | " +
-           std::to_string(a.within_limits) + "/" + std::to_string(a.n) + " |\n";
+           std::to_string(a.within_limits) + "/" + std::to_string(a.n) + " |";
+    if (with_obstacles(r))
+      l += " " + (a.min_clearance ? report_number(*a.min_clearance) : std::string("-")) + " | " +
+           std::to_string(a.collisions) + "/" + std::to_string(a.n) + " |";
+    return l + "\n";
   };
   return md + line("start", r.validation.start_summary) + line("best", r.validation.best_summary);
 }

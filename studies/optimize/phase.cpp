@@ -62,7 +62,7 @@ Evaluation SetEvaluator::evaluate(const std::vector<double>& x, std::optional<do
 }
 
 std::size_t Phase::constraint_count() const {
-  return 4 + (ev_.spec().max_tilt ? 1 : 0) + (effort_bound_ ? 1 : 0);
+  return 4 + (ev_.spec().max_tilt ? 1 : 0) + (ev_.spec().min_clearance ? 1 : 0) + (effort_bound_ ? 1 : 0);
 }
 
 std::string Phase::run(const std::string& algorithm, std::vector<double> u0, double max_time,

@@ -1,0 +1,201 @@
+// Random obstacle fields (obstacles.random_*, docs/obstacles.md): the geometry of the draw, the
+// redraw that keeps the start and the targets outside, the refusals, and one set of obstacles for
+// the law and for the metrics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "varp/model/random.hpp"
+#include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
+#include "varp/sim/law_factories.hpp"
+#include "varp/sim/parameters.hpp"
+
+namespace varp {
+namespace random_obstacles_test {
+
+/// A spec of `count` spheres along the segment (0,0,0) -> (4,0,0), with no keep-out point.
+RandomObstacleSpec segment_spec(int count, double spread) {
+  RandomObstacleSpec s;
+  s.count = count;
+  s.a_W = Vec3(0.0, 0.0, 0.0);
+  s.b_W = Vec3(4.0, 0.0, 0.0);
+  s.radius_min_m = 0.2;
+  s.radius_max_m = 0.5;
+  s.spread_m = spread;
+  s.Cr = 0.1;
+  s.lr_m = 0.5;
+  s.body_radius_m = 0.33;
+  return s;
+}
+
+std::string random_field_refusal(const std::vector<std::pair<std::string, std::string>>& settings) {
+  Config c;
+  try {
+    for (const auto& [name, value] : settings) set_param(c, name, value);
+    validate(c);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RandomObstacles, CentresLieWithinTheMiddleOfTheSegmentAndTheSpreadAndRadiiWithinTheirInterval) {
+  // Along a tilted segment: the fraction of the projection in [0.2, 0.8], the distance from the
+  // line at most the spread, the radius in [min, max], and the extremes approached (n large).
+  RandomObstacleSpec s = segment_spec(4000, 0.7);
+  s.a_W = Vec3(1.0, -2.0, 0.5);
+  s.b_W = Vec3(-1.0, 3.0, 2.5);
+  const RandomObstacles r = draw_random_obstacles(s, 42);
+  ASSERT_FALSE(r.failed);
+  ASSERT_EQ(r.spheres.size(), 4000u);
+  const Vec3 d = s.b_W - s.a_W;
+  double u_lo = 1.0, u_hi = 0.0, off_hi = 0.0, r_lo = 1.0, r_hi = 0.0;
+  for (const Sphere& o : r.spheres) {
+    const double u = (o.c_W - s.a_W).dot(d) / d.squaredNorm();
+    const double off = (o.c_W - s.a_W - u * d).norm();
+    u_lo = std::min(u_lo, u);
+    u_hi = std::max(u_hi, u);
+    off_hi = std::max(off_hi, off);
+    r_lo = std::min(r_lo, o.radius_m);
+    r_hi = std::max(r_hi, o.radius_m);
+    EXPECT_EQ(o.Cr, 0.1);
+    EXPECT_EQ(o.lr_m, 0.5);
+  }
+  EXPECT_GE(u_lo, 0.2 - 1e-12);
+  EXPECT_LE(u_hi, 0.8 + 1e-12);
+  EXPECT_LT(u_lo, 0.21);
+  EXPECT_GT(u_hi, 0.79);
+  EXPECT_LE(off_hi, 0.7 + 1e-12);
+  EXPECT_GT(off_hi, 0.69);
+  EXPECT_GE(r_lo, 0.2);
+  EXPECT_LE(r_hi, 0.5);
+}
+
+TEST(RandomObstacles, OffsetsAreUniformOnTheDiscOfTheSpread) {
+  // Area-uniform: P(|offset| < spread / sqrt 2) = 1/2, and the offset has no preferred direction
+  // in the perpendicular plane (its mean is 0). 4000 draws: the standard error of the fraction is
+  // 0.008; of each mean component spread / (2 sqrt n) = 0.008 spread.
+  const RandomObstacleSpec s = segment_spec(4000, 1.0);
+  const RandomObstacles r = draw_random_obstacles(s, 7);
+  ASSERT_FALSE(r.failed);
+  double inner = 0.0;
+  Vec3 mean = Vec3::Zero();
+  for (const Sphere& o : r.spheres) {
+    const Vec3 off(0.0, o.c_W.y(), o.c_W.z());  // the segment is the x axis
+    inner += off.norm() < 1.0 / std::sqrt(2.0);
+    mean += off / 4000.0;
+  }
+  EXPECT_NEAR(inner / 4000.0, 0.5, 0.03);
+  EXPECT_NEAR(mean.y(), 0.0, 0.04);
+  EXPECT_NEAR(mean.z(), 0.0, 0.04);
+}
+
+TEST(RandomObstacles, ADrawThatWouldContainAKeepOutPointIsRedrawn) {
+  // A keep-out point on the segment's middle: without the redraw about half the spheres of this
+  // spec would contain it; with it every sphere leaves it a positive clearance.
+  RandomObstacleSpec s = segment_spec(200, 0.3);
+  s.keep_out_W = {Vec3(2.0, 0.0, 0.0)};
+  const RandomObstacles r = draw_random_obstacles(s, 3);
+  ASSERT_FALSE(r.failed);
+  ASSERT_EQ(r.spheres.size(), 200u);
+  for (const Sphere& o : r.spheres) EXPECT_GT(clearance(o, s.body_radius_m, s.keep_out_W[0]), 0.0);
+  RandomObstacleSpec free = s;
+  free.keep_out_W.clear();
+  int containing = 0;
+  for (const Sphere& o : draw_random_obstacles(free, 3).spheres)
+    containing += !(clearance(o, s.body_radius_m, s.keep_out_W[0]) > 0.0);
+  EXPECT_GT(containing, 20);
+}
+
+TEST(RandomObstacles, ASphereWithNoPlaceIsReportedAfterTheBoundedAttempts) {
+  // Every centre on the segment, x in [0.8, 3.2], every radius 1.5 m: the middle point (2, 0, 0)
+  // is always inside (|c - p| <= 1.2 < 1.5 + 0.33), so the first sphere never finds a place.
+  RandomObstacleSpec s = segment_spec(3, 0.0);
+  s.radius_min_m = s.radius_max_m = 1.5;
+  s.keep_out_W = {Vec3(2.0, 0.0, 0.0)};
+  const RandomObstacles r = draw_random_obstacles(s, 1);
+  ASSERT_TRUE(r.failed.has_value());
+  EXPECT_EQ(*r.failed, 0);
+  EXPECT_TRUE(r.spheres.empty());
+}
+
+TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
+  const std::vector<std::pair<std::string, std::string>> path{{"target.q", "4,0,0"}};
+  auto with = [&](std::vector<std::pair<std::string, std::string>> more) {
+    auto all = path;
+    all.insert(all.end(), more.begin(), more.end());
+    return random_field_refusal(all);
+  };
+  EXPECT_EQ(with({{"obstacles.random_count", "2"}}), "");
+  EXPECT_EQ(with({{"obstacles.random_count", "-1"}}).rfind("--obstacles.random_count:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_radius_min", "0"}}).rfind("--obstacles.random_radius_min:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_spread", "-0.5"}}).rfind("--obstacles.random_spread:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}),
+            "--obstacles.random_radius_max: must be finite and at least obstacles.random_radius_min = 0.2, got 0.1");
+  // Not checked without random spheres.
+  EXPECT_EQ(with({{"obstacles.random_radius_max", "0.1"}}), "");
+  // No segment: the start is the target.
+  EXPECT_EQ(random_field_refusal({{"obstacles.random_count", "1"}}),
+            "--obstacles.random_count: random obstacles are placed along the segment init.q -> target.q, which "
+            "has zero length here (init.q = target.q)");
+  // A segment too short for spheres of at least 3 m that must leave both ends outside.
+  const std::string why = with({{"target.q", "1,0,0"},
+                                {"obstacles.random_count", "2"},
+                                {"obstacles.random_radius_min", "3"},
+                                {"obstacles.random_radius_max", "3"},
+                                {"obstacles.random_spread", "0"}});
+  EXPECT_EQ(why.rfind("--obstacles.random_count: random sphere 1 of 2 found no place in 1000 draws", 0), 0u) << why;
+}
+
+TEST(RandomObstacleFields, FollowTheConfiguredSpheresAndAreAFunctionOfTheFlightSeed) {
+  Config c;
+  set_param(c, "target.q", "4,0,0");
+  set_param(c, "obstacles.spheres", "2,3,0,0.5");
+  set_param(c, "obstacles.random_count", "3");
+  validate(c);
+  const std::vector<Sphere> a = flight_obstacles(c);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0].c_W, Vec3(2, 3, 0));  // the configured one first
+  EXPECT_EQ(a[0].radius_m, 0.5);
+  const std::vector<Sphere> again = flight_obstacles(c);
+  for (std::size_t j = 0; j < a.size(); ++j) EXPECT_EQ(again[j].c_W, a[j].c_W);
+  c.sim.seed = 2;  // another flight: another field
+  const std::vector<Sphere> b = flight_obstacles(c);
+  ASSERT_EQ(b.size(), 4u);
+  EXPECT_EQ(b[0].c_W, a[0].c_W);
+  EXPECT_NE(b[1].c_W, a[1].c_W);
+  // Independent of the other random streams: random impulses do not move the spheres.
+  Config d = c;
+  set_param(d, "disturbance.random_count", "2");
+  const std::vector<Sphere> e = flight_obstacles(d);
+  for (std::size_t j = 0; j < b.size(); ++j) EXPECT_EQ(e[j].c_W, b[j].c_W);
+}
+
+TEST(RandomObstacleFields, TheLawIsRepelledByTheObstaclesTheMetricsMeasure) {
+  Config c;
+  set_param(c, "target.q", "4,0,0");
+  set_param(c, "obstacles.random_count", "2");
+  set_param(c, "sim.seed", "11");
+  validate(c);
+  const RepulsiveField field = repulsive_field(c);
+  const std::vector<Sphere> obstacles = flight_obstacles(c);
+  ASSERT_EQ(field.spheres.size(), 2u);
+  for (std::size_t j = 0; j < obstacles.size(); ++j) {
+    EXPECT_EQ(field.spheres[j].c_W, obstacles[j].c_W);
+    EXPECT_EQ(field.spheres[j].radius_m, obstacles[j].radius_m);
+  }
+  // The flight's min_clearance is measured against the same spheres: it is at most the clearance
+  // of the start, computed here from flight_obstacles.
+  c.sim.tf = 0.5;
+  const Summary s = run_flight(c);
+  ASSERT_TRUE(s.min_clearance.has_value());
+  EXPECT_LE(s.min_clearance->m, min_clearance(obstacles, c.vehicle.body_radius, c.init.q).m);
+  EXPECT_GE(s.min_clearance->obstacle, 0);
+  EXPECT_LT(s.min_clearance->obstacle, 2);
+}
+
+}  // namespace random_obstacles_test
+}  // namespace varp

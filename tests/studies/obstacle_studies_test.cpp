@@ -1,0 +1,141 @@
+// Obstacles in the studies (docs/obstacles.md): the Monte Carlo outcome rates and their Wilson
+// intervals, the optimiser's clearance constraint, and compare's outcome and clearance columns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "varp/sim/catalog.hpp"
+#include "varp/sim/laws.hpp"
+#include "varp/sim/parameters.hpp"
+#include "varp/studies/compare/compare.hpp"
+#include "varp/studies/montecarlo/montecarlo.hpp"
+#include "varp/studies/optimize/optimize.hpp"
+
+namespace varp {
+namespace obstacle_studies_test {
+
+using namespace studies;
+
+/// horizontal (start at the origin, target 4 m along x), a short flight, and `settings` on top.
+Config obstacle_flight(const std::vector<std::pair<std::string, std::string>>& settings) {
+  Config c = scenario_config("horizontal");
+  set_param(c, "sim.tf", "12");
+  for (const auto& [name, value] : settings) set_param(c, name, value);
+  validate(c);
+  return c;
+}
+
+// ---------------------------------------------------------------- Monte Carlo
+
+TEST(MonteCarloOutcomes, TheWilsonIntervalOfThreeInTenIsTheClosedForm) {
+  // (k + z^2/2 -+ z sqrt(k (n - k) / n + z^2 / 4)) / (n + z^2), z = 1.959964: (0.1078, 0.6032).
+  const OutcomeRate r = OutcomeRate::of(3, 10);
+  EXPECT_EQ(r.count, 3u);
+  EXPECT_DOUBLE_EQ(r.rate, 0.3);
+  EXPECT_NEAR(r.interval.first, 0.10779126740630103, 1e-15);
+  EXPECT_NEAR(r.interval.second, 0.6032218525388546, 1e-15);
+  // The ends are exact at 0 and n.
+  EXPECT_EQ(OutcomeRate::of(0, 7).interval.first, 0.0);
+  EXPECT_EQ(OutcomeRate::of(7, 7).interval.second, 1.0);
+}
+
+TEST(MonteCarloOutcomes, RatesAddUpAndMatchThePerSampleStatuses) {
+  // geometric-se3 has no avoidance: random spheres across the path make some flights collide.
+  Config base = obstacle_flight({{"controller.law", "geometric-se3"},
+                                 {"obstacles.random_count", "2"},
+                                 {"obstacles.random_spread", "0.6"},
+                                 {"obstacles.random_radius_max", "0.4"}});
+  MonteCarloOptions o;
+  o.samples = 8;
+  o.seed = 5;
+  engine::Context ctx(1);
+  const MonteCarloResult r = run_montecarlo(o, base, ctx);
+  ASSERT_EQ(r.samples.size(), 8u);
+  std::map<std::string, std::size_t> count;
+  for (const auto& s : r.samples) {
+    count[to_string(s.status)] += 1;
+    count["success"] += s.success;
+    ASSERT_TRUE(s.min_clearance.has_value());  // every flight has obstacles
+    if (s.status == FlightStatus::collision) EXPECT_LT(*s.min_clearance, 0.0);
+    EXPECT_TRUE(s.success <= (s.status == FlightStatus::ok));
+    // The samples.csv row gives back the clearance columns.
+    const MonteCarloSample back = MonteCarloSample::from_text(s.to_text());
+    EXPECT_EQ(back.min_clearance, s.min_clearance);
+    EXPECT_EQ(back.min_clearance_obstacle, s.min_clearance_obstacle);
+    EXPECT_EQ(back.min_clearance_t, s.min_clearance_t);
+  }
+  std::size_t outcomes = 0;
+  for (const auto& name : montecarlo_outcomes()) {
+    const OutcomeRate& rate = r.outcomes.at(name);
+    EXPECT_EQ(rate.count, count[name]) << name;
+    EXPECT_DOUBLE_EQ(rate.rate, static_cast<double>(count[name]) / 8.0) << name;
+    EXPECT_LE(rate.interval.first, rate.rate);
+    EXPECT_GE(rate.interval.second, rate.rate);
+    outcomes += rate.count;
+  }
+  EXPECT_LE(outcomes, 8u);  // at most one outcome per flight; the rest failed otherwise
+  EXPECT_EQ(r.outcomes.at("success").count, r.successes);
+  EXPECT_GT(r.outcomes.at("collision").count, 0u);  // the case is built to collide sometimes
+  EXPECT_LT(r.outcomes.at("collision").count, 8u);
+}
+
+// ---------------------------------------------------------------- optimize: c_clearance
+
+FlightResult flight_with_clearance(std::optional<double> clearance, FlightStatus status = FlightStatus::ok) {
+  FlightResult f;
+  f.status = status;
+  f.time = 5.0;
+  f.clearance = clearance;
+  return f;
+}
+
+TEST(OptimizeClearance, TheConstraintIsTheBoundMinusTheWorstSignedClearance) {
+  ObjectiveSpec o;
+  o.min_clearance = 0.1;
+  EXPECT_EQ(constraint_names(o, false), (std::vector<std::string>{"c_band", "c_w2", "c_r33", "c_stopped", "c_clearance"}));
+  // A flight without obstacles does not count; a collision counts with its penetration.
+  const Evaluation e = aggregate({}, {flight_with_clearance(0.4), flight_with_clearance(std::nullopt),
+                                      flight_with_clearance(-0.05, FlightStatus::collision)},
+                                 o, 100.0);
+  ASSERT_EQ(e.c.size(), 5u);
+  EXPECT_DOUBLE_EQ(e.c[4], 0.1 - (-0.05));
+  EXPECT_EQ(e.c[3], 1.0);  // c_stopped counts the collision too
+  const Evaluation clear = aggregate({}, {flight_with_clearance(0.4), flight_with_clearance(0.25)}, o, 100.0);
+  EXPECT_DOUBLE_EQ(clear.c[4], 0.1 - 0.25);
+  // Within the limits only at the bound.
+  EXPECT_TRUE(flight_with_clearance(0.1).within_limits(o));
+  EXPECT_FALSE(flight_with_clearance(0.09).within_limits(o));
+  EXPECT_FALSE(flight_with_clearance(std::nullopt).within_limits(o));
+  // Its row keeps the clearance.
+  const FlightResult f = flight_with_clearance(-1.0 / 3.0, FlightStatus::collision);
+  EXPECT_EQ(FlightResult::from_text(f.to_text()), f);
+  EXPECT_EQ(FlightResult::from_text(flight_with_clearance(std::nullopt).to_text()), flight_with_clearance(std::nullopt));
+}
+
+TEST(OptimizeClearance, ABoundIsRefusedWhenItIsNotFiniteOrNoFlightHasObstacles) {
+  ObjectiveSpec o;
+  o.min_clearance = std::numeric_limits<double>::infinity();
+  try {
+    check_objective(o);
+    FAIL() << "accepted an infinite clearance bound";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "--min-clearance: must be a finite distance (m)");
+  }
+  OptimizeOptions opt;
+  opt.set.scenarios = {"horizontal"};
+  opt.set.validate = 0;
+  opt.objective.min_clearance = 0.1;
+  try {
+    check_optimize(opt, scenario_config("horizontal"));
+    FAIL() << "accepted a clearance bound without obstacles";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--min-clearance: no flight of the set has obstacles", 0), 0u) << e.what();
+  }
+}
+
+}  // namespace obstacle_studies_test
+}  // namespace varp
