@@ -62,9 +62,9 @@ RandomObstacleSpec random_obstacle_spec(const Config& cfg) {
 std::vector<Sphere> flight_obstacles(const Config& cfg) {
   std::vector<Sphere> all = cfg.obstacles.resolved();
   if (cfg.obstacles.random_count <= 0) return all;
-  if (!((cfg.target.q - cfg.init.q).norm() > 0.0))
-    throw ConfigError("--obstacles.random_count: random obstacles are placed along the segment init.q -> "
-                      "target.q, which has zero length here (init.q = target.q)");
+  // No segment (the drone starts at its target: the bare defaults a study starts from): no
+  // random sphere, rather than a refusal of every study whose base is the defaults.
+  if (!((cfg.target.q - cfg.init.q).norm() > 0.0)) return all;
   const RandomObstacles r = draw_random_obstacles(random_obstacle_spec(cfg), derive_seed(cfg.sim.seed, 5));
   if (r.failed)
     throw ConfigError("--obstacles.random_count: random sphere " + std::to_string(*r.failed + 1) + " of " +

@@ -47,7 +47,8 @@ RandomObstacles draw_random_obstacles(const RandomObstacleSpec& spec, std::uint6
 RandomObstacleSpec random_obstacle_spec(const Config& cfg);
 
 /// The obstacles of cfg: obstacles.spheres (resolved) followed by obstacles.random_count random
-/// spheres drawn from derive_seed(sim.seed, 5). Throws ConfigError naming
+/// spheres drawn from derive_seed(sim.seed, 5) (none when init.q = target.q: there is no segment
+/// to place them along). Throws ConfigError naming
 /// --obstacles.random_count when a random sphere finds no place (see validate()).
 std::vector<Sphere> flight_obstacles(const Config& cfg);
 

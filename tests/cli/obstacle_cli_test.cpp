@@ -46,7 +46,7 @@ TEST_F(obstacle_command, MonteCarloWithRandomSpheresGivesTheSameBytesForOneAndTw
 TEST_F(obstacle_command, CompareOnASphereAcrossThePathShowsGeometricSe3Colliding) {
   const auto r = run(
       "compare --laws double-varp,double-varp-damped,so3-varp-full,geometric-se3 --scenarios horizontal "
-      "--plant ideal --sim.tf 20 --obstacles.spheres '2,0.1,0,0.4' --quiet --out cmp");
+      "--plant ideal --sim.tf 20 --obstacles.spheres '2,0.3,0,0.5' --quiet --out cmp");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto csv = lines(file("cmp/compare.csv"));
   ASSERT_EQ(csv.size(), 5u);
@@ -56,7 +56,7 @@ TEST_F(obstacle_command, CompareOnASphereAcrossThePathShowsGeometricSe3Colliding
   };
   for (std::size_t k = 1; k < csv.size(); ++k) {
     const auto f = fields(csv[k]);
-    ASSERT_EQ(f.size(), header.size()) << csv[k];
+    ASSERT_GE(f.size(), header.size()) << csv[k];  // the reason, last, may hold commas
     ASSERT_FALSE(at(f, "min_clearance").empty()) << csv[k];
     const double clearance = std::stod(at(f, "min_clearance"));
     if (at(f, "law") == "geometric-se3") {

@@ -137,10 +137,12 @@ TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
             "--obstacles.random_radius_max: must be finite and at least obstacles.random_radius_min = 0.2, got 0.1");
   // Not checked without random spheres.
   EXPECT_EQ(with({{"obstacles.random_radius_max", "0.1"}}), "");
-  // No segment: the start is the target.
-  EXPECT_EQ(random_field_refusal({{"obstacles.random_count", "1"}}),
-            "--obstacles.random_count: random obstacles are placed along the segment init.q -> target.q, which "
-            "has zero length here (init.q = target.q)");
+  // No segment (the start is the target, as in the bare defaults a study's base starts from): no
+  // random sphere and no refusal.
+  EXPECT_EQ(random_field_refusal({{"obstacles.random_count", "1"}}), "");
+  Config at_target;
+  at_target.obstacles.random_count = 1;
+  EXPECT_TRUE(flight_obstacles(at_target).empty());
   // A segment too short for spheres of at least 3 m that must leave both ends outside.
   const std::string why = with({{"target.q", "1,0,0"},
                                 {"obstacles.random_count", "2"},

@@ -47,7 +47,7 @@ TEST(MonteCarloOutcomes, RatesAddUpAndMatchThePerSampleStatuses) {
   // geometric-se3 has no avoidance: random spheres across the path make some flights collide.
   Config base = obstacle_flight({{"controller.law", "geometric-se3"},
                                  {"obstacles.random_count", "2"},
-                                 {"obstacles.random_spread", "0.6"},
+                                 {"obstacles.random_spread", "1.0"},
                                  {"obstacles.random_radius_max", "0.4"}});
   MonteCarloOptions o;
   o.samples = 8;
@@ -60,7 +60,9 @@ TEST(MonteCarloOutcomes, RatesAddUpAndMatchThePerSampleStatuses) {
     count[to_string(s.status)] += 1;
     count["success"] += s.success;
     ASSERT_TRUE(s.min_clearance.has_value());  // every flight has obstacles
-    if (s.status == FlightStatus::collision) EXPECT_LT(*s.min_clearance, 0.0);
+    if (s.status == FlightStatus::collision) {
+      EXPECT_LT(*s.min_clearance, 0.0);
+    }
     EXPECT_TRUE(s.success <= (s.status == FlightStatus::ok));
     // The samples.csv row gives back the clearance columns.
     const MonteCarloSample back = MonteCarloSample::from_text(s.to_text());
@@ -89,6 +91,7 @@ FlightResult flight_with_clearance(std::optional<double> clearance, FlightStatus
   FlightResult f;
   f.status = status;
   f.time = 5.0;
+  f.min_r33 = 1.0;  // level: within the other limits
   f.clearance = clearance;
   return f;
 }
@@ -135,6 +138,45 @@ TEST(OptimizeClearance, ABoundIsRefusedWhenItIsNotFiniteOrNoFlightHasObstacles) 
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("--min-clearance: no flight of the set has obstacles", 0), 0u) << e.what();
   }
+}
+
+TEST(OptimizeClearance, FromGainsThatCollideTheOptimumClearsTheSphereAndHeldOutRandomFields) {
+  // One random sphere (weak repulsion, Cr = 0.05) near the path of horizontal: the default gains
+  // fly into it. The held-out flights draw new fields (other seeds).
+  const std::vector<std::pair<std::string, std::string>> field{
+      {"sim.tf", "15"},
+      {"obstacles.Cr", "0.05"},
+      {"obstacles.random_count", "1"},
+      {"obstacles.random_spread", "0.4"},
+      {"obstacles.random_radius_min", "0.4"},
+      {"obstacles.random_radius_max", "0.5"}};
+  OptimizeOptions o;
+  o.set.scenarios = {"horizontal"};
+  o.set.validate = 6;
+  o.set.overrides = [field](Config& c) {
+    for (const auto& [name, value] : field) set_param(c, name, value);
+  };
+  o.search.budget = 40;
+  o.seed = 2;
+  o.objective.min_clearance = 0.05;
+  engine::Context ctx(1);
+  const OptimizeResult r = run_optimize(o, obstacle_flight(field), ctx);
+  ASSERT_EQ(r.constraint_names.back(), "c_clearance");
+  const FlightResult& start = r.start().flights.at(0);
+  EXPECT_EQ(start.status, FlightStatus::collision);
+  ASSERT_TRUE(start.clearance.has_value());
+  EXPECT_LT(*start.clearance, 0.0);
+  EXPECT_DOUBLE_EQ(r.start().c.back(), 0.05 - *start.clearance);  // continuous through the collision
+  const Evaluation& best = r.best_evaluation();
+  ASSERT_TRUE(best.feasible());
+  EXPECT_EQ(best.flights.at(0).status, FlightStatus::ok);
+  EXPECT_GE(*best.flights.at(0).clearance, 0.05);
+  // Held out: fields the search never saw. The start gains collide on some; the optimum on none.
+  ASSERT_EQ(r.validation.best_summary.n, 6u);
+  EXPECT_GT(r.validation.start_summary.collisions, 0u);
+  EXPECT_EQ(r.validation.best_summary.collisions, 0u);
+  ASSERT_TRUE(r.validation.best_summary.min_clearance.has_value());
+  EXPECT_GT(*r.validation.best_summary.min_clearance, 0.0);
 }
 
 }  // namespace obstacle_studies_test
