@@ -765,7 +765,7 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("obstacles.random_radius_min", obstacles.random_radius_min,
                "random spheres: smallest radius (m)", positive),
       VARP_NUM("obstacles.random_radius_max", obstacles.random_radius_max,
-               "random spheres: largest radius (m)", any),  // >= random_radius_min
+               "random spheres: largest radius (m)", any),  // >= random_radius_min (cross check)
       VARP_NUM("obstacles.random_spread", obstacles.random_spread,
                "random spheres: largest distance of a centre from the segment init.q -> target.q (m)",
                non_negative),
@@ -1027,11 +1027,11 @@ void points_outside_obstacles(const Config& c) {
 /// (sim.seed) finds a place that leaves the start and the targets outside it.
 void random_obstacles_placeable(const Config& c) {
   const ObstacleOptions& o = c.obstacles;
-  if (o.random_count <= 0) return;
   if (!(o.random_radius_max >= o.random_radius_min) || !std::isfinite(o.random_radius_max))
     invalid("obstacles.random_radius_max", "must be finite and at least obstacles.random_radius_min = " +
                                                format_number(o.random_radius_min) + ", got " +
                                                format_number(o.random_radius_max));
+  if (o.random_count <= 0) return;
   (void)flight_obstacles(c);  // throws ConfigError naming --obstacles.random_count
 }
 

@@ -66,7 +66,9 @@ void write_statistics(JsonWriter& j, const MonteCarloResult& r) {
   j.key("status").begin_object();
   for (const auto& [s, k] : r.by_status) j.key(s).value(k);
   j.end_object();
-  j.key("outcomes").begin_object();  // success, collision, trapped: each with its Wilson interval
+  // success, collision, trapped: each with its Wilson interval (not "outcomes": no "utc" outside
+  // the manifest's timestamps).
+  j.key("rates").begin_object();
   for (const auto& name : montecarlo_outcomes()) {
     const OutcomeRate& o = r.outcomes.at(name);
     j.key(name).begin_object();

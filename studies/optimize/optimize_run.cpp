@@ -41,15 +41,6 @@ void nominal_search(OptimizeResult& r, engine::Context& ctx, bool progress) {
   r.timing.nominal_evaluations = ev.count();
 }
 
-/// --min-clearance bounds the clearance to the obstacles: refused when no searched flight has any.
-void check_clearance_bound(const OptimizeOptions& o, const ScenarioSet& set) {
-  if (!o.objective.min_clearance) return;
-  for (const Flight& f : set.flights)
-    if (f.cfg.obstacles.any()) return;
-  throw ConfigError("--min-clearance: no flight of the set has obstacles (set --obstacles.spheres or "
-                    "--obstacles.random_count, or name an obstacle scenario in --scenarios)");
-}
-
 }  // namespace
 
 void check_optimize(const OptimizeOptions& o, const Config& base) {
@@ -57,7 +48,6 @@ void check_optimize(const OptimizeOptions& o, const Config& base) {
   validate(base);
   ScenarioSet set = make_scenario_set(o.set, o.seed, make_variables(o.params, base, o.linear));
   add_mismatches(set, o.robust, o.seed);
-  check_clearance_bound(o, set);
 }
 
 OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine::Context& ctx) {
@@ -69,7 +59,6 @@ OptimizeResult run_optimize(const OptimizeOptions& o, const Config& base, engine
   r.variables = make_variables(o.params, base, o.linear);
   r.set = make_scenario_set(o.set, o.seed, r.variables);
   add_mismatches(r.set, o.robust, o.seed);
-  check_clearance_bound(o, r.set);
   r.constraint_names = constraint_names(o.objective, o.pareto.levels > 0);
 
   const bool progress = ctx.progress() && ctx.is_root() && ::isatty(2);

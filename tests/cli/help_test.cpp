@@ -77,7 +77,7 @@ const std::map<std::string, std::string> kSampleValues{
     {"from", "C1=1"},       {"to", "C1=2"},           {"steps", "2"},           {"center", "C1=2"},
     {"step-sizes", "C1=0.5"}, {"steps-per-axis", "1"}, {"bounds", "C1=1:3"},    {"partitions", "2"},
     {"responses", "final_distance"}, {"laws", "double-varp"}, {"scenarios", "above"}, {"params", "gains.C1"},
-    {"linear", "gains.C1"}, {"max-tilt", "30"}, {"plant", "rotors"}, {"robust", "3"},
+    {"linear", "gains.C1"}, {"max-tilt", "30"}, {"min-clearance", "0.1"}, {"plant", "rotors"}, {"robust", "3"},
     {"vary", "gains.C1=2;3"}};
 
 /// The mode an option belongs to, from its description's prefix ("grid, lhs: bounds" -> grid).

@@ -39,7 +39,7 @@ TEST_F(obstacle_command, MonteCarloWithRandomSpheresGivesTheSameBytesForOneAndTw
   EXPECT_FALSE(clearances[0].empty());
   EXPECT_NE(std::count(clearances.begin(), clearances.end(), clearances[0]), 6);
   const std::string summary = file("mc1/summary.json");
-  for (const char* key : {"\"outcomes\"", "\"collision\"", "\"trapped\"", "\"min_clearance\""})
+  for (const char* key : {"\"rates\"", "\"collision\"", "\"trapped\"", "\"min_clearance\""})
     EXPECT_NE(summary.find(key), std::string::npos) << key;
 }
 

@@ -742,6 +742,9 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& c
        {{"wind.turbulence", "light"}, {"sim.tf", "1e6"}, {"wind.grid_dt", "0.01"}}},
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {{"obstacles.spheres", "0.2,0,0,0.1"}}},
+      {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q and "
+       "the targets outside it",
+       {{"target.q", "4,0,0"}, {"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}},
   };
   return m;
 }

@@ -135,8 +135,8 @@ TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
   EXPECT_EQ(with({{"obstacles.random_spread", "-0.5"}}).rfind("--obstacles.random_spread:", 0), 0u);
   EXPECT_EQ(with({{"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}),
             "--obstacles.random_radius_max: must be finite and at least obstacles.random_radius_min = 0.2, got 0.1");
-  // Not checked without random spheres.
-  EXPECT_EQ(with({{"obstacles.random_radius_max", "0.1"}}), "");
+  // Checked with or without random spheres (as disturbance.random_t_max).
+  EXPECT_EQ(with({{"obstacles.random_radius_max", "0.1"}}).rfind("--obstacles.random_radius_max:", 0), 0u);
   // No segment (the start is the target, as in the bare defaults a study's base starts from): no
   // random sphere and no refusal.
   EXPECT_EQ(random_field_refusal({{"obstacles.random_count", "1"}}), "");

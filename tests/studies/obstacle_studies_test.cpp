@@ -119,7 +119,7 @@ TEST(OptimizeClearance, TheConstraintIsTheBoundMinusTheWorstSignedClearance) {
   EXPECT_EQ(FlightResult::from_text(flight_with_clearance(std::nullopt).to_text()), flight_with_clearance(std::nullopt));
 }
 
-TEST(OptimizeClearance, ABoundIsRefusedWhenItIsNotFiniteOrNoFlightHasObstacles) {
+TEST(OptimizeClearance, ABoundIsRefusedWhenNotFiniteAndVoidWithoutObstacles) {
   ObjectiveSpec o;
   o.min_clearance = std::numeric_limits<double>::infinity();
   try {
@@ -128,16 +128,13 @@ TEST(OptimizeClearance, ABoundIsRefusedWhenItIsNotFiniteOrNoFlightHasObstacles) 
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(), "--min-clearance: must be a finite distance (m)");
   }
-  OptimizeOptions opt;
-  opt.set.scenarios = {"horizontal"};
-  opt.set.validate = 0;
-  opt.objective.min_clearance = 0.1;
-  try {
-    check_optimize(opt, scenario_config("horizontal"));
-    FAIL() << "accepted a clearance bound without obstacles";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("--min-clearance: no flight of the set has obstacles", 0), 0u) << e.what();
-  }
+  // Without obstacles the bound constrains nothing: c_clearance is -inf (satisfied, as NLopt sees
+  // it: -kBadConstraint), whatever the bound.
+  ObjectiveSpec bound;
+  bound.min_clearance = 5.0;
+  const Evaluation e = aggregate({}, {flight_with_clearance(std::nullopt)}, bound, 100.0);
+  EXPECT_EQ(e.c.back(), -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(e.feasible());
 }
 
 TEST(OptimizeClearance, FromGainsThatCollideTheOptimumClearsTheSphereAndHeldOutRandomFields) {
