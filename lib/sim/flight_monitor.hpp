@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/model/allocation.hpp"
 #include "varp/control/repulsive_field.hpp"
 #include "varp/model/obstacles.hpp"
@@ -42,7 +43,7 @@ class FlightMonitor {
 
   FlightMonitor(const Config& cfg, const Sys& sys, TrajectorySink* sink, Summary& sum)
       : cfg_(cfg), sys_(sys), sink_(sink), sum_(sum), reached_(sys.targets.size(), false),
-        w_hover_(sys.vehicle.hover_speed()), spheres_(cfg.obstacles.resolved()),
+        w_hover_(sys.vehicle.hover_speed()), spheres_(flight_obstacles(cfg)),
         body_radius_(cfg.vehicle.body_radius) {
     for (const Vec3& r : cfg.attitude.forbidden) forbidden_.push_back(so3::Exp(r));
   }
@@ -176,9 +177,12 @@ class FlightMonitor {
     }
     const double t_hit = t0 + u_hit * (s.t - t0);
     const Sphere& o = spheres_[static_cast<std::size_t>(hit)];
+    // The configured spheres come first, then the random ones (flight_obstacles).
+    const int configured = static_cast<int>(cfg_.obstacles.spheres.size());
+    const std::string item = hit < configured ? "obstacles.spheres item " + std::to_string(hit + 1)
+                                              : "random sphere " + std::to_string(hit - configured + 1);
     return stop(s, FlightStatus::collision,
-                "collision with obstacle " + std::to_string(hit) + " (obstacles.spheres item " +
-                    std::to_string(hit + 1) + ", centre " + fmt(o.c_W.x()) + "," + fmt(o.c_W.y()) + "," +
+                "collision with obstacle " + std::to_string(hit) + " (" + item + ", centre " + fmt(o.c_W.x()) + "," + fmt(o.c_W.y()) + "," +
                     fmt(o.c_W.z()) + ", radius " + fmt(o.radius_m) + " m) at t = " + fmt(t_hit) +
                     " s: clearance " + fmt(c.m) + " m");
   }
@@ -338,7 +342,7 @@ class FlightMonitor {
   double tilt_r33_ = std::numeric_limits<double>::infinity(), tilt_col_ = 0.0;  // update_max_tilt
   std::size_t n_ = 0;
   bool first_ = true, first_speed_ = true, recorded_last_ = false, tilt_pending_ = false;
-  std::vector<Sphere> spheres_;  // obstacles (resolved): min_clearance, collision
+  std::vector<Sphere> spheres_;  // flight_obstacles(cfg), as the law sees them: min_clearance, collision
   double body_radius_;           // the vehicle's (not the model's): the clearance is physical
   std::vector<Mat3> forbidden_;  // R_k = Exp(rotvec_k): min_forbidden_distance
   double trap_from_ = 0.0;       // check_trap
