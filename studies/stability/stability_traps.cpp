@@ -12,6 +12,7 @@
 #include "varp/sim/flight.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/studies/stability/stability.hpp"
 
 namespace varp::studies {
@@ -44,12 +45,14 @@ TrapRow trap_row(const Config& base, const Vec3& q0, double yaw_deg) {
   TrapRow r;
   r.q0 = q0;
   r.yaw_deg = yaw_deg;
-  r.start_clearance = min_clearance(base.obstacles.resolved(), base.vehicle.body_radius, q0).m;
+  const Config cfg = trap_config(base, q0, yaw_deg);
+  // The spheres this flight meets (random ones included: flight_obstacles, as its law and monitor).
+  r.start_clearance = min_clearance(flight_obstacles(cfg), cfg.vehicle.body_radius, q0).m;
   if (!(r.start_clearance > 0.0)) {
     r.outcome = TrapOutcome::inside;
     return r;
   }
-  const Summary s = run_flight(trap_config(base, q0, yaw_deg));
+  const Summary s = run_flight(cfg);
   r.outcome = trap_outcome(s);
   r.status = s.status;
   r.time_to_target = s.time_to_target;

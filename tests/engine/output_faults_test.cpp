@@ -195,9 +195,9 @@ TEST_F(output_faults, MontecarloOnAFullDiskFailsBeforeAnyFlightAndLeavesNothing)
 }
 
 TEST_F(output_faults, MontecarloFilledUpMidwayLeavesNoDirectoryAndResumesOnceThereIsRoom) {
-  // 7 KiB: the fingerprint fits (6.3 KiB), the log of 80 flights (170 bytes each) does not.
+  // 9 KiB: the fingerprint fits (7.3 KiB), the log of 80 flights (180 bytes each) does not.
   const std::string study = "montecarlo --scenario horizontal-random --samples 80 --out mc";
-  const auto r = run(study, "ulimit -f 14;");
+  const auto r = run(study, "ulimit -f 18;");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("varp montecarlo: cannot write 'mc.partial/samples-r0.log': File too large"),
             std::string::npos)
