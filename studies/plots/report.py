@@ -378,7 +378,7 @@ def section_montecarlo(out, lines):
               "| metric | q05 | median | q95 | max |", "|---|---|---|---|---|"]
     dist = s.get("distributions", {})
     for k, v in dist.items():
-        if isinstance(v, dict) and "median" in v:
+        if isinstance(v, dict) and "median" in v and v.get("median") is not None:  # none: no obstacles
             lines.append(f"| {k} | {g(v.get('q05'))} | {g(v.get('median'))} | {g(v.get('q95'))} | {g(v.get('max'))} |")
     lines.append("")
     fl = link(out, "montecarlo/failures.csv", "failures.csv")
