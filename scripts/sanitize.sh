@@ -7,5 +7,5 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh debug
-echo "sanitize: running the suite under ASan + UBSan without the heavy tests (about 10 min on 2 cores)" >&2
+echo "sanitize: running the suite under ASan + UBSan without the heavy tests (about 5 min on 2 cores)" >&2
 ctest --preset debug "$@"

@@ -51,7 +51,7 @@ fi
 # Wall time of a clean build on 2 cores without ccache (the debug tree is ASan + UBSan at -O1).
 case "$preset" in
   release) took="about 6 min" ;;
-  debug) took="about 15 min" ;;
+  debug) took="about 10 min" ;;
   *) took="a few minutes" ;;
 esac
 SECONDS=0

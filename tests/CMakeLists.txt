@@ -12,10 +12,13 @@ include(GoogleTest)
 # name (stem). The rule is inclusive: a new *_test.cpp is unit or cli by its source, and runs under
 # the sanitizers unless it is added to VARP_HEAVY_TESTS. output_faults_test is heavy for its kill
 # tests, which rerun `reproduce --quick` six times (7 min under the sanitizers, 17 s in Release);
-# obstacle_outputs_test for its three matplotlib runs (about 1 s each, like plot_test: 3 s in Release).
+# obstacle_outputs_test for its three matplotlib runs (about 1 s each, like plot_test: 3 s in Release);
+# help_test for its process per listed option of every command (35-48 s per command under the
+# sanitizers, 6 min of CPU in all; under a second per command in Release): the parsing and
+# checking of options stays under the sanitizers through param_fuzz_test and cli_test.
 set(VARP_HEAVY_TESTS reproduce_report_test golden_test converge_test stability_test montecarlo_test optimize_summary_test
     sweep_test compare_test optimize_test optimize_objective_test plot_test output_faults_test
-    obstacle_outputs_test)
+    obstacle_outputs_test help_test)
 
 # Per test case; sanitized code runs 10-30 times slower than Release.
 set(VARP_TEST_TIMEOUT 600)

@@ -198,9 +198,12 @@ class FlightMonitor {
 
   /// Trapped (docs/obstacles.md): over the last sim.trap_time seconds of accepted states the
   /// largest speed stayed below sim.trap_speed, the distance to the current target above
-  /// sim.arrive_tol, and the obstacles' repulsion cancelled at least half of the attraction,
-  /// |C2 G eps + f_rep| <= |C2 G eps| / 2 (the configured potential U: near a stationary point of it
-  /// other than the target). The last condition tells a stall from the paper's law's slow final
+  /// sim.arrive_tol, and the obstacles' repulsion cancelled at least half of the attraction in the
+  /// law's own channels (repulsive_field.hpp), in metres of equivalent displacement: the tilt
+  /// steers along the horizontal part of G eps + f_rep / C2, the throttle (eq. 63) along
+  /// eps_z + f_rep,z / C2, without the Gaussian; balanced when |r| <= |a| / 2 with
+  /// a = (G eps_x, G eps_y, eps_z) and r = a + f_rep / C2 (near an equilibrium of the law other
+  /// than the target). The last condition tells a stall from the paper's law's slow final
   /// approach, which also creeps below 0.02 m/s for seconds a few centimetres from its target.
   /// trap_from_ is the last instant that was not so.
   bool check_trap(FlightSample& s) {
@@ -208,9 +211,10 @@ class FlightMonitor {
     const double speed = v(static_cast<const State&>(s.x)).norm();
     const Vec3 eps = s.target - p;
     const Gains& g = cfg_.gains;
-    const Vec3 f_att = g.C2 * std::exp(-eps.squaredNorm() / g.l2) * eps;  // eq. (67)'s steering
-    const Vec3 f = f_att + obstacle_push(spheres_, body_radius_, p);
-    const bool balanced = f.norm() <= 0.5 * f_att.norm();
+    const double G = std::exp(-eps.squaredNorm() / g.l2);
+    const Vec3 a_m(G * eps.x(), G * eps.y(), eps.z());  // eq. (67)'s tilt drive / C2, eq. (63)'s eps_z
+    const Vec3 r_m = a_m + obstacle_push(spheres_, body_radius_, p) / g.C2;
+    const bool balanced = r_m.norm() <= 0.5 * a_m.norm();
     if (first_ || !(speed < cfg_.sim.trap_speed) || !(s.dist > cfg_.sim.arrive_tol) || !balanced) {
       trap_from_ = s.t;
       return true;

@@ -405,6 +405,17 @@ struct NonNegative {
 };
 constexpr NonNegative non_negative;
 
+/// An integer count from 0 to a bound (a count that sizes an allocation).
+struct CountAtMost {
+  int most;
+  void operator()(const char* name, int n) const {
+    if (n < 0 || n > most)
+      invalid(name, "must be an integer from 0 to " + std::to_string(most) + ", got " + std::to_string(n));
+  }
+};
+/// obstacles.random_count: at most 1000 random spheres (each is a term of the field at every step).
+constexpr CountAtMost random_sphere_count{1000};
+
 /// Every component finite (a vector, or every vector of a list). The parsers accept only finite
 /// numbers: this guards values set from code.
 struct Finite {
@@ -765,7 +776,7 @@ std::vector<ParamSpec> build_table() {
       VARP_PARAM("obstacles.random_count", integer,
                  "random spheres drawn per flight from sim.seed along the segment init.q -> target.q, "
                  "added to obstacles.spheres",
-                 obstacles.random_count, non_negative, std::to_string(c.obstacles.random_count),
+                 obstacles.random_count, random_sphere_count, std::to_string(c.obstacles.random_count),
                  c.obstacles.random_count = parse_int("obstacles.random_count", s)),
       VARP_NUM("obstacles.random_radius_min", obstacles.random_radius_min,
                "random spheres: smallest radius (m)", positive),

@@ -55,7 +55,7 @@ FlightResult FlightResult::of(const Summary& s, const Config& c, const Objective
 bool FlightResult::within_limits(const ObjectiveSpec& o) const {
   return band <= 0.0 && min_w2 >= 0.0 && min_r33 > 0.0 && status == FlightStatus::ok &&
          (!o.max_tilt || max_tilt <= *o.max_tilt) &&
-         (!o.min_clearance || (clearance && *clearance >= *o.min_clearance));
+         (!o.min_clearance || !clearance || *clearance >= *o.min_clearance);  // no obstacles: no constraint
 }
 
 std::string FlightResult::to_text() const {
@@ -148,7 +148,7 @@ Evaluation aggregate(std::vector<double> x, std::vector<FlightResult> flights, c
   aggregate_terms(e, o);
   e.c = {band, -min_w2 / (w_min * w_min), -min_r33, stopped};
   if (o.max_tilt) e.c.push_back(tilt - *o.max_tilt);
-  if (o.min_clearance) e.c.push_back(*o.min_clearance - clear);  // -inf without obstacles (refused)
+  if (o.min_clearance) e.c.push_back(*o.min_clearance - clear);  // -inf without obstacles: satisfied
   if (effort_bound) e.c.push_back(e.effort_agg - *effort_bound);
   return e;
 }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <vector>
 
 #include "varp/sim/linearize.hpp"
 #include "varp/sim/parameters.hpp"
@@ -15,16 +14,21 @@ namespace varp::studies {
 namespace {
 
 /// The roots of the monic polynomial s^n + c[n-1] s^(n-1) + ... + c[0]: the eigenvalues of its
-/// companion matrix, by spectrum() (the one compiled copy of the dynamic-size eigen solver: a
-/// fixed-size EigenSolver here would cost this file a minute of compilation per size).
+/// companion matrix, by the one compiled copy of the dynamic-size eigen solver (linearize.hpp: a
+/// fixed-size EigenSolver here would cost this file a minute of compilation per size). The solver
+/// and the matrix are kept per thread and per size, so that the searches, which call this
+/// thousands of times, allocate nothing after the first call.
 template <int N>
 std::array<std::complex<double>, N> monic_roots(const std::array<double, N>& c) {
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+  thread_local Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+  thread_local Eigen::EigenSolver<Eigen::MatrixXd> es(N);
+  A.setZero();
   for (int i = 1; i < N; ++i) A(i, i - 1) = 1.0;
   for (int i = 0; i < N; ++i) A(i, N - 1) = -c[static_cast<std::size_t>(i)];
-  const std::vector<std::complex<double>> l = spectrum(A).eigenvalues;
+  es.compute(A, false);
+  if (es.info() != Eigen::Success) throw std::runtime_error("settling floor: the companion roots did not converge");
   std::array<std::complex<double>, N> r;
-  std::copy(l.begin(), l.end(), r.begin());
+  for (int i = 0; i < N; ++i) r[static_cast<std::size_t>(i)] = es.eigenvalues()(i);
   return r;
 }
 

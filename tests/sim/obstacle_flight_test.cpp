@@ -128,6 +128,39 @@ TEST(ObstacleFlight, HeadOnTheFlightStaysOnTheLineAndIsTrappedWhereAttractionEqu
   }
 }
 
+/// The stall point under a sphere on the vertical line to a target above it: z where the
+/// throttle's drive eps_z + f_rep,z / C2 vanishes (eq. 63 with the field, no Gaussian),
+/// C2 (z_t - z) = Cr exp(-s / lr), s = z_c - z - radius - body_radius, by bisection.
+double vertical_stall_point(const Gains& g, double z0, double z_c, double z_t, double rho, double Cr, double lr) {
+  const auto drive = [&](double z) { return g.C2 * (z_t - z) - Cr * std::exp(-(z_c - z - rho) / lr); };
+  double lo = z0, hi = z_c - rho;  // the throttle climbs at lo, descends at hi
+  for (int i = 0; i < 200; ++i) (drive(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
+// A sphere straight above the start, the target 10 m up beyond it: the flight stays on the vertical
+// (nothing tilts it) and the throttle stalls it under the sphere, 8.4 m from the target, where the
+// positional Gaussian G = 0.25 would hide the balance from a test on C2 G eps + f_rep alone.
+TEST(ObstacleFlight, UnderASphereTheThrottleStallsTheFlightWhereItsVerticalDriveVanishes) {
+  Config c;
+  c.controller.law = "double-varp-damped";  // kv damps the climb: the paper's law would overshoot into it
+  c.target.q = Vec3(0.0, 0.0, 10.0);
+  set_param(c, "obstacles.spheres", "0,0,3,0.5");
+  c.sim.tf = 300.0;
+  c.sim.record_every = 50;
+  c.sim.trap_speed = 1e-4;  // a tight criterion: the stop is at the stall point
+  Rows log;
+  const Summary s = run_flight(c, &log);
+  ASSERT_EQ(s.status, FlightStatus::trapped) << s.reason;
+  const Sphere o = c.obstacles.resolved()[0];
+  const double z_stall = vertical_stall_point(c.gains, 0.0, 3.0, 10.0, 0.5 + c.vehicle.body_radius, o.Cr, o.lr_m);
+  const Vec3 q_end = q(log.rows.back().x);
+  EXPECT_NEAR(q_end.z(), z_stall, 1e-3) << s.reason;
+  EXPECT_GT(10.0 - z_stall, 4.5);  // beyond the reach of the Gaussian balance (G < 2/3)
+  for (const FlightSample& r : log.rows) EXPECT_EQ(q(r.x).head<2>().norm(), 0.0);
+  EXPECT_GT(s.min_clearance->m, 0.0);
+}
+
 // Offset from the line by 0.3 m, the default strength and range carry both double-varp laws past the
 // sphere to their target, clear of it.
 TEST(ObstacleFlight, WithTheDefaultsBothVarpLawsPassASphereBetweenStartAndTarget) {

@@ -28,7 +28,7 @@
 // Command-line arguments hold no NUL (argv is C strings); INI text may. A failure prints the seed,
 // the case index and the input. VARP_FUZZ_SEED and VARP_FUZZ_CASES (cases per test, 10,000 by
 // default) override the defaults for a longer search; the sanitizer test preset (CMakePresets.json,
-// `debug`) runs 5,000 per test, 10,000 cases in all, to fit CI's time.
+// `debug`) runs 2,000 per test, 4,000 cases in all, to fit CI's time.
 #include <gtest/gtest.h>
 
 #include <unistd.h>

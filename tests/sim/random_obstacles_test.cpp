@@ -131,6 +131,8 @@ TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
   };
   EXPECT_EQ(with({{"obstacles.random_count", "2"}}), "");
   EXPECT_EQ(with({{"obstacles.random_count", "-1"}}).rfind("--obstacles.random_count:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_count", "1001"}}),
+            "--obstacles.random_count: must be an integer from 0 to 1000, got 1001");
   EXPECT_EQ(with({{"obstacles.random_radius_min", "0"}}).rfind("--obstacles.random_radius_min:", 0), 0u);
   EXPECT_EQ(with({{"obstacles.random_spread", "-0.5"}}).rfind("--obstacles.random_spread:", 0), 0u);
   EXPECT_EQ(with({{"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}),

@@ -112,7 +112,9 @@ TEST(OptimizeClearance, TheConstraintIsTheBoundMinusTheWorstSignedClearance) {
   // Within the limits only at the bound.
   EXPECT_TRUE(flight_with_clearance(0.1).within_limits(o));
   EXPECT_FALSE(flight_with_clearance(0.09).within_limits(o));
-  EXPECT_FALSE(flight_with_clearance(std::nullopt).within_limits(o));
+  // A flight without obstacles has no clearance to bound: within the limits, as the constraint
+  // leaves it out (validation's "flights within limits" must agree with the search's feasibility).
+  EXPECT_TRUE(flight_with_clearance(std::nullopt).within_limits(o));
   // Its row keeps the clearance.
   const FlightResult f = flight_with_clearance(-1.0 / 3.0, FlightStatus::collision);
   EXPECT_EQ(FlightResult::from_text(f.to_text()), f);
