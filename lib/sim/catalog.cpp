@@ -180,6 +180,26 @@ const std::vector<Entry>& obstacle_entries() {
          c.attitude.Cr = 0.2;
          c.attitude.lr = 0.02;
        }},
+      {{"obstacle-field", "obstacles", "three random spheres about the path, a new field and start per seed"},
+       [](Config& c) {
+         base(c, Vec3(6.0, 0.0, 0.0), 100.0);
+         random_ic(c, 7);  // random initial conditions (Fig. 7's seed)
+         spheres(c, {});
+         c.obstacles.random_count = 3;
+         // Fixed, so the fields depend on the seed alone (not on the gains a search varies): the
+         // derived value at these gains is 0.2 ln(2 * 3 * 0.4 / (0.02 * 0.05)) = 1.556 m, where the
+         // three spheres together move the equilibrium at the target by 2.5 cm at most.
+         c.obstacles.random_keep_out = 1.6;
+         // A start tilted by init.random's 20 deg accelerates at g tan 20 deg = 3.6 m/s^2 and
+         // reaches 2 m/s before it levels: into a sphere near the start whatever the position
+         // gains. At most 5 deg (0.86 m/s^2), and no sphere within 1 m of the start, the field
+         // tests the avoidance rather than the recovery from the start.
+         c.init.tilt_max_deg = 5.0;
+         c.obstacles.random_start_keep_out = 1.0;
+         // Two spheres that touch or nearly touch make a pocket between them whose pushes cancel
+         // across it: the drone slides in. A gap of two body radii leaves a passage instead.
+         c.obstacles.random_separation = 0.66;
+       }},
   };
   return e;
 }

@@ -163,11 +163,23 @@ struct ObstacleOptions {
   // [0.2, 0.8] of the straight segment init.q -> target.q plus an offset uniform in the disc of
   // radius random_spread perpendicular to it, its radius uniform in [random_radius_min,
   // random_radius_max]; strength and range obstacles.Cr, obstacles.lr. A draw that puts the start
-  // or a target inside it (clearance <= 0 with vehicle.body_radius) is redrawn.
+  // or a target inside it (clearance <= 0 with vehicle.body_radius), nearer a target than
+  // random_keep_out or nearer the start than random_start_keep_out, is redrawn.
   int random_count = 0;             // obstacles.random_count
   double random_radius_min = 0.2;   // obstacles.random_radius_min (m)
   double random_radius_max = 0.5;   // obstacles.random_radius_max (m)
   double random_spread = 1.0;       // obstacles.random_spread (m)
+  // obstacles.random_keep_out (m): the smallest clearance a random sphere leaves every target;
+  // unset = random_keep_out_m(cfg) (flight_obstacles.hpp), at which the random spheres together
+  // move the equilibrium at the target by at most sim.arrive_tol / 2.
+  std::optional<double> random_keep_out;
+  // obstacles.random_start_keep_out (m): the smallest clearance a random sphere leaves the start
+  // (0: outside it). A start tilted by init.random's 20 deg accelerates sideways at g tan 20 deg
+  // before the attitude levels, and flies into a sphere next to it whatever the gains.
+  double random_start_keep_out = 0.0;
+  // obstacles.random_separation (m): the smallest gap between the surfaces of two random spheres
+  // (0: they may touch or overlap, and then form pockets between them).
+  double random_separation = 0.0;
   bool any() const { return !spheres.empty() || random_count > 0; }
   /// The configured spheres with their strengths and ranges resolved (without the random ones:
   /// the obstacles a flight meets are flight_obstacles(cfg), varp/sim/flight_obstacles.hpp).

@@ -17,7 +17,8 @@ namespace varp {
 constexpr int kRandomObstacleAttempts = 1000;
 
 /// What the random spheres are drawn from: the straight segment a -> b, the keep-out points
-/// (start and targets) with the body radius, and the distributions.
+/// (the start: clearance > 0 and >= start_keep_out_m; the targets: > 0 and >= target_keep_out_m)
+/// with the body radius, and the distributions.
 struct RandomObstacleSpec {
   int count = 0;
   Vec3 a_W = Vec3::Zero(), b_W = Vec3::Zero();  // segment start (init.q) and end (target.q) (m)
@@ -25,7 +26,10 @@ struct RandomObstacleSpec {
   double spread_m = 0.0;  // largest distance of a centre from the segment (m)
   double Cr = 0.0, lr_m = 1.0;
   double body_radius_m = 0.0;
-  std::vector<Vec3> keep_out_W;  // points that must stay outside every sphere (clearance > 0)
+  std::vector<Vec3> keep_out_W;  // points every sphere leaves a clearance > 0 and >= start_keep_out_m
+  std::vector<Vec3> targets_W;   // points every sphere leaves a clearance > 0 and >= target_keep_out_m
+  double start_keep_out_m = 0.0, target_keep_out_m = 0.0;
+  double separation_m = 0.0;  // smallest gap between the surfaces of two drawn spheres
 };
 
 /// The outcome of a draw: the spheres, or the 0-based index of the first sphere that found no
@@ -38,12 +42,23 @@ struct RandomObstacles {
 /// Draw spec.count spheres with Rng(seed): for each in turn, up to kRandomObstacleAttempts times,
 /// the fraction u uniform in [0.2, 0.8], the offset's radius spread sqrt(U) and angle 2 pi U' in
 /// the plane perpendicular to b - a (area-uniform on the disc), then the radius uniform in
-/// [radius_min, radius_max]; accepted when every keep-out point has clearance > 0.
+/// [radius_min, radius_max]; accepted when every keep-out point has clearance > 0 and at least
+/// start_keep_out_m, every target > 0 and at least target_keep_out_m, and the gap to every
+/// sphere drawn before it is at least separation_m (when separation_m > 0).
 /// Precondition: a != b.
 RandomObstacles draw_random_obstacles(const RandomObstacleSpec& spec, std::uint64_t seed);
 
+/// The clearance (m) at which N = obstacles.random_count spheres of strength obstacles.Cr and
+/// range obstacles.lr push the vehicle at a target by C2 arrive_tol / 2 in all:
+///   N Cr exp(-k / lr) = C2 arrive_tol / 2   =>   k = lr ln(2 N Cr / (C2 arrive_tol)),
+/// or 0 when that is negative (or Cr = 0). Near the target the attraction of eqs. (63), (67) is
+/// C2 eps (the Gaussian is 1 to first order), so a push f moves the equilibrium by |f| / C2: with
+/// every random sphere at least k from the target, the target stays within arrive_tol / 2 of the
+/// equilibrium (docs/obstacles.md). obstacles.random_keep_out, when set, replaces it.
+double random_keep_out_m(const Config& cfg);
+
 /// The random-sphere specification of cfg (obstacles.random_*, init.q, target.q, target.list,
-/// vehicle.body_radius, obstacles.Cr, obstacles.lr).
+/// vehicle.body_radius, obstacles.Cr, obstacles.lr, random_keep_out_m(cfg), random_start_keep_out, random_separation).
 RandomObstacleSpec random_obstacle_spec(const Config& cfg);
 
 /// The obstacles of cfg: obstacles.spheres (resolved) followed by obstacles.random_count random

@@ -785,6 +785,27 @@ std::vector<ParamSpec> build_table() {
       VARP_NUM("obstacles.random_spread", obstacles.random_spread,
                "random spheres: largest distance of a centre from the segment init.q -> target.q (m)",
                non_negative),
+      ParamSpec{"obstacles.random_keep_out",
+                "random spheres: smallest clearance from every target (m); empty = lr ln(2 N Cr / (C2 "
+                "arrive_tol)), where the N spheres move the equilibrium by at most arrive_tol / 2",
+                ParamType::number, [](const Config& c) { return opt_text(c.obstacles.random_keep_out); },
+                [](Config& c, const std::string& s) {
+                  if (trim(s).empty())
+                    c.obstacles.random_keep_out.reset();
+                  else
+                    c.obstacles.random_keep_out = parse_number("obstacles.random_keep_out", s);
+                },
+                [](Config& c) -> double* {
+                  if (!c.obstacles.random_keep_out) c.obstacles.random_keep_out = random_keep_out_m(c);
+                  return &*c.obstacles.random_keep_out;
+                },
+                row_check("obstacles.random_keep_out", non_negative, VARP_FIELD(obstacles.random_keep_out)),
+                std::nullopt},
+      VARP_NUM("obstacles.random_start_keep_out", obstacles.random_start_keep_out,
+               "random spheres: smallest clearance from the start (m); 0 = outside it", non_negative),
+      VARP_NUM("obstacles.random_separation", obstacles.random_separation,
+               "random spheres: smallest gap between two of their surfaces (m); 0 = they may overlap",
+               non_negative),
       // [attitude]: forbidden attitudes in VARP_1 (docs/obstacles.md).
       VARP_PARAM("attitude.forbidden", vec3_list,
                  "forbidden attitudes as rotation vectors 'rx,ry,rz; ...' (rad, angle <= pi); empty = none",
@@ -1095,10 +1116,11 @@ const std::vector<CrossCheck>& cross_checks() {
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {"obstacles.spheres", "init.q", "target.q", "target.list", "vehicle.body_radius"},
        points_outside_obstacles},
-      {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q and "
-       "the targets outside it",
+      {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q at "
+       "least obstacles.random_start_keep_out and the targets at least obstacles.random_keep_out away",
        {"obstacles.random_count", "obstacles.random_radius_min", "obstacles.random_radius_max",
-        "obstacles.random_spread", "init.q", "target.q", "target.list", "vehicle.body_radius", "sim.seed"},
+        "obstacles.random_spread", "obstacles.random_keep_out", "obstacles.random_start_keep_out", "obstacles.Cr", "obstacles.lr", "gains.C2",
+        "sim.arrive_tol", "init.q", "target.q", "target.list", "vehicle.body_radius", "sim.seed"},
        random_obstacles_placeable},
   };
   return checks;

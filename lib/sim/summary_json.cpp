@@ -2,6 +2,7 @@
 
 #include <string_view>
 
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/json_writer.hpp"
 #include "varp/version.hpp"
 
@@ -66,6 +67,15 @@ std::string summary_json(const Config& cfg, const Summary& s) {
   j.key("itae").value(s.itae);
   // With obstacles / forbidden attitudes only (other summaries keep their keys).
   if (cfg.obstacles.any()) {
+    // The spheres the flight met (flight_obstacles: the configured ones, then the random ones drawn
+    // from its seed), so that figures and readers need not redraw them.
+    j.key("obstacles").begin_array();
+    for (const Sphere& o : flight_obstacles(cfg)) {
+      j.begin_object().key("centre");
+      j.numbers(o.c_W.data(), 3);
+      j.key("radius").value(o.radius_m).key("Cr").value(o.Cr).key("lr").value(o.lr_m).end_object();
+    }
+    j.end_array();
     j.key("min_clearance");
     if (!s.min_clearance) {
       j.null();

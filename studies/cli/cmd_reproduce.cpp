@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <sstream>
+#include <tuple>
 
 #include "varp/sim/catalog.hpp"
 #include "varp/studies/cli/command.hpp"
@@ -70,6 +71,38 @@ std::string summary_csv(const std::vector<Row>& rows) {
            csv_number(r.eq26.peak_effort) + "," + csv_number(r.eq26.integrated_effort) + "," +
            csv_number(rad_to_rpm(r.eq26.min_rotor_speed)) + "," +
            csv_number(rad_to_rpm(r.eq26.max_rotor_speed)) + "\n";
+  }
+  return out;
+}
+
+/// The obstacle scenarios' table (docs/obstacles.md): outcome, clearance and forbidden distance.
+std::string obstacle_summary_csv(const std::vector<Row>& rows) {
+  std::string out =
+      "scenario,status,time_to_target_s,final_distance_m,max_tilt_deg,min_clearance_m,"
+      "min_clearance_obstacle,min_clearance_t_s,min_forbidden_distance_rad,min_forbidden_t_s,tf_s\n";
+  const auto opt = [](const std::optional<double>& x) { return x ? csv_number(*x) : std::string(); };
+  for (const auto& r : rows) {
+    const auto& c = r.s.min_clearance;
+    const auto& f = r.s.min_forbidden_distance;
+    out += r.sc.name + "," + to_string(r.s.status) + "," + opt(r.s.time_to_target) + "," +
+           csv_number(r.s.final_distance) + "," + csv_number(r.s.max_tilt_deg) + "," +
+           (c ? csv_number(c->m) + "," + std::to_string(c->obstacle) + "," + csv_number(c->t_s) : ",,") + "," +
+           (f ? csv_number(f->rad) + "," + csv_number(f->t_s) : ",") + "," + csv_number(r.cfg.sim.tf) + "\n";
+  }
+  return out;
+}
+
+std::string obstacle_summary_md(const std::vector<Row>& rows) {
+  std::string out =
+      "| scenario | status | time to target (s) | final distance (m) | max tilt (deg) | smallest clearance (m) "
+      "| at (s) | smallest forbidden distance (rad) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    const auto& c = r.s.min_clearance;
+    const auto& f = r.s.min_forbidden_distance;
+    out += "| [" + r.sc.name + "](" + r.sc.name + "/summary.json) | " + to_string(r.s.status) + " | " +
+           num(r.s.time_to_target) + " | " + num(r.s.final_distance, 3) + " | " + num(r.s.max_tilt_deg, 3) +
+           " | " + (c ? num(c->m, 3) : "-") + " | " + (c ? num(c->t_s, 4) : "-") + " | " +
+           (f ? num(f->rad, 3) : "-") + " |\n";
   }
   return out;
 }
@@ -191,6 +224,21 @@ const std::vector<ReproStudy>& reproduce_studies() {
   return list;
 }
 
+/// The constrained gain search of the obstacle section (docs/obstacles.md) for `law`: the
+/// repulsion and the gains (but the Gaussian width l2, with which a search would switch the
+/// attraction off far from the target and so never meet a sphere) on the obstacle scenarios and
+/// 120 random fields, with a 0.1 m clearance constraint, from the scenarios' repulsion; validated
+/// on 200 held-out fields. `extra`: the law's own gain (l1 for the paper's law, kv for the damped).
+std::vector<std::string> obstacle_optimize(const std::string& law, const std::string& extra, bool quick) {
+  std::vector<std::string> a{"optimize", "--controller.law=" + law, "--scenarios",
+                             quick ? "obstacle-between" : "obstacle-between,obstacle-slalom,obstacle-gap",
+                             "--random", quick ? "2" : "120", "--random-scenario", "obstacle-field", "--validate",
+                             quick ? "4" : "200", "--min-clearance", "0.1", "--obstacles.Cr=0.4", "--obstacles.lr=0.2",
+                             "--params", "obstacles.Cr=0.1:2,obstacles.lr=0.1:0.5,gains.C1,gains.C2,gains.Ceta,gains.mu," + extra,
+                             "--budget", quick ? "6" : "600", "--sensitivities", "off"};
+  return a;
+}
+
 /// The sampled-data and wind studies (docs/sampled-data.md, docs/wind.md): for each law on the
 /// rotors plant, a Monte Carlo over the control rate, over the delay at 200 Hz, over the mean wind
 /// and over the turbulence level (montecarlo --vary, the same seeds at every level).
@@ -223,11 +271,47 @@ std::vector<ReproStudy> sampled_data_studies() {
   return list;
 }
 
-/// Every study of the report, in order: reproduce_studies() then sampled_data_studies().
+/// The names of the obstacle catalog (obstacle_catalog()), comma-separated.
+std::string obstacle_scenario_list() {
+  std::string s;
+  for (const auto& sc : obstacle_catalog()) s += (s.empty() ? "" : ",") + sc.name;
+  return s;
+}
+
+/// The obstacle studies (docs/obstacles.md): every law on the obstacle scenarios, the trap map of
+/// obstacle-trap, the random-field rates of each law, and a gain search under a clearance
+/// constraint validated on held-out random fields.
+std::vector<ReproStudy> obstacle_studies() {
+  using V = std::vector<std::string>;
+  std::vector<ReproStudy> list{
+      {{"compare", "--scenarios", obstacle_scenario_list(), "--montecarlo", "0", "--trajectories"},
+       "obstacles-compare", cli::compare_command, "plot_compare.py",
+       {"compare", "--scenarios=obstacle-between,obstacle-trap", "--montecarlo=0", "--trajectories"}},
+      {{"stability", "--scenario", "obstacle-trap", "--analyses", "traps"}, "obstacles-traps",
+       cli::stability_command, "plot_stability.py",
+       {"stability", "--scenario", "obstacle-trap", "--analyses", "traps", "--trap-grid=5", "--trap-yaws=4"}},
+  };
+  for (const char* law : {"double-varp", "double-varp-damped", "geometric-se3"}) {
+    const V full{"montecarlo", "--scenario", "obstacle-field", std::string("--controller.law=") + law,
+                 "--samples", "1000"};
+    V quick(full.begin(), full.end() - 2);
+    quick.push_back("--samples=20");
+    list.push_back({full, std::string("obstacles-field-") + law, cli::montecarlo_command, "plot_montecarlo.py", quick});
+  }
+  for (const auto& [law, extra, dir] : {std::tuple{"double-varp-damped", "gains.kv", "obstacles-optimize-damped"},
+                                         std::tuple{"double-varp", "gains.l1", "obstacles-optimize"}})
+    list.push_back({obstacle_optimize(law, extra, false), dir, cli::optimize_command, "plot_optimize.py",
+                    obstacle_optimize(law, extra, true)});
+  return list;
+}
+
+/// Every study of the report, in order: reproduce_studies(), sampled_data_studies(), then
+/// obstacle_studies().
 const std::vector<ReproStudy>& all_studies() {
   static const std::vector<ReproStudy> all = [] {
     std::vector<ReproStudy> a = reproduce_studies();
     for (auto& s : sampled_data_studies()) a.push_back(std::move(s));
+    for (auto& s : obstacle_studies()) a.push_back(std::move(s));
     return a;
   }();
   return all;
@@ -251,19 +335,25 @@ class ScopedInvocation {
   std::vector<std::string> saved_;
 };
 
+/// Which catalog a set of flights comes from: the paper's (summary tables with eq. (26)'s spin
+/// signs beside) or the obstacle scenarios (tables of clearance and outcome).
+enum class FlightSet { paper, obstacles };
+
 /// Fly the chosen scenarios into dir (a varp output, committed when complete): one flight
 /// directory each, summary.csv, summary.md, manifest.json and, with figures, their plots.
-void write_paper(const fs::path& dir, std::vector<Row>& rows, const cli::RunCommand& cmd, bool figures) {
+void write_flights(const fs::path& dir, std::vector<Row>& rows, const cli::RunCommand& cmd, bool figures,
+                   FlightSet set) {
   OutputDir paper(dir);
   for (auto& r : rows) {
     r.s = engine::write_flight(paper.path() / r.sc.name, r.cfg, cmd.run_record());
-    r.eq26 = run_flight(with_eq26_spins(r.cfg));
+    if (set == FlightSet::paper) r.eq26 = run_flight(with_eq26_spins(r.cfg));
     if (!cmd.quiet())
       std::cerr << "  " << r.sc.name << ": " << to_string(r.s.status) << ", time to target "
                 << num(r.s.time_to_target) << "\n";
   }
-  write_file_atomic(paper.path() / "summary.csv", summary_csv(rows));
-  write_file_atomic(paper.path() / "summary.md", summary_md(rows));
+  const bool ours = set == FlightSet::obstacles;
+  write_file_atomic(paper.path() / "summary.csv", ours ? obstacle_summary_csv(rows) : summary_csv(rows));
+  write_file_atomic(paper.path() / "summary.md", ours ? obstacle_summary_md(rows) : summary_md(rows));
   JsonWriter j;
   j.begin_object().key("tool").value("varp").key("version").value(VARP_VERSION);
   j.key("command").value(text::shell_join(cli::invocation())).key("utc").value(utc_timestamp());
@@ -301,8 +391,9 @@ void run_study(const ReproStudy& st, bool quick, const fs::path& dir, const fs::
 /// file or a directory that is not a varp output where an output directory goes).
 void check_entries(const fs::path& out, bool studies) {
   OutputDir::check(out / "paper");
-  if (studies)
-    for (const auto& st : all_studies()) OutputDir::check(out / st.dir);
+  if (!studies) return;
+  OutputDir::check(out / "obstacles");
+  for (const auto& st : all_studies()) OutputDir::check(out / st.dir);
 }
 
 }  // namespace
@@ -353,17 +444,24 @@ int reproduce_command(const std::vector<std::string>& args) {
     }
 
     // Configure and validate everything before writing anything.
-    std::vector<Row> rows;
-    for (const auto& sc : chosen) {
-      Row r{sc, Config{}, Summary{}, Summary{}};
-      apply_scenario(r.cfg, sc.name);
-      cli::apply_overrides(r.cfg, cmd.vm());
-      validate(r.cfg);
-      rows.push_back(std::move(r));
-    }
+    const auto configured = [&](const std::vector<Scenario>& scenarios) {
+      std::vector<Row> rows;
+      for (const auto& sc : scenarios) {
+        Row r{sc, Config{}, Summary{}, Summary{}};
+        apply_scenario(r.cfg, sc.name);
+        cli::apply_overrides(r.cfg, cmd.vm());
+        validate(r.cfg);
+        rows.push_back(std::move(r));
+      }
+      return rows;
+    };
+    std::vector<Row> rows = configured(chosen);
     const bool figures = !cmd.vm()["no-figures"].as<bool>();
     const bool studies = !cmd.vm()["no-studies"].as<bool>();
     const bool quick = cmd.vm()["quick"].as<bool>();
+    // The obstacle scenarios go with the studies (beyond the paper); a stall or a collision there
+    // is a finding, not a failed reproduction.
+    std::vector<Row> obstacle_rows = studies ? configured(obstacle_catalog()) : std::vector<Row>{};
 
     if (cmd.check_only()) {
       check_entries(out, studies);
@@ -371,8 +469,9 @@ int reproduce_command(const std::vector<std::string>& args) {
     }
     OutputTree tree(out);
     check_entries(tree.final_path(), studies);
-    write_paper(tree.path() / "paper", rows, cmd, figures);
+    write_flights(tree.path() / "paper", rows, cmd, figures, FlightSet::paper);
     if (studies) {
+      write_flights(tree.path() / "obstacles", obstacle_rows, cmd, figures, FlightSet::obstacles);
       for (const auto& st : all_studies()) {
         run_study(st, quick, tree.path() / st.dir, out / st.dir, cmd.quiet());
         const std::string dir = (tree.path() / st.dir).string();

@@ -6,6 +6,7 @@
 #include "varp/model/random.hpp"
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/parameters.hpp"
 
 namespace varp::studies {
@@ -20,6 +21,11 @@ Config scenario_config(const ScenarioSetOptions& o, const std::vector<Variable>&
   apply_scenario(c, name, option);
   if (o.overrides) o.overrides(c);
   for (const auto& v : vars) v.set(c, v.start);  // the start point everywhere
+  // The random fields of the start point for the whole search: the derived keep-out depends on
+  // obstacles.Cr, obstacles.lr and gains.C2, which the search may vary, and a field that changed
+  // with them would make the objective jump (docs/obstacles.md).
+  if (c.obstacles.random_count > 0 && !c.obstacles.random_keep_out)
+    c.obstacles.random_keep_out = random_keep_out_m(c);
   return c;
 }
 

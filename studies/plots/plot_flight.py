@@ -108,6 +108,12 @@ class Flight:
         # path (the summary's min_clearance, measured on the chords, names the time if present).
         self.spheres = pc.parse_spheres(pc.ini_get(ini, cpath, "obstacles", "spheres", ""),
                                         cpath + " [obstacles] spheres")
+        met = self.summary.get("obstacles") if isinstance(self.summary, dict) else None
+        if isinstance(met, list):  # the summary lists every sphere met, random ones included
+            try:
+                self.spheres = [([float(x) for x in o["centre"]], float(o["radius"])) for o in met]
+            except (KeyError, TypeError, ValueError):
+                raise InputError("%s: 'obstacles' is not a list of {centre, radius}" % os.path.join(d, "summary.json"))
         try:
             self.body_radius = float(pc.ini_get(ini, cpath, "vehicle", "body_radius", "0"))
         except ValueError:

@@ -802,6 +802,188 @@ def section_sampled(out, lines):
             lines += ["What this shows: " + "; ".join(text) + ".", ""]
 
 
+OBSTACLE_LAWS = ("double-varp", "double-varp-damped", "geometric-se3")
+
+
+def count_by(rows, key):
+    out = {}
+    for r in rows:
+        out[r[key]] = out.get(r[key], 0) + 1
+    return out
+
+
+def obstacle_flights_text(out, lines):
+    d = os.path.join(out, "obstacles")
+    rows = load_csv(os.path.join(d, "summary.csv")) if os.path.exists(os.path.join(d, "summary.csv")) else []
+    if not rows:
+        return
+    lines += ["### The obstacle scenarios", ""]
+    mdp = os.path.join(d, "summary.md")
+    if os.path.exists(mdp):
+        with open(mdp, encoding="utf-8") as f:
+            lines += [l.replace("](", "](obstacles/", 1) if l.startswith("| [") else l
+                      for l in f.read().splitlines()] + [""]
+    lines += figures(out, [f"obstacles/{r['scenario']}/{fig}.png" for r in rows for fig in ("trajectory", "control")],
+                     "obstacle flight")
+    by = {r["scenario"]: r for r in rows}
+    text = ["What this shows: the paper's law with repulsive spheres (docs/obstacles.md)."]
+    ok = [n for n, r in by.items() if r["status"] == "ok" and r["time_to_target_s"]]
+    if ok:
+        text.append("It arrives in " + ", ".join(
+            f"{n} ({g(by[n]['time_to_target_s'])} s" + (f", clearance {g(by[n]['min_clearance_m'], 3)} m)"
+                                                         if by[n]["min_clearance_m"] else ")") for n in ok) + ".")
+    stopped = [n for n, r in by.items() if r["status"] != "ok"]
+    if stopped:
+        text.append("It stops in " + ", ".join(f"{n} ({by[n]['status']})" for n in stopped) +
+                    ": a local minimum of the field, where repulsion and attraction cancel, is what the trap "
+                    "map below charts.")
+    fa = by.get("forbidden-attitude")
+    if fa and fa["min_forbidden_distance_rad"]:
+        text.append(f"In forbidden-attitude the attitude comes no nearer than {g(fa['min_forbidden_distance_rad'], 3)} "
+                    "rad to the forbidden one.")
+    lines += [" ".join(text), ""]
+
+
+def obstacle_compare_text(out, lines):
+    d = os.path.join(out, "obstacles-compare")
+    rows = load_csv(os.path.join(d, "compare.csv")) if os.path.exists(os.path.join(d, "compare.csv")) else []
+    if not rows:
+        return
+    lines += ["### Every law on the obstacle scenarios", ""] + command_block(d)
+    mdp = os.path.join(d, "compare.md")
+    if os.path.exists(mdp):
+        with open(mdp, encoding="utf-8") as f:
+            md = f.read().splitlines()
+        start = next((i for i, l in enumerate(md) if l.startswith("## Outcome")), None)
+        if start is not None:
+            lines += [l for l in md[start + 1:] if l.startswith("|")] + [""]
+    lines += figures(out, ["obstacles-compare/compare.png"] +
+                     [f"obstacles-compare/overlay_{s}.png" for s in dict.fromkeys(r["flight"] for r in rows)],
+                     "obstacle compare")
+    text = ["What this shows:"]
+    for law in dict.fromkeys(r["law"] for r in rows):
+        sub = [r for r in rows if r["law"] == law]
+        hit = [r["flight"] for r in sub if r["status"] == "collision"]
+        won = sum(1 for r in sub if r["success"] in ("1", "true"))
+        text.append(f"{law} succeeds in {won} of {len(sub)}" +
+                    (f" and collides in {', '.join(hit)}" if hit else ", with no collision") + ";")
+    text[-1] = text[-1][:-1] + "."
+    if any(r["law"] == "geometric-se3" and r["status"] == "collision" for r in rows):
+        text.append("geometric-se3 has no repulsive term: it flies the straight line into a sphere in its way.")
+    lines += [" ".join(text), ""]
+
+
+def obstacle_traps_text(out, lines):
+    d = os.path.join(out, "obstacles-traps")
+    if not os.path.exists(os.path.join(d, "traps.csv")):
+        return
+    rows = load_csv(os.path.join(d, "traps.csv"))
+    lines += ["### Trap map", ""] + command_block(d) + figures(out, ["obstacles-traps/traps.png"], "trap map")
+    c = count_by(rows, "outcome")
+    text = [f"What this shows: of {len(rows)} starts on a grid in the horizontal plane of obstacle-trap's start, "
+            + ", ".join(f"{c[k]} {k}" for k in ("reached", "trapped", "collision", "other", "inside") if k in c) + "."]
+    yp = os.path.join(d, "traps_yaw.csv")
+    if os.path.exists(yp):
+        yr = load_csv(yp)
+        trapped = [float(r["yaw_deg"]) for r in yr if r["outcome"] == "trapped"]
+        text.append(f"From the start itself {len(trapped)} of {len(yr)} initial yaws stall" +
+                    (f" (yaw {g(min(trapped), 3)} to {g(max(trapped), 3)} deg)." if trapped else "."))
+    text.append("A potential field has such minima wherever the spheres' pushes add up against the attraction: "
+                "the gains cannot remove them, only a planner or a field without minima (a navigation function) can.")
+    lines += [" ".join(text), ""]
+
+
+def obstacle_field_text(out, lines):
+    runs = [(law, os.path.join(out, f"obstacles-field-{law}")) for law in OBSTACLE_LAWS]
+    runs = [(law, d) for law, d in runs if os.path.exists(os.path.join(d, "summary.json"))]
+    if not runs:
+        return
+    lines += ["### Random obstacle fields", ""] + command_block(runs[0][1])
+    rows = ["| law | flights | success | collision | trapped |", "|---|---|---|---|---|"]
+    rates = {}
+    for law, d in runs:
+        s = load_json(os.path.join(d, "summary.json"))
+        r = s.get("rates", {})
+        rates[law] = (s["samples"], r)
+        cell = lambda k: (f"{r[k]['count']} ({g(100 * r[k]['rate'], 3)} %, [{g(100 * r[k]['lower'], 3)}, "
+                          f"{g(100 * r[k]['upper'], 3)}] %)" if k in r else "n/a")
+        rows.append(f"| {law} | {s['samples']} | {cell('success')} | {cell('collision')} | {cell('trapped')} |")
+    lines += ["Counts with their rates and 95 % Wilson intervals.", ""] + rows + [""]
+    lines += figures(out, [f"obstacles-field-{law}/montecarlo.png" for law, _ in runs], "random fields")
+    text = ["What this shows: each flight meets a field of its own (three spheres about the path, drawn from "
+            "its seed, none nearer the target than where their pushes would move the equilibrium by half "
+            "the arrival tolerance) from a random start."]
+    for law, (n, r) in rates.items():
+        if "collision" in r:
+            text.append(f"{law} collides in {g(100 * r['collision']['rate'], 3)} % and stalls in "
+                        f"{g(100 * r.get('trapped', {}).get('rate', 0), 3)} %.")
+    lines += [" ".join(text), ""]
+
+
+def obstacle_optimize_text(out, lines):
+    for name in ("obstacles-optimize-damped", "obstacles-optimize"):
+        obstacle_optimize_run(out, name, lines)
+
+
+def obstacle_optimize_run(out, name, lines):
+    d = os.path.join(out, name)
+    if not os.path.exists(os.path.join(d, "summary.json")):
+        return
+    s = load_json(os.path.join(d, "summary.json"))
+    law = plot_common.load_ini(os.path.join(d, "config.ini")).get("controller", {}).get("law", "?") \
+        if os.path.exists(os.path.join(d, "config.ini")) else "?"
+    lines += [f"### Gains under a clearance constraint: {law}", ""] + command_block(d)
+    vm = os.path.join(d, "validation.md")
+    if os.path.exists(vm):
+        with open(vm, encoding="utf-8") as f:
+            lines += [l for l in f.read().splitlines() if not l.startswith("#")] + [""]
+    lines += figures(out, [f"{name}/{f}.png" for f in ("history", "validation", "floor", "pareto")],
+                     f"clearance search {law}")
+    files = [x for x in (link(out, f"{name}/best.ini", "best.ini"),
+                         link(out, f"{name}/validation.csv", "validation.csv")) if x]
+    if files:
+        lines += ["Files: " + ", ".join(files) + ".", ""]
+    fl = load_csv(os.path.join(d, "best_flights.csv")) if os.path.exists(os.path.join(d, "best_flights.csv")) else []
+    val = load_csv(os.path.join(d, "validation.csv")) if os.path.exists(os.path.join(d, "validation.csv")) else []
+    hits = {k: sum(1 for r in val if r["gains"] == k and r["status"] == "collision") for k in ("start", "best")}
+    worst = {k: min((float(r["min_clearance"]) for r in val if r["gains"] == k and r["min_clearance"]), default=None)
+             for k in ("start", "best")}
+    n = sum(1 for r in val if r["gains"] == "best")
+    text = [f"What this shows: for {law} the search varies {', '.join(s['best'])} for {s['evaluations']} evaluations of "
+            f"{s['flights']} flights" + (" and ends feasible" if s.get("feasible") else " and finds no feasible point") +
+            f" (every flight of the search at least the clearance asked for, inside the rotor band)."]
+    if fl:
+        text.append(f"At the optimum the search's flights collide {sum(1 for r in fl if r['status'] == 'collision')} "
+                    f"times out of {len(fl)}.")
+    v = s.get("validation") or {}
+    if n:
+        text.append(f"On {n} held-out random fields the start gains collide {hits['start']} times (worst clearance "
+                    f"{g(worst['start'], 3)} m) and the optimum {hits['best']} times (worst {g(worst['best'], 3)} m)" +
+                    (f"; {v['start_settled']} and {v['best_settled']} flights settle, and the mean objective goes "
+                     f"from {g(v['start_objective'])} to {g(v['best_objective'])}" if v else "") + ".")
+        text.append("Every held-out collision is removed." if hits["best"] == 0 and hits["start"] > 0 else
+                    "Collisions remain on held-out fields: the constraint holds on the fields it saw, and the "
+                    "clearance margin does not carry over to every new field." if hits["best"] > 0 else "")
+    text.append("The repulsion alone cannot buy safety: a stronger or longer one turns the drone earlier but also "
+                "pushes it off its target, so the search moves the attitude and damping gains as well, to turn "
+                "and brake sooner.")
+    lines += [" ".join(t for t in text if t), ""]
+
+
+def section_obstacles(out, lines):
+    parts = []
+    for f in (obstacle_flights_text, obstacle_compare_text, obstacle_traps_text, obstacle_field_text,
+              obstacle_optimize_text):
+        f(out, parts)
+    if not parts:
+        return
+    lines += ["## Obstacles and forbidden attitudes", "",
+              "Beyond the paper's experiments: the repulsive half of VARP (docs/obstacles.md). Spheres repel the "
+              "position channel through sub-potentials on the clearance, a forbidden attitude repels the attitude "
+              "channel, and each flight reports its smallest clearance and whether it collided or stalled.", ""]
+    lines += parts
+
+
 def section_bench(out, lines):
     bd = os.path.join(out, "bench")
     if not os.path.exists(os.path.join(bd, "bench.json")):
@@ -834,6 +1016,7 @@ SECTIONS = [
     section_laws,
     section_robust,
     section_sampled,
+    section_obstacles,
     section_bench,
 ]
 

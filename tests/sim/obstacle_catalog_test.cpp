@@ -8,12 +8,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "varp/model/obstacles.hpp"
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/sim/summary_json.hpp"
 
 namespace varp {
 namespace {
@@ -98,6 +102,58 @@ TEST(obstacle_catalog, ForbiddenAttitudeKeepsItsDistanceAndArrives) {
   const Summary f = run_flight(free);
   ASSERT_TRUE(f.min_forbidden_distance.has_value());
   EXPECT_GT(s.min_forbidden_distance->rad, 2.0 * f.min_forbidden_distance->rad);
+}
+
+TEST(obstacle_catalog, TheFieldScenarioDrawsANewFieldPerSeedWithinItsKeepOuts) {
+  // obstacle-field: three random spheres per seed, each at least 1.6 m (clearance) from the
+  // target, 1 m from the start and 0.66 m (surface gap) from the others; the keep-out is at
+  // least the derived one of its gains, so the target stays the equilibrium within
+  // arrive_tol / 2; and another seed gives another field.
+  Config c = scenario_config("obstacle-field");
+  ASSERT_TRUE(c.obstacles.random_keep_out.has_value());
+  Config derived = c;
+  derived.obstacles.random_keep_out.reset();
+  EXPECT_GE(*c.obstacles.random_keep_out, random_keep_out_m(derived));
+  std::vector<Vec3> first_centres;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    c.sim.seed = seed;
+    const std::vector<Sphere> o = flight_obstacles(c);
+    ASSERT_EQ(o.size(), 3u) << seed;
+    for (std::size_t i = 0; i < o.size(); ++i) {
+      EXPECT_GE(clearance(o[i], c.vehicle.body_radius, c.target.q), 1.6) << seed;
+      EXPECT_GE(clearance(o[i], c.vehicle.body_radius, c.init.q), 1.0) << seed;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_GE((o[i].c_W - o[j].c_W).norm() - o[i].radius_m - o[j].radius_m, 0.66) << seed;
+    }
+    if (seed == 1) first_centres = {o[0].c_W, o[1].c_W, o[2].c_W};
+    if (seed == 2) EXPECT_NE(o[0].c_W, first_centres[0]);
+  }
+}
+
+TEST(obstacle_catalog, TheSummaryListsEverySphereTheFlightMetInOrder) {
+  // A configured sphere and two random ones: summary.json's "obstacles" has one entry per sphere
+  // of flight_obstacles, in its order (the indices min_clearance uses), with the radius written
+  // so that it reads back exactly.
+  Config c = scenario_config("obstacle-field");
+  c.obstacles.spheres = {SphereSpec{Vec3(3.0, -2.5, 0.0), 0.25, {}, {}}};
+  c.obstacles.random_count = 2;
+  c.sim.tf = 1.0;
+  validate(c);
+  const std::vector<Sphere> o = flight_obstacles(c);
+  ASSERT_EQ(o.size(), 3u);
+  const std::string j = summary_json(c, run_flight(c));
+  std::size_t at = j.find("\"obstacles\": [");
+  ASSERT_NE(at, std::string::npos) << j;
+  for (const Sphere& s : o) {
+    at = j.find("\"radius\": ", at);
+    ASSERT_NE(at, std::string::npos);
+    at += 10;
+    EXPECT_EQ(std::stod(j.substr(at, 30)), s.radius_m);
+  }
+  EXPECT_EQ(j.find("\"radius\": ", at), std::string::npos);  // no fourth
+  c.obstacles.spheres.clear();
+  c.obstacles.random_count = 0;
+  EXPECT_EQ(summary_json(c, run_flight(c)).find("\"obstacles\""), std::string::npos);
 }
 
 TEST(obstacle_catalog, ThePapersCatalogIsUnchangedAndTheObstacleScenariosApply) {

@@ -3,10 +3,15 @@
 // the law and for the metrics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
+#include "varp/control/repulsive_field.hpp"
 #include "varp/model/random.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/flight_obstacles.hpp"
@@ -122,6 +127,110 @@ TEST(RandomObstacles, ASphereWithNoPlaceIsReportedAfterTheBoundedAttempts) {
   EXPECT_TRUE(r.spheres.empty());
 }
 
+TEST(RandomObstacles, EverySphereLeavesTheTargetsAtLeastTheKeepOut) {
+  // Targets at both ends and one in the middle of the segment; a keep-out of 0.6 m. Without it
+  // many spheres of this spec come nearer; with it none does, and some come close to the bound.
+  RandomObstacleSpec s = segment_spec(300, 0.8);
+  s.targets_W = {Vec3(4.0, 0.0, 0.0), Vec3(2.0, 0.0, 0.0)};
+  s.target_keep_out_m = 0.6;
+  const RandomObstacles r = draw_random_obstacles(s, 5);
+  ASSERT_FALSE(r.failed);
+  ASSERT_EQ(r.spheres.size(), 300u);
+  double nearest = 1e9;
+  for (const Sphere& o : r.spheres)
+    for (const Vec3& p : s.targets_W) nearest = std::min(nearest, clearance(o, s.body_radius_m, p));
+  EXPECT_GE(nearest, 0.6);
+  EXPECT_LT(nearest, 0.65);
+  RandomObstacleSpec free = s;
+  free.target_keep_out_m = 0.0;
+  int nearer = 0;
+  for (const Sphere& o : draw_random_obstacles(free, 5).spheres)
+    nearer += clearance(o, s.body_radius_m, s.targets_W[1]) < 0.6;
+  EXPECT_GT(nearer, 30);
+}
+
+/// Over the draws of seeds 1..40: the smallest clearance of the start and the smallest gap
+/// between the surfaces of two spheres of one draw.
+std::pair<double, double> nearest_start_and_pair(const RandomObstacleSpec& s) {
+  double start = 1e9, pair = 1e9;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const RandomObstacles r = draw_random_obstacles(s, seed);
+    EXPECT_FALSE(r.failed) << seed;
+    for (std::size_t i = 0; i < r.spheres.size(); ++i) {
+      const Sphere& a = r.spheres[i];
+      start = std::min(start, clearance(a, s.body_radius_m, s.a_W));
+      for (std::size_t j = 0; j < i; ++j)
+        pair = std::min(pair, (a.c_W - r.spheres[j].c_W).norm() - a.radius_m - r.spheres[j].radius_m);
+    }
+  }
+  return {start, pair};
+}
+
+TEST(RandomObstacles, EverySphereLeavesTheStartItsKeepOutAndTheSpheresBeforeItTheirSeparation) {
+  // A start keep-out of 0.5 m and a gap of 0.3 m between the surfaces of any two spheres: both
+  // hold for every sphere and pair, both bounds are approached, and without them the draw breaks
+  // each.
+  RandomObstacleSpec s = segment_spec(8, 1.0);
+  s.keep_out_W = {s.a_W};
+  s.start_keep_out_m = 0.5;
+  s.separation_m = 0.3;
+  const auto [start, pair] = nearest_start_and_pair(s);
+  EXPECT_GE(start, 0.5);
+  EXPECT_LT(start, 0.55);
+  EXPECT_GE(pair, 0.3);
+  EXPECT_LT(pair, 0.35);
+  RandomObstacleSpec free = s;
+  free.start_keep_out_m = free.separation_m = 0.0;
+  const auto [free_start, free_pair] = nearest_start_and_pair(free);
+  EXPECT_LT(free_start, 0.5);
+  EXPECT_LT(free_pair, 0.0);  // 8 spheres in this tube overlap somewhere
+}
+
+/// The equilibrium of the steering field f = C2 G eps + push (steering_field, the law's) on the
+/// ray from the target away from the spheres: the distance d in (0, 1) m where f . e = 0, by
+/// bisection (f . e > 0 at the target, where only the push acts, < 0 at 1 m, where the attraction
+/// C2 |eps| dominates).
+double equilibrium_offset(const Gains& g, const std::vector<Sphere>& spheres, double body_radius_m,
+                          const Vec3& target_W, const Vec3& e) {
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const Vec3 f = steering_field(g, spheres, body_radius_m, target_W + mid * e, target_W);
+    (f.dot(e) > 0.0 ? lo : hi) = mid;  // still pushed outwards: the equilibrium is farther
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(RandomObstacles, TheDerivedKeepOutMovesTheTargetEquilibriumByAtMostHalfTheArrivalTolerance) {
+  // The worst layout the keep-out allows: N spheres all on the segment just before the target,
+  // each exactly random_keep_out_m from it, so their pushes add up along the approach. The
+  // equilibrium of the law's own field then lies at most arrive_tol / 2 beyond the target, and
+  // not far inside that bound (the push decays as the vehicle moves out: exp(-d / lr)).
+  for (const auto& [count, Cr, lr] : {std::tuple{3, 0.4, 0.2}, std::tuple{1, 1.0, 0.3}, std::tuple{10, 0.2, 0.5}}) {
+    Config c;
+    set_param(c, "target.q", "4,0,0");
+    c.obstacles.random_count = count;
+    c.obstacles.Cr = Cr;
+    c.obstacles.lr = lr;
+    const double k = random_keep_out_m(c);
+    ASSERT_GT(k, 0.0);
+    const Vec3 e(1.0, 0.0, 0.0);  // from the start through the target
+    std::vector<Sphere> spheres;
+    for (int j = 0; j < count; ++j)  // radius 0.3 m; centres on the ray from the target towards the start
+      spheres.push_back(Sphere{c.target.q - (k + c.vehicle.body_radius + 0.3) * e, 0.3, Cr, lr});
+    const double d = equilibrium_offset(c.gains, spheres, c.vehicle.body_radius, c.target.q, e);
+    EXPECT_LE(d, c.sim.arrive_tol / 2.0) << count << " spheres, Cr " << Cr << ", lr " << lr;
+    EXPECT_GE(d, 0.35 * c.sim.arrive_tol) << count << " spheres, Cr " << Cr << ", lr " << lr;
+  }
+  // Weak spheres need no keep-out; a configured value replaces the derived one.
+  Config weak;
+  weak.obstacles.random_count = 1;
+  weak.obstacles.Cr = 1e-4;
+  EXPECT_EQ(random_keep_out_m(weak), 0.0);
+  weak.obstacles.random_keep_out = 0.25;
+  EXPECT_EQ(random_keep_out_m(weak), 0.25);
+}
+
 TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
   const std::vector<std::pair<std::string, std::string>> path{{"target.q", "4,0,0"}};
   auto with = [&](std::vector<std::pair<std::string, std::string>> more) {
@@ -135,6 +244,9 @@ TEST(RandomObstacleParameters, BadRandomFieldsAreRefusedNamingTheOption) {
             "--obstacles.random_count: must be an integer from 0 to 1000, got 1001");
   EXPECT_EQ(with({{"obstacles.random_radius_min", "0"}}).rfind("--obstacles.random_radius_min:", 0), 0u);
   EXPECT_EQ(with({{"obstacles.random_spread", "-0.5"}}).rfind("--obstacles.random_spread:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_keep_out", "-0.1"}}).rfind("--obstacles.random_keep_out:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_start_keep_out", "-0.1"}}).rfind("--obstacles.random_start_keep_out:", 0), 0u);
+  EXPECT_EQ(with({{"obstacles.random_separation", "-0.1"}}).rfind("--obstacles.random_separation:", 0), 0u);
   EXPECT_EQ(with({{"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}),
             "--obstacles.random_radius_max: must be finite and at least obstacles.random_radius_min = 0.2, got 0.1");
   // Checked with or without random spheres (as disturbance.random_t_max).

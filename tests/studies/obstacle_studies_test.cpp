@@ -9,11 +9,14 @@
 #include <vector>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/laws.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/compare/compare.hpp"
 #include "varp/studies/montecarlo/montecarlo.hpp"
 #include "varp/studies/optimize/optimize.hpp"
+#include "varp/studies/optimize/scenario_set.hpp"
+#include "varp/studies/optimize/variables.hpp"
 
 namespace varp {
 namespace obstacle_studies_test {
@@ -139,6 +142,40 @@ TEST(OptimizeClearance, ABoundIsRefusedWhenNotFiniteAndVoidWithoutObstacles) {
   EXPECT_TRUE(e.feasible());
 }
 
+TEST(OptimizeClearance, TheSearchKeepsTheRandomFieldsOfItsStartPoint) {
+  // The derived keep-out depends on obstacles.Cr (a decision variable here): the scenario set
+  // fixes it at the start point, so a flight meets the same spheres at every point of the search.
+  ScenarioSetOptions o;
+  o.scenarios = {"horizontal"};
+  o.random = 2;
+  o.validate = 2;
+  o.overrides = [](Config& c) {
+    set_param(c, "obstacles.random_count", "2");
+    set_param(c, "obstacles.Cr", "0.1");
+    set_param(c, "obstacles.lr", "0.2");
+  };
+  Config base;
+  o.overrides(base);
+  const std::vector<Variable> vars =
+      make_variables(parse_variable_requests("obstacles.Cr=0.05:2", base, {}), base, {});
+  const ScenarioSet set = make_scenario_set(o, 4, vars);
+  for (const auto* flights : {&set.flights, &set.held_out})
+    for (const Flight& f : *flights) {
+      ASSERT_TRUE(f.cfg.obstacles.random_keep_out.has_value()) << f.name;
+      Config free = f.cfg;
+      free.obstacles.random_keep_out.reset();
+      EXPECT_EQ(*f.cfg.obstacles.random_keep_out, random_keep_out_m(free)) << f.name;
+      Config moved = f.cfg;
+      vars[0].set(moved, 1.5);  // another point of the search: the same spheres
+      Config moved_free = moved;
+      moved_free.obstacles.random_keep_out.reset();
+      ASSERT_GT(random_keep_out_m(moved_free), random_keep_out_m(free));  // would have moved them
+      const std::vector<Sphere> a = flight_obstacles(f.cfg), b = flight_obstacles(moved);
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t j = 0; j < a.size(); ++j) EXPECT_EQ(a[j].c_W, b[j].c_W) << f.name;
+    }
+}
+
 TEST(OptimizeClearance, FromGainsThatCollideTheOptimumClearsTheSphereAndHeldOutRandomFields) {
   // One random sphere (weak repulsion, Cr = 0.05) near the path of horizontal: the default gains
   // fly into it. The held-out flights draw new fields (other seeds).
@@ -148,7 +185,10 @@ TEST(OptimizeClearance, FromGainsThatCollideTheOptimumClearsTheSphereAndHeldOutR
       {"obstacles.random_count", "1"},
       {"obstacles.random_spread", "0.4"},
       {"obstacles.random_radius_min", "0.4"},
-      {"obstacles.random_radius_max", "0.5"}};
+      {"obstacles.random_radius_max", "0.5"},
+      // Nearer the target than the derived keep-out (1.38 m for Cr = 0.05): in a 15 s flight the
+      // spheres that far back would be met only on the slow final approach.
+      {"obstacles.random_keep_out", "0.8"}};
   OptimizeOptions o;
   o.set.scenarios = {"horizontal"};
   o.set.validate = 6;
