@@ -159,6 +159,49 @@ TEST(ObstacleField, TheLawsSteerAlongMinusGradUAndThrottleOnTheVerticalPush) {
   EXPECT_LT((a.Wdot - b.Wdot).norm(), 1e-15 * (1.0 + b.Wdot.norm()));
 }
 
+/// U of docs/obstacles.md written out here, independent of repulsive_field.hpp:
+///   U(q) = -C2 l2 / 2 exp(-|q_t - q|^2 / l2) + sum_j Cr_j lr_j exp(-s_j / lr_j),
+///   s_j = |q - c_j| - radius_j - body_radius (the clearance).
+double documented_U(double C2, double l2, const std::vector<Sphere>& sp, double br, const Vec3& q, const Vec3& q_t) {
+  const double e2 = (q_t - q).squaredNorm();
+  double U = -0.5 * C2 * l2 * std::exp(-e2 / l2);
+  for (const Sphere& o : sp) {
+    const double s = std::sqrt((q - o.c_W).squaredNorm()) - o.radius_m - br;
+    U += o.Cr * o.lr_m * std::exp(-s / o.lr_m);
+  }
+  return U;
+}
+
+// The law's field force against -grad of the documented U (central differences, h = 1e-5): at
+// R = I, W = 0 the paper's law (kv = 0, world frame) commands Wdot = e_z x f, so f_x = Wdot_y,
+// f_y = -Wdot_x; the throttle gives f_rep,z = C2 (ln(eta) / C_eta - eps_z), and f_z = C2 G eps_z +
+// f_rep,z (eqs. 63, 67 with the field).
+TEST(ObstacleField, TheLawsFieldForceIsMinusTheGradientOfTheDocumentedPotential) {
+  std::mt19937_64 r(23);
+  const auto sp = three_spheres();
+  const double br = 0.33, h = 1e-5;
+  VarpLaw law;
+  law.field.spheres = sp;
+  law.field.body_radius_m = br;
+  const Gains& g = law.gains;
+  for (int k = 0; k < 40; ++k) {
+    const Vec3 q = outside_point(r, sp, br), q_t = random_point(r, 6.0);
+    Vec3 fd;
+    for (int i = 0; i < 3; ++i) {
+      Vec3 a = q, b = q;
+      a[i] += h;
+      b[i] -= h;
+      fd[i] = -(documented_U(g.C2, g.l2, sp, br, a, q_t) - documented_U(g.C2, g.l2, sp, br, b, q_t)) / (2.0 * h);
+    }
+    const LawCommand c = law.command(Mat3::Identity(), Vec3::Zero(), q, Vec3::Zero(), {}, q_t);
+    const Vec3 eps = q_t - q;
+    const double G = std::exp(-eps.squaredNorm() / g.l2);
+    const Vec3 f_law(c.Wdot.y(), -c.Wdot.x(), g.C2 * G * eps.z() + g.C2 * (std::log(c.eta) / g.Ceta - eps.z()));
+    EXPECT_LT((f_law - fd).norm(), 1e-7 * (1.0 + fd.norm())) << "q = " << q.transpose();
+    EXPECT_NEAR(c.Wdot.z(), 0.0, 1e-15);  // e_z x f has no vertical part
+  }
+}
+
 double forbidden_potential(const So3VarpParams& P, const Mat3& R) { return so3_varp_potential(P, R); }
 
 // V_r(R) = sum_k Cr exp(-d(R, R_k) / lr): along R Exp(h e_i) its derivative is <grad, e_i> =
