@@ -14,6 +14,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "varp/control/hover_push.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/laws.hpp"
@@ -1032,6 +1033,28 @@ void wind_grid_resolves(const Config& c) {
                     " m); use at most T_min / 10 = " + text_number(T_min / 10.0, 4) + " s");
 }
 
+/// No forbidden attitude pushes the level hover off the target by more than
+/// kHoverPushFraction * sim.arrive_tol (hover_push.hpp): at its distance d_l to the nearest level
+/// attitude, forbidden_push / C2 must stay within it.
+void forbidden_attitudes_clear_of_level(const Config& c) {
+  const AttitudeOptions& a = c.attitude;
+  const double tol = kHoverPushFraction * c.sim.arrive_tol;
+  for (std::size_t k = 0; k < a.forbidden.size(); ++k) {
+    const double d = level_distance_rad(a.forbidden[k]);
+    const double push_m = forbidden_push(a.Cr, a.lr, d) / c.gains.C2;
+    if (!(push_m > tol)) continue;
+    invalid("attitude.forbidden",
+            "item " + std::to_string(k + 1) + " (" + vec3_text(a.forbidden[k]) +
+                ") is too near level: its distance to the nearest level attitude is d = " + text_number(d, 4) +
+                " rad (eq. 3), below the threshold " +
+                text_number(forbidden_level_threshold_rad(a.Cr, a.lr, c.gains.C2, c.sim.arrive_tol), 4) +
+                " rad: there its push Cr / (sqrt2 lr) exp(-d / lr) over gains.C2 is " + text_number(push_m, 4) +
+                " m, more than sim.arrive_tol / 2 = " + format_number(tol) +
+                " m, so the flight could not settle level at its target; move it further from level, or lower "
+                "attitude.Cr or attitude.lr");
+  }
+}
+
 /// No start or target inside an obstacle (clearance <= 0 with the vehicle's radius): such a flight
 /// would collide at t = 0 or could never settle.
 void points_outside_obstacles(const Config& c) {
@@ -1092,6 +1115,9 @@ const std::vector<CrossCheck>& cross_checks() {
        {"wind.grid_dt", "sim.tf", "wind.turbulence"}, wind_grid_fits},
       {"wind.grid_dt <= min(L_u, L_v, L_w) / V / 10 with turbulence",
        {"wind.grid_dt", "wind.turbulence", "wind.altitude", "wind.mean", "wind.speed_floor"}, wind_grid_resolves},
+      {"every forbidden attitude's push at level within sim.arrive_tol / 2 (equivalent metres)",
+       {"attitude.forbidden", "attitude.Cr", "attitude.lr", "gains.C2", "sim.arrive_tol"},
+       forbidden_attitudes_clear_of_level},
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {"obstacles.spheres", "init.q", "target.q", "target.list", "vehicle.body_radius"},
        points_outside_obstacles},

@@ -759,6 +759,8 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& c
        {{"wind.turbulence", "light"}, {"sim.tf", "1e6"}, {"wind.grid_dt", "0.01"}}},
       {"wind.grid_dt <= min(L_u, L_v, L_w) / V / 10 with turbulence",
        {{"wind.turbulence", "light"}, {"wind.grid_dt", "2"}}},
+      {"every forbidden attitude's push at level within sim.arrive_tol / 2 (equivalent metres)",
+       {{"attitude.forbidden", "0.5,0,0"}}},
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {{"obstacles.spheres", "0.2,0,0,0.1"}}},
       {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q and "
