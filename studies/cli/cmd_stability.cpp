@@ -48,7 +48,7 @@ constexpr const char* kStabilityAbout =
     "         not flown) of the base flight from each start of a --trap-grid N x N grid in the\n"
     "         horizontal plane of init.q (a square of side --trap-span centred on it), and from\n"
     "         --trap-yaws K initial yaws in [-180, 180) deg at init.q: traps.csv, traps_yaw.csv.\n"
-    "         Needs obstacles or forbidden attitudes (e.g. --scenario obstacle-trap)\n"
+    "         Needs spheres: obstacles.spheres or obstacles.random_count (e.g. --scenario obstacle-trap)\n"
     "Variants (--variants): the paper's law (double-varp/world, the default with double-varp/body),\n"
     "double-varp-damped, so3-varp-full, geometric-se3, or all; each on controller.plant (the rotors\n"
     "plant with vehicle.motor_tau > 0 adds the 4 motor speeds to delta, so3-varp-full its reference\n"

@@ -9,7 +9,11 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "varp/control/hover_push.hpp"
+#include "varp/control/repulsive_field.hpp"
 #include "varp/integrators/scheme_info.hpp"
+#include "varp/sim/flight_obstacles.hpp"
+#include "varp/sim/linearize.hpp"
 #include "varp/sim/ini.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/parameters.hpp"
@@ -345,6 +349,46 @@ void check_traps(const StabilityOptions& o, const Config& base) {
     throw ConfigError(
         "--analyses: traps needs obstacles (obstacles.spheres) or forbidden attitudes (attitude.forbidden): "
         "a purely attractive field has no stationary point but the target (e.g. --scenario obstacle-trap)");
+  // The map's outcome trapped is the flight monitor's, which weighs the spheres' push against the
+  // attraction: forbidden attitudes alone can never give it.
+  if (o.has(StabilityAnalysis::traps) && flight_obstacles(base).empty())
+    throw ConfigError(
+        "--obstacles.spheres: the trap map (--analyses traps) needs spheres (obstacles.spheres or "
+        "obstacles.random_count): its outcome trapped weighs the spheres' repulsion against the attraction, "
+        "so with forbidden attitudes only (attitude.forbidden) no start could be trapped");
+}
+
+/// The analyses that linearise at hover need hover at the target to be an equilibrium: the spheres'
+/// push there, |f_rep(q_t)| / C2 in metres (hover_push.hpp; the trapped check's and the throttle's
+/// measure), within kHoverPushFraction * sim.arrive_tol. The message names the option of the sphere
+/// that pushes hardest. (Forbidden attitudes near level are refused by validate().)
+void check_hover_push(const StabilityOptions& o, const Config& base) {
+  if (!(o.has(StabilityAnalysis::hover) || o.has(StabilityAnalysis::drag) || o.has(StabilityAnalysis::dt) ||
+        o.has(StabilityAnalysis::rate)))
+    return;
+  const Config c = hover_config(base);  // the configuration the analyses linearise
+  const std::vector<Sphere> spheres = flight_obstacles(c);
+  const double br = c.vehicle.body_radius, tol = kHoverPushFraction * c.sim.arrive_tol;
+  const double push_m = obstacle_push(spheres, br, c.target.q).norm() / c.gains.C2;
+  if (!(push_m > tol)) return;
+  std::size_t j = 0;
+  for (std::size_t k = 1; k < spheres.size(); ++k)
+    if (obstacle_push({spheres[k]}, br, c.target.q).norm() > obstacle_push({spheres[j]}, br, c.target.q).norm()) j = k;
+  const auto vec3_text = [](const Vec3& v) {
+    return format_number(v.x()) + "," + format_number(v.y()) + "," + format_number(v.z());
+  };
+  const std::size_t configured = c.obstacles.spheres.size();
+  const std::string which = j < configured ? "--obstacles.spheres: item " + std::to_string(j + 1)
+                                           : "--obstacles.random_count: random sphere " +
+                                                 std::to_string(j - configured + 1) + ", drawn for sim.seed = " +
+                                                 std::to_string(c.sim.seed);
+  throw ConfigError(which + " (centre " + vec3_text(spheres[j].c_W) + ", radius " +
+                    format_number(spheres[j].radius_m) + " m) pushes at the hover point target.q = " +
+                    vec3_text(c.target.q) + ": the spheres' equivalent displacement |f_rep| / gains.C2 = " +
+                    text_number(push_m, 4) + " m exceeds sim.arrive_tol / 2 = " + format_number(tol) +
+                    " m, so hover at the target is no equilibrium and the analyses that linearise there "
+                    "(--analyses hover, drag, dt, rate) do not apply; move the sphere away from the target or "
+                    "shorten its range (obstacles.lr)");
 }
 
 }  // namespace
@@ -361,6 +405,7 @@ void validate_stability(const StabilityOptions& o, const Config& base) {
   if (!(o.floor_points >= 2 && o.floor_points <= 201))
     throw ConfigError("--floor-points: must be in [2, 201], got " + std::to_string(o.floor_points));
   check_traps(o, base);
+  check_hover_push(o, base);
   if (o.has(StabilityAnalysis::floor) && !(base.vehicle.drag.minCoeff() > 0.0))
     throw ConfigError("--analyses: floor needs vehicle.drag > 0 in every axis, got " +
                       find_param("vehicle.drag")->get(base) +

@@ -10,6 +10,8 @@
 #include <string>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/linearize.hpp"
+#include "varp/sim/parameters.hpp"
 #include "varp/studies/stability/stability.hpp"
 
 namespace varp {
@@ -126,6 +128,66 @@ TEST(trap_map, OptionChecksNameTheOption) {
   EXPECT_EQ(error_of(traps_only(3, 4.0, 1), scenario_config("horizontal")).rfind("--analyses: traps needs obstacles", 0),
             0u);
   EXPECT_EQ(error_of(traps_only(3, 4.0, 1), base), "");
+  // Forbidden attitudes alone (no sphere, configured or random): no start can be trapped.
+  Config attitudes_only = scenario_config("horizontal");
+  set_param(attitudes_only, "attitude.forbidden", "2,0,0");
+  validate(attitudes_only);
+  EXPECT_EQ(error_of(traps_only(3, 4.0, 1), attitudes_only).rfind("--obstacles.spheres: the trap map (--analyses traps) needs spheres", 0),
+            0u)
+      << error_of(traps_only(3, 4.0, 1), attitudes_only);
+}
+
+StabilityOptions only(StabilityAnalysis a) {
+  StabilityOptions o;
+  o.analyses = {a};
+  return o;
+}
+
+/// horizontal (target 4,0,0) with one sphere on the x axis beyond the target, placed so that its
+/// push at the target is |f_rep| / C2 = Cr exp(-s / lr) / C2 = push_m: s = lr ln(Cr / (C2 push_m)).
+Config sphere_pushing_target(double push_m) {
+  Config c = scenario_config("horizontal");
+  const double r = 0.3, Cr = c.obstacles.Cr, lr = c.obstacles.lr;
+  const double s = lr * std::log(Cr / (c.gains.C2 * push_m));
+  const double x = c.target.q.x() + s + r + c.vehicle.body_radius;
+  set_param(c, "obstacles.spheres", "-3,5,0,0.2; " + std::to_string(x) + ",0,0," + std::to_string(r));
+  validate(c);
+  return c;
+}
+
+// The analyses that linearise at hover refuse a push at the target above sim.arrive_tol / 2 (in
+// equivalent metres, 2.5 cm by default), naming the sphere's item; the trap map flies and does not.
+TEST(trap_map, TheHoverAnalysesRefuseASpherePushingAtTheTarget) {
+  const auto error_of = [&](const StabilityOptions& o, const Config& c) {
+    try {
+      validate_stability(o, c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const Config near = sphere_pushing_target(0.03), far = sphere_pushing_target(0.02);
+  for (const StabilityAnalysis a :
+       {StabilityAnalysis::hover, StabilityAnalysis::drag, StabilityAnalysis::dt, StabilityAnalysis::rate}) {
+    const std::string m = error_of(only(a), near);
+    EXPECT_EQ(m.rfind("--obstacles.spheres: item 2 (centre ", 0), 0u) << m;
+    EXPECT_NE(m.find("|f_rep| / gains.C2 = 0.03 m exceeds sim.arrive_tol / 2 = 0.025 m"), std::string::npos) << m;
+    EXPECT_EQ(error_of(only(a), far), "") << to_string(a);
+  }
+  EXPECT_EQ(error_of(traps_only(1, 1.0, 1), near), "");
+  // Random spheres are named by their option.
+  Config random = scenario_config("horizontal");
+  set_param(random, "obstacles.random_count", "3");
+  set_param(random, "obstacles.random_spread", "0.3");
+  validate(random);
+  EXPECT_EQ(error_of(only(StabilityAnalysis::hover), random).rfind("--obstacles.random_count: random sphere ", 0), 0u)
+      << error_of(only(StabilityAnalysis::hover), random);
+  // A sphere far from the target (s / lr = 100) leaves the linearisation as without it, to round-off.
+  Config remote = scenario_config("horizontal");
+  set_param(remote, "obstacles.spheres", "4,30.63,0,0.3");
+  ASSERT_EQ(error_of(only(StabilityAnalysis::hover), remote), "");
+  const Eigen::MatrixXd A = hover_jacobian(remote), A0 = hover_jacobian(scenario_config("horizontal"));
+  EXPECT_LT((A - A0).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
 }  // namespace
