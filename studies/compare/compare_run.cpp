@@ -8,6 +8,7 @@
 #include "varp/sim/parameters.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/studies/compare/compare.hpp"
+#include "varp/studies/engine/flight_obstacles_check.hpp"
 
 namespace varp::studies {
 
@@ -85,6 +86,7 @@ std::vector<CompareFlight> compare_flights(const CompareOptions& o) {
 }
 
 void validate_compare(const CompareOptions& o, const std::vector<CompareFlight>& flights) {
+  for (const auto& f : flights) engine::check_flight_obstacles(f.cfg, "compare flight " + f.name);
   for (const auto& l : o.laws)
     for (const auto& f : flights) {
       Config c = f.cfg;

@@ -10,6 +10,7 @@
 #include "varp/sim/ini.hpp"
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/studies/engine/flight_obstacles_check.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/studies/montecarlo/montecarlo.hpp"
 
@@ -214,6 +215,10 @@ void check_montecarlo(const MonteCarloOptions& o, const Config& base) {
   // hover: refuse an origin-to-origin flight.
   if (const std::string why = trivial_flight_reason(base); !why.empty())
     throw ConfigError("the base configuration measures nothing: " + why);
+  // Every flight's random spheres, drawn from its own seed, before the first flight.
+  engine::check_flights_obstacles(
+      o.samples, [&](std::size_t i) { return montecarlo_flight_config(base, o.seed, i); },
+      [&](std::size_t i) { return "Monte Carlo flight " + std::to_string(i) + " of " + std::to_string(o.samples); });
 }
 
 Config montecarlo_flight_config(const Config& base, std::uint64_t seed, std::size_t i) {

@@ -7,6 +7,7 @@
 #include "varp/sim/catalog.hpp"
 #include "varp/sim/flight.hpp"
 #include "varp/sim/parameters.hpp"
+#include "varp/studies/engine/flight_obstacles_check.hpp"
 
 namespace varp::studies {
 
@@ -59,6 +60,8 @@ ScenarioSet make_scenario_set(const ScenarioSetOptions& o, std::uint64_t seed, c
   if (set.flights.empty())
     throw ConfigError("--scenarios: the scenario set is empty (no catalog scenario and --random 0)");
   set.held_out = random_flights(o, vars, seed, o.validate, kValidationOffset, "val");
+  for (const auto& f : set.flights) engine::check_flight_obstacles(f.cfg, "optimize flight " + f.name);
+  for (const auto& f : set.held_out) engine::check_flight_obstacles(f.cfg, "optimize held-out flight " + f.name);
   for (const auto& f : set.flights) validate(f.cfg);
   for (const auto& f : set.held_out) validate(f.cfg);
   return set;

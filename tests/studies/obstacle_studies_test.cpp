@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/laws.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/compare/compare.hpp"
@@ -83,6 +84,55 @@ TEST(MonteCarloOutcomes, RatesAddUpAndMatchThePerSampleStatuses) {
   EXPECT_EQ(r.outcomes.at("success").count, r.successes);
   EXPECT_GT(r.outcomes.at("collision").count, 0u);  // the case is built to collide sometimes
   EXPECT_LT(r.outcomes.at("collision").count, 8u);
+}
+
+// A placement that fails for some flights' seeds: one sphere of radius 1.66916 m on the 4 m
+// segment of horizontal, spread 0, fits only for u in (0.49979, 0.50021) (clearance > 0 at both
+// ends with the body radius 0.33 m): p = 7e-4 a draw, so about half the seeds find no place in
+// 1000 draws. The base's own seed is one that does.
+TEST(MonteCarloOutcomes, ARandomSphereWithoutPlaceForOneFlightsSeedRefusesTheStudyBeforeAnyFlight) {
+  Config base = obstacle_flight({});
+  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+           {"obstacles.random_count", "1"},
+           {"obstacles.random_spread", "0"},
+           {"obstacles.random_radius_min", "1.66916"},
+           {"obstacles.random_radius_max", "1.66916"}})
+    set_param(base, name, value);
+  const auto places = [](const Config& c) {
+    try {
+      (void)flight_obstacles(c);
+    } catch (const ConfigError&) {
+      return false;
+    }
+    return true;
+  };
+  while (!places(base)) ++base.sim.seed;
+  ASSERT_LT(base.sim.seed, 200u);
+  validate(base);
+  MonteCarloOptions o;
+  o.samples = 30;
+  // A study seed whose flight 0 finds a place (so a check at flight time would fly it first) and
+  // a later one does not.
+  std::size_t bad = 0;
+  for (o.seed = 1; o.seed < 100; ++o.seed) {
+    bad = 0;
+    while (bad < o.samples && places(montecarlo_flight_config(base, o.seed, bad))) ++bad;
+    if (bad > 0 && bad < o.samples) break;
+  }
+  ASSERT_LT(o.seed, 100u);
+  const std::uint64_t bad_seed = montecarlo_flight_config(base, o.seed, bad).sim.seed;
+  engine::Context ctx(1);
+  try {
+    (void)run_montecarlo(o, base, ctx);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("--obstacles.random_count: Monte Carlo flight " + std::to_string(bad) + " of 30: random sphere 1 of 1", 0),
+              0u) << m;
+    EXPECT_NE(m.find("sim.seed = " + std::to_string(bad_seed)), std::string::npos) << m;
+    EXPECT_NE(m.find("lower --obstacles.random_radius_max or raise --obstacles.random_spread"), std::string::npos) << m;
+  }
+  EXPECT_EQ(ctx.evaluated(), 0u);  // refused before the first flight
 }
 
 // ---------------------------------------------------------------- optimize: c_clearance
