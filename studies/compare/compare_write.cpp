@@ -62,8 +62,9 @@ std::string summary_table(const CompareResult& r) {
   return md;
 }
 
-/// With obstacles: each flight's outcome and smallest clearance (m) per law, "status (clearance)".
-std::string clearance_table(const CompareResult& r) {
+/// The flight-by-law table of compare.md: one row per flight, one column per law, cell_of(row).
+template <class CellOf>
+std::string flight_law_table(const CompareResult& r, CellOf&& cell_of) {
   const auto& laws = r.options.laws;
   std::string md = "| flight |";
   for (const auto& l : laws) md += " " + l + " |";
@@ -72,14 +73,18 @@ std::string clearance_table(const CompareResult& r) {
   md += "\n";
   for (std::size_t k = 0; k < r.flights.size(); ++k) {
     md += "| " + r.flights[k].name + " |";
-    for (std::size_t l = 0; l < laws.size(); ++l) {
-      const CompareRow& row = r.row(l, k);
-      const std::string outcome = row.success ? std::string("success") : std::string(to_string(row.status));
-      md += " " + outcome + " (" + cell(row.min_clearance) + ") |";
-    }
+    for (std::size_t l = 0; l < laws.size(); ++l) md.append(" ").append(cell_of(r.row(l, k))).append(" |");
     md += "\n";
   }
   return md;
+}
+
+/// With obstacles: each flight's outcome and smallest clearance (m) per law, "status (clearance)".
+std::string clearance_table(const CompareResult& r) {
+  return flight_law_table(r, [](const CompareRow& row) {
+    const std::string outcome = row.success ? std::string("success") : std::string(to_string(row.status));
+    return outcome + " (" + cell(row.min_clearance) + ")";
+  });
 }
 
 /// A flight's cell of the time-to-target table: a stopped flight shows its status, "-" not settled.
@@ -88,20 +93,7 @@ std::string time_cell(const CompareRow& row) {
   return row.time_to_target ? g4(*row.time_to_target) : std::string("-");
 }
 
-std::string time_table(const CompareResult& r) {
-  const auto& laws = r.options.laws;
-  std::string md = "| flight |";
-  for (const auto& l : laws) md += " " + l + " |";
-  md += "\n|---|";
-  for (std::size_t l = 0; l < laws.size(); ++l) md += "---|";
-  md += "\n";
-  for (std::size_t k = 0; k < r.flights.size(); ++k) {
-    md += "| " + r.flights[k].name + " |";
-    for (std::size_t l = 0; l < laws.size(); ++l) md.append(" ").append(time_cell(r.row(l, k))).append(" |");
-    md += "\n";
-  }
-  return md;
-}
+std::string time_table(const CompareResult& r) { return flight_law_table(r, time_cell); }
 
 void write_trajectories(const CompareResult& r, const engine::RunRecord& run,
                         const std::filesystem::path& dir) {

@@ -8,6 +8,7 @@
 
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
+#include "varp/studies/stability/row_text.hpp"
 #include "varp/studies/stability/stability.hpp"
 
 namespace varp::studies {
@@ -29,19 +30,9 @@ std::vector<std::string> fields(std::string_view row, std::size_t n, const char*
   return f;
 }
 
-std::string num(double x) { return format_number(x); }
-std::string num(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
-
-double number(const std::string& s) {
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0') throw std::runtime_error("stability: malformed number '" + s + "' in a row");
-  return x;
-}
-std::optional<double> optional_number(const std::string& s) {
-  if (s.empty()) return std::nullopt;
-  return number(s);
-}
+using row_text::num;
+using row_text::number;
+using row_text::optional_number;
 int integer(const std::string& s) { return static_cast<int>(number(s)); }
 
 const char* flag(bool b) { return b ? "1" : "0"; }

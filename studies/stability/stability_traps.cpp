@@ -13,6 +13,7 @@
 #include "varp/sim/number_text.hpp"
 #include "varp/sim/text.hpp"
 #include "varp/sim/flight_obstacles.hpp"
+#include "varp/studies/stability/row_text.hpp"
 #include "varp/studies/stability/stability.hpp"
 
 namespace varp::studies {
@@ -26,19 +27,10 @@ const std::vector<std::string>& trap_outcome_names() {
   return n;
 }
 
-std::string tnum(double x) { return format_number(x); }
-std::string tnum(const std::optional<double>& x) { return x ? format_number(*x) : std::string(); }
-
-double tnumber(const std::string& s) {
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0') throw std::runtime_error("stability: malformed number '" + s + "' in a traps row");
-  return x;
-}
-std::optional<double> toptional(const std::string& s) {
-  if (s.empty()) return std::nullopt;
-  return tnumber(s);
-}
+using row_text::num;
+constexpr const char* kTrapsRow = "a traps row";
+double tnumber(const std::string& s) { return row_text::number(s, kTrapsRow); }
+std::optional<double> toptional(const std::string& s) { return row_text::optional_number(s, kTrapsRow); }
 
 /// A start: its clearance and, outside every obstacle, the flight from it.
 TrapRow trap_row(const Config& base, const Vec3& q0, double yaw_deg) {
@@ -83,10 +75,10 @@ std::string trap_header() {
 
 std::string TrapRow::csv() const {
   const bool flown = outcome != TrapOutcome::inside;
-  return text::join({tnum(q0.x()), tnum(q0.y()), tnum(q0.z()), tnum(yaw_deg),
-                     std::isfinite(start_clearance) ? tnum(start_clearance) : std::string(), to_string(outcome),
-                     flown ? to_string(status) : "", flown ? tnum(time_to_target) : "",
-                     flown ? tnum(final_distance) : "", flown ? tnum(t_end) : "", flown ? tnum(min_clearance) : ""},
+  return text::join({num(q0.x()), num(q0.y()), num(q0.z()), num(yaw_deg),
+                     std::isfinite(start_clearance) ? num(start_clearance) : std::string(), to_string(outcome),
+                     flown ? to_string(status) : "", flown ? num(time_to_target) : "",
+                     flown ? num(final_distance) : "", flown ? num(t_end) : "", flown ? num(min_clearance) : ""},
                     ",");
 }
 
