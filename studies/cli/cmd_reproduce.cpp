@@ -414,9 +414,10 @@ int reproduce_command(const std::vector<std::string>& args) {
                         "Reproduce the paper's experiments: every catalog scenario (varp scenarios) is "
                         "flown and written to\nDIR/paper/<scenario>/ like `varp simulate`, with "
                         "DIR/paper/summary.csv and DIR/paper/summary.md; then the studies (convergence, "
-                        "stability,\nMonte Carlo, controller comparison) into DIR/<study>/, their figures, "
+                        "stability,\nMonte Carlo, controller comparison, obstacles) into DIR/<study>/, their figures, "
                         "and the report DIR/README.md.\nParameter flags and --config apply to every "
-                        "scenario, after its own defaults. DIR is updated as a whole: everything\nis "
+                        "scenario of the paper's catalog, after its own defaults (the studies and the "
+                        "obstacle scenarios in DIR/obstacles/ fly as listed). DIR is updated as a whole: everything\nis "
                         "built beside it (DIR.tmp-<pid>) and moved in at the end; other entries of DIR "
                         "are kept.",
                         cli::ScenarioOption::not_offered);
@@ -444,24 +445,25 @@ int reproduce_command(const std::vector<std::string>& args) {
     }
 
     // Configure and validate everything before writing anything.
-    const auto configured = [&](const std::vector<Scenario>& scenarios) {
+    const auto configured = [&](const std::vector<Scenario>& scenarios, bool overridden) {
       std::vector<Row> rows;
       for (const auto& sc : scenarios) {
         Row r{sc, Config{}, Summary{}, Summary{}};
         apply_scenario(r.cfg, sc.name);
-        cli::apply_overrides(r.cfg, cmd.vm());
+        if (overridden) cli::apply_overrides(r.cfg, cmd.vm());
         validate(r.cfg);
         rows.push_back(std::move(r));
       }
       return rows;
     };
-    std::vector<Row> rows = configured(chosen);
+    std::vector<Row> rows = configured(chosen, true);
     const bool figures = !cmd.vm()["no-figures"].as<bool>();
     const bool studies = !cmd.vm()["no-studies"].as<bool>();
     const bool quick = cmd.vm()["quick"].as<bool>();
-    // The obstacle scenarios go with the studies (beyond the paper); a stall or a collision there
-    // is a finding, not a failed reproduction.
-    std::vector<Row> obstacle_rows = studies ? configured(obstacle_catalog()) : std::vector<Row>{};
+    // The obstacle scenarios go with the studies (beyond the paper), and like the studies they fly
+    // as the catalog defines them, without the parameter flags; a stall or a collision there is a
+    // finding, not a failed reproduction.
+    std::vector<Row> obstacle_rows = studies ? configured(obstacle_catalog(), false) : std::vector<Row>{};
 
     if (cmd.check_only()) {
       check_entries(out, studies);

@@ -98,7 +98,8 @@ TEST(MonteCarloOutcomes, ARandomSphereWithoutPlaceForOneFlightsSeedRefusesTheStu
            {"obstacles.random_count", "1"},
            {"obstacles.random_spread", "0"},
            {"obstacles.random_radius_min", "1.66916"},
-           {"obstacles.random_radius_max", "1.66916"}})
+           {"obstacles.random_radius_max", "1.66916"},
+           {"obstacles.random_keep_out", "0"}})  // a place for about half the seeds
     set_param(base, name, value);
   const auto places = [](const Config& c) {
     try {
@@ -108,7 +109,7 @@ TEST(MonteCarloOutcomes, ARandomSphereWithoutPlaceForOneFlightsSeedRefusesTheStu
     }
     return true;
   };
-  while (!places(base)) ++base.sim.seed;
+  while (!places(base) && base.sim.seed < 200) ++base.sim.seed;
   ASSERT_LT(base.sim.seed, 200u);
   validate(base);
   MonteCarloOptions o;
@@ -132,7 +133,8 @@ TEST(MonteCarloOutcomes, ARandomSphereWithoutPlaceForOneFlightsSeedRefusesTheStu
     EXPECT_EQ(m.rfind("--obstacles.random_count: Monte Carlo flight " + std::to_string(bad) + " of 30: random sphere 1 of 1", 0),
               0u) << m;
     EXPECT_NE(m.find("sim.seed = " + std::to_string(bad_seed)), std::string::npos) << m;
-    EXPECT_NE(m.find("lower --obstacles.random_radius_max or raise --obstacles.random_spread"), std::string::npos) << m;
+    EXPECT_NE(m.find("lower --obstacles.random_radius_max"), std::string::npos) << m;
+    EXPECT_NE(m.find("raise --obstacles.random_spread"), std::string::npos) << m;
   }
   EXPECT_EQ(ctx.evaluated(), 0u);  // refused before the first flight
 }

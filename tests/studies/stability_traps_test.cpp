@@ -175,10 +175,14 @@ TEST(trap_map, TheHoverAnalysesRefuseASpherePushingAtTheTarget) {
     EXPECT_EQ(error_of(only(a), far), "") << to_string(a);
   }
   EXPECT_EQ(error_of(traps_only(1, 1.0, 1), near), "");
-  // Random spheres are named by their option.
+  // Random spheres are named by their option. With the derived keep-out (obstacles.random_keep_out
+  // empty) they cannot push that hard at the target; with the keep-out off they do.
   Config random = scenario_config("horizontal");
   set_param(random, "obstacles.random_count", "3");
   set_param(random, "obstacles.random_spread", "0.3");
+  validate(random);
+  EXPECT_EQ(error_of(only(StabilityAnalysis::hover), random), "");
+  set_param(random, "obstacles.random_keep_out", "0");
   validate(random);
   EXPECT_EQ(error_of(only(StabilityAnalysis::hover), random).rfind("--obstacles.random_count: random sphere ", 0), 0u)
       << error_of(only(StabilityAnalysis::hover), random);
