@@ -187,8 +187,8 @@ const std::vector<Entry>& obstacle_entries() {
          spheres(c, {});
          c.obstacles.random_count = 3;
          // Fixed, so the fields depend on the seed alone (not on the gains a search varies): the
-         // derived value at these gains is 0.2 ln(2 * 3 * 0.4 / (0.02 * 0.05)) = 1.556 m, where the
-         // three spheres together move the equilibrium at the target by 2.5 cm at most.
+         // derived value at these gains is 0.2 ln(2 * 3 * 0.4 / (0.02 * 0.05)) = 1.556 m; at 1.6 m
+         // the three spheres together move the equilibrium at the target by 2.0 cm at most.
          c.obstacles.random_keep_out = 1.6;
          // A start tilted by init.random's 20 deg accelerates at g tan 20 deg = 3.6 m/s^2 and
          // reaches 2 m/s before it levels: into a sphere near the start whatever the position

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "varp/control/hover_push.hpp"
 #include "varp/model/random.hpp"
 #include "varp/sim/number_text.hpp"
 
@@ -66,7 +67,8 @@ RandomObstacles draw_random_obstacles(const RandomObstacleSpec& spec, std::uint6
 double random_keep_out_m(const Config& cfg) {
   const ObstacleOptions& o = cfg.obstacles;
   if (o.random_keep_out) return *o.random_keep_out;
-  const double push_allowed = cfg.gains.C2 * cfg.sim.arrive_tol / 2.0;  // rad/s^2 of all spheres
+  // rad/s^2 of all spheres: the hover analyses' limit (hover_push.hpp), arrive_tol / 2
+  const double push_allowed = cfg.gains.C2 * kHoverPushFraction * cfg.sim.arrive_tol;
   const double push_all_at_contact = o.random_count * o.Cr;            // N Cr exp(-0 / lr)
   if (!(push_all_at_contact > push_allowed)) return 0.0;
   return o.lr * std::log(push_all_at_contact / push_allowed);  // N Cr exp(-k/lr) = push_allowed

@@ -788,7 +788,7 @@ std::vector<ParamSpec> build_table() {
                non_negative),
       ParamSpec{"obstacles.random_keep_out",
                 "random spheres: smallest clearance from every target (m); empty = lr ln(2 N Cr / (C2 "
-                "arrive_tol)), where the N spheres move the equilibrium by at most arrive_tol / 2",
+                "arrive_tol)) (0 if negative), where the N spheres move the equilibrium by at most arrive_tol / 2",
                 ParamType::number, [](const Config& c) { return opt_text(c.obstacles.random_keep_out); },
                 [](Config& c, const std::string& s) {
                   if (trim(s).empty())
@@ -1143,10 +1143,11 @@ const std::vector<CrossCheck>& cross_checks() {
        {"obstacles.spheres", "init.q", "target.q", "target.list", "vehicle.body_radius"},
        points_outside_obstacles},
       {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q at "
-       "least obstacles.random_start_keep_out and the targets at least obstacles.random_keep_out away",
+       "least obstacles.random_start_keep_out, the targets at least obstacles.random_keep_out and each other at "
+       "least obstacles.random_separation",
        {"obstacles.random_count", "obstacles.random_radius_min", "obstacles.random_radius_max",
-        "obstacles.random_spread", "obstacles.random_keep_out", "obstacles.random_start_keep_out", "obstacles.Cr", "obstacles.lr", "gains.C2",
-        "sim.arrive_tol", "init.q", "target.q", "target.list", "vehicle.body_radius", "sim.seed"},
+        "obstacles.random_spread", "obstacles.random_keep_out", "obstacles.random_start_keep_out",
+        "obstacles.random_separation", "obstacles.Cr", "obstacles.lr", "gains.C2", "sim.arrive_tol", "init.q", "target.q", "target.list", "vehicle.body_radius", "sim.seed"},
        random_obstacles_placeable},
   };
   return checks;

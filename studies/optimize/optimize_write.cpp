@@ -205,7 +205,10 @@ std::string best_ini(const OptimizeResult& r) {
 Config best_configuration(const OptimizeResult& r) {
   Config c;
   if (r.options.set.overrides) r.options.set.overrides(c);
+  Config start = c;
+  for (const auto& v : r.variables) v.set(start, v.start);
   for (std::size_t j = 0; j < r.variables.size(); ++j) r.variables[j].set(c, r.best_evaluation().x[j]);
+  pin_random_fields(c, start);  // the fields the search flew (scenario_set.cpp), not the best point's
   return c;
 }
 
@@ -216,6 +219,13 @@ Config best_configuration(const OptimizeResult& r) {
 std::string best_config_ini(const OptimizeResult& r) {
   std::vector<std::string> keep = scenario_parameters_set_by(r.options.set.overrides);
   for (const auto& v : r.variables) keep.push_back(v.spec->name);
+  // The keep-out the search pinned (pin_random_fields), when every flight flew with it: a scenario
+  // that sets its own (obstacle-field) keeps its own on replay.
+  const std::optional<double> k = best_configuration(r).obstacles.random_keep_out;
+  const auto flew_with_k = [&](const Flight& f) { return f.cfg.obstacles.random_keep_out == k; };
+  if (k && std::all_of(r.set.flights.begin(), r.set.flights.end(), flew_with_k) &&
+      std::all_of(r.set.held_out.begin(), r.set.held_out.end(), flew_with_k))
+    keep.push_back("obstacles.random_keep_out");
   const Evaluation& e = r.best_evaluation();
   std::string left_out;
   for (const auto& name : scenario_parameters())

@@ -22,11 +22,7 @@ Config scenario_config(const ScenarioSetOptions& o, const std::vector<Variable>&
   apply_scenario(c, name, option);
   if (o.overrides) o.overrides(c);
   for (const auto& v : vars) v.set(c, v.start);  // the start point everywhere
-  // The random fields of the start point for the whole search: the derived keep-out depends on
-  // obstacles.Cr, obstacles.lr and gains.C2, which the search may vary, and a field that changed
-  // with them would make the objective jump (docs/obstacles.md).
-  if (c.obstacles.random_count > 0 && !c.obstacles.random_keep_out)
-    c.obstacles.random_keep_out = random_keep_out_m(c);
+  pin_random_fields(c, c);  // the start point's fields for the whole search
   return c;
 }
 
@@ -47,6 +43,12 @@ std::vector<Flight> random_flights(const ScenarioSetOptions& o, const std::vecto
 }
 
 }  // namespace
+
+bool pin_random_fields(Config& cfg, const Config& start) {
+  if (cfg.obstacles.random_count <= 0 || cfg.obstacles.random_keep_out) return false;
+  cfg.obstacles.random_keep_out = random_keep_out_m(start);
+  return true;
+}
 
 void check_scenario_options(const ScenarioSetOptions& o) {
   if (o.random > kMaxRandom) throw ConfigError("--random: at most " + std::to_string(kMaxRandom) + " flights");

@@ -54,6 +54,13 @@ struct ScenarioSet {
   const std::vector<Flight>& searched() const { return robust.empty() ? flights : robust; }
 };
 
+/// The random fields of a search are those of its start point: the derived keep-out
+/// (random_keep_out_m) depends on obstacles.Cr, obstacles.lr and gains.C2, which the search may
+/// vary, and fields that moved with them would make the objective jump (docs/obstacles.md). cfg
+/// gets the derived keep-out of `start` when it has random spheres and no keep-out of its own;
+/// returns whether it did.
+bool pin_random_fields(Config& cfg, const Config& start);
+
 /// Check the counts (ConfigError naming --random or --validate above kMaxRandom).
 void check_scenario_options(const ScenarioSetOptions& o);
 

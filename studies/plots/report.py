@@ -826,17 +826,19 @@ def obstacle_flights_text(out, lines):
     lines += figures(out, [f"obstacles/{r['scenario']}/{fig}.png" for r in rows for fig in ("trajectory", "control")],
                      "obstacle flight")
     by = {r["scenario"]: r for r in rows}
-    text = ["What this shows: the paper's law with repulsive spheres (docs/obstacles.md)."]
+    text = ["What this shows: the paper's law with repulsive spheres or a forbidden attitude (docs/obstacles.md)."]
     ok = [n for n, r in by.items() if r["status"] == "ok" and r["time_to_target_s"]]
     if ok:
         text.append("It arrives in " + ", ".join(
             f"{n} ({g(by[n]['time_to_target_s'])} s" + (f", clearance {g(by[n]['min_clearance_m'], 3)} m)"
                                                          if by[n]["min_clearance_m"] else ")") for n in ok) + ".")
-    stopped = [n for n, r in by.items() if r["status"] != "ok"]
-    if stopped:
-        text.append("It stops in " + ", ".join(f"{n} ({by[n]['status']})" for n in stopped) +
-                    ": a local minimum of the field, where repulsion and attraction cancel, is what the trap "
-                    "map below charts.")
+    trapped = [n for n, r in by.items() if r["status"] == "trapped"]
+    if trapped:
+        text.append("It is trapped in " + ", ".join(trapped) + ": a local minimum of the field, where repulsion "
+                    "and attraction cancel, which the trap map below charts.")
+    other = [n for n, r in by.items() if r["status"] not in ("ok", "trapped")]
+    if other:
+        text.append("It stops in " + ", ".join(f"{n} ({by[n]['status']})" for n in other) + ".")
     fa = by.get("forbidden-attitude")
     if fa and fa["min_forbidden_distance_rad"]:
         text.append(f"In forbidden-attitude the attitude comes no nearer than {g(fa['min_forbidden_distance_rad'], 3)} "
@@ -888,8 +890,10 @@ def obstacle_traps_text(out, lines):
         trapped = [float(r["yaw_deg"]) for r in yr if r["outcome"] == "trapped"]
         text.append(f"From the start itself {len(trapped)} of {len(yr)} initial yaws stall" +
                     (f" (yaw {g(min(trapped), 3)} to {g(max(trapped), 3)} deg)." if trapped else "."))
-    text.append("A potential field has such minima wherever the spheres' pushes add up against the attraction: "
-                "the gains cannot remove them, only a planner or a field without minima (a navigation function) can.")
+    if c.get("trapped"):
+        text.append("A potential field has such minima wherever the spheres' pushes add up against the attraction: "
+                    "the gains move them but do not remove them; a planner or a field without minima (a "
+                    "navigation function) would.")
     lines += [" ".join(text), ""]
 
 
@@ -910,14 +914,38 @@ def obstacle_field_text(out, lines):
         rows.append(f"| {law} | {s['samples']} | {cell('success')} | {cell('collision')} | {cell('trapped')} |")
     lines += ["Counts with their rates and 95 % Wilson intervals.", ""] + rows + [""]
     lines += figures(out, [f"obstacles-field-{law}/montecarlo.png" for law, _ in runs], "random fields")
-    text = ["What this shows: each flight meets a field of its own (three spheres about the path, drawn from "
-            "its seed, none nearer the target than where their pushes would move the equilibrium by half "
-            "the arrival tolerance) from a random start."]
+    ob = {}
+    cp = os.path.join(runs[0][1], "config.ini")
+    if os.path.exists(cp):
+        ob = plot_common.load_ini(cp).get("obstacles", {})
+    text = [f"What this shows: each flight meets a field of its own ({ob.get('random_count', '?')} random spheres "
+            f"about the path, drawn from its seed, none within {ob.get('random_keep_out', '?')} m of the target, "
+            f"{ob.get('random_start_keep_out', '?')} m of the start or {ob.get('random_separation', '?')} m of "
+            "each other) from a random start."]
     for law, (n, r) in rates.items():
         if "collision" in r:
             text.append(f"{law} collides in {g(100 * r['collision']['rate'], 3)} % and stalls in "
                         f"{g(100 * r.get('trapped', {}).get('rate', 0), 3)} %.")
     lines += [" ".join(text), ""]
+
+
+def best_moves(path):
+    """(name, start, best) of each searched value of an optimize best.ini (its '# ...; start X' comments)."""
+    if not os.path.exists(path):
+        return []
+    moves, start, sec = [], None, ""
+    with open(path, encoding="utf-8") as f:
+        for l in f.read().splitlines():
+            if l.startswith("[") and l.endswith("]"):
+                sec = l[1:-1]
+            elif l.startswith("#") and "; start " in l:
+                start = fnum(l.rsplit("; start ", 1)[1])
+            elif "=" in l and not l.startswith("#") and start is not None:
+                k, v = (x.strip() for x in l.split("=", 1))
+                if fnum(v) is not None:
+                    moves.append((f"{sec}.{k}", start, fnum(v)))
+                start = None
+    return moves
 
 
 def obstacle_optimize_text(out, lines):
@@ -945,13 +973,14 @@ def obstacle_optimize_run(out, name, lines):
         lines += ["Files: " + ", ".join(files) + ".", ""]
     fl = load_csv(os.path.join(d, "best_flights.csv")) if os.path.exists(os.path.join(d, "best_flights.csv")) else []
     val = load_csv(os.path.join(d, "validation.csv")) if os.path.exists(os.path.join(d, "validation.csv")) else []
-    hits = {k: sum(1 for r in val if r["gains"] == k and r["status"] == "collision") for k in ("start", "best")}
-    worst = {k: min((float(r["min_clearance"]) for r in val if r["gains"] == k and r["min_clearance"]), default=None)
-             for k in ("start", "best")}
+    hits = {k: sum(1 for r in val if r.get("gains") == k and r.get("status") == "collision") for k in ("start", "best")}
+    worst = {k: min((float(r["min_clearance"]) for r in val if r.get("gains") == k and r.get("min_clearance")),
+                    default=None) for k in ("start", "best")}
     n = sum(1 for r in val if r["gains"] == "best")
     text = [f"What this shows: for {law} the search varies {', '.join(s['best'])} for {s['evaluations']} evaluations of "
-            f"{s['flights']} flights" + (" and ends feasible" if s.get("feasible") else " and finds no feasible point") +
-            f" (every flight of the search at least the clearance asked for, inside the rotor band)."]
+            f"{s['flights']} flights" + (" and ends feasible (every constraint met on every flight of the search: "
+                                         "the clearance asked for, the rotor band, no stopped flight)"
+                                         if s.get("feasible") else " and finds no feasible point") + "."]
     if fl:
         text.append(f"At the optimum the search's flights collide {sum(1 for r in fl if r['status'] == 'collision')} "
                     f"times out of {len(fl)}.")
@@ -964,9 +993,9 @@ def obstacle_optimize_run(out, name, lines):
         text.append("Every held-out collision is removed." if hits["best"] == 0 and hits["start"] > 0 else
                     "Collisions remain on held-out fields: the constraint holds on the fields it saw, and the "
                     "clearance margin does not carry over to every new field." if hits["best"] > 0 else "")
-    text.append("The repulsion alone cannot buy safety: a stronger or longer one turns the drone earlier but also "
-                "pushes it off its target, so the search moves the attitude and damping gains as well, to turn "
-                "and brake sooner.")
+    moves = best_moves(os.path.join(d, "best.ini"))
+    if moves:
+        text.append("From the start it moves " + ", ".join(f"{k} {g(a, 3)} -> {g(b, 3)}" for k, a, b in moves) + ".")
     lines += [" ".join(t for t in text if t), ""]
 
 

@@ -132,6 +132,28 @@ TEST_F(optimize_replay, BestConfigReplaysEveryFlightOfTheSearchUnderANonDefaultB
   }
 }
 
+/// With random spheres from the flags and obstacles.Cr searched, the search flies the fields of its
+/// start point (the keep-out derived at Cr = 0.1); best_config.ini records that keep-out, so a
+/// replay at the best Cr meets the same spheres: the same clearance to the bit.
+TEST_F(optimize_replay, BestConfigReplaysTheRandomFieldsTheSearchFlew) {
+  const auto o = run("optimize --scenarios none --random 2 --random-scenario horizontal --obstacles.random_count=2 "
+                     "--obstacles.Cr=0.1 --obstacles.lr=0.2 --params obstacles.Cr=0.02:1 --sim.tf=20 --budget 6 "
+                     "--validate 0 --quiet --jobs 1 --out o");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(file("o/best_config.ini").find("\nrandom_keep_out = "), std::string::npos);
+  const auto flights = replay_rows(file("o/best_flights.csv"));
+  ASSERT_EQ(flights.size(), 2u);
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const auto& f = flights[i];
+    const std::string sim = "sim" + std::to_string(i);
+    const auto r = run("simulate --config o/best_config.ini --scenario horizontal --init.random=true --sim.seed=" +
+                       f.at("seed") + " --quiet --out " + sim);
+    ASSERT_LE(r.code, 3) << r.err;  // a collision is a finding of the search too
+    const std::string s = file(sim + "/summary.json");
+    EXPECT_EQ(json_number(s, "m"), replay_number(f.at("min_clearance"))) << f.at("flight");
+  }
+}
+
 /// The optimised gains committed in results/ (one run per plant and per law) replay: simulate with
 /// a run's best_config.ini flies its horizontal flight as best_flights.csv records it, and its
 /// best.ini alone carries the law the gains belong to.

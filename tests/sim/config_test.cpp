@@ -764,7 +764,8 @@ const std::map<std::string, std::vector<std::pair<std::string, std::string>>>& c
       {"init.q, target.q and every target.list point outside every obstacle (clearance > 0)",
        {{"obstacles.spheres", "0.2,0,0,0.1"}}},
       {"obstacles.random_radius_max >= obstacles.random_radius_min; every random sphere leaves init.q at "
-       "least obstacles.random_start_keep_out and the targets at least obstacles.random_keep_out away",
+       "least obstacles.random_start_keep_out, the targets at least obstacles.random_keep_out and each other at "
+       "least obstacles.random_separation",
        {{"target.q", "4,0,0"}, {"obstacles.random_count", "1"}, {"obstacles.random_radius_max", "0.1"}}},
   };
   return m;

@@ -145,6 +145,14 @@ TEST(obstacle_catalog, TheSummaryListsEverySphereTheFlightMetInOrder) {
   std::size_t at = j.find("\"obstacles\": [");
   ASSERT_NE(at, std::string::npos) << j;
   for (const Sphere& s : o) {
+    at = j.find("\"centre\": [", at);
+    ASSERT_NE(at, std::string::npos);
+    std::size_t p = at + 11;
+    for (int k = 0; k < 3; ++k) {  // "x, y, z" written so that each reads back exactly
+      std::size_t used = 0;
+      EXPECT_EQ(std::stod(j.substr(p, 40), &used), s.c_W[k]);
+      p = j.find_first_not_of(", \n", p + used);
+    }
     at = j.find("\"radius\": ", at);
     ASSERT_NE(at, std::string::npos);
     at += 10;
