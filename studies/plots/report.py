@@ -981,8 +981,14 @@ def obstacle_optimize_run(out, name, lines):
             f"{s['flights']} flights" + (" and ends feasible (every constraint met on every flight of the search: "
                                          "the clearance asked for, the rotor band, no stopped flight)"
                                          if s.get("feasible") else " and finds no feasible point") + "."]
+    hist = load_csv(os.path.join(d, "history.csv")) if os.path.exists(os.path.join(d, "history.csv")) else []
+    h0 = next((r for r in hist if r.get("phase") == "start"), None)
+    if h0 and fnum(h0.get("c_stopped")) is not None:
+        text.append(f"The start gains stop {int(fnum(h0['c_stopped']))} of the search's {h0.get('flights', '?')} "
+                    f"flights (collisions and other stops; c_clearance {g(h0.get('c_clearance'), 3)} m, positive "
+                    "where the clearance asked for is missed).")
     if fl:
-        text.append(f"At the optimum the search's flights collide {sum(1 for r in fl if r['status'] == 'collision')} "
+        text.append(f"At the optimum they collide {sum(1 for r in fl if r['status'] == 'collision')} "
                     f"times out of {len(fl)}.")
     v = s.get("validation") or {}
     if n:
