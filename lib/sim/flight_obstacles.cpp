@@ -120,4 +120,13 @@ std::vector<Sphere> flight_obstacles(const Config& cfg) {
   return all;
 }
 
+Config with_fixed_obstacles(const Config& cfg) {
+  if (cfg.obstacles.random_count == 0) return cfg;
+  Config c = cfg;
+  c.obstacles.spheres.clear();
+  for (const Sphere& o : flight_obstacles(cfg)) c.obstacles.spheres.push_back({o.c_W, o.radius_m, o.Cr, o.lr_m});
+  c.obstacles.random_count = 0;
+  return c;
+}
+
 }  // namespace varp

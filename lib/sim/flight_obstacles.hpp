@@ -67,4 +67,9 @@ RandomObstacleSpec random_obstacle_spec(const Config& cfg);
 /// --obstacles.random_count when a random sphere finds no place (see validate()).
 std::vector<Sphere> flight_obstacles(const Config& cfg);
 
+/// cfg with its random spheres drawn once (flight_obstacles) and fixed as configured spheres
+/// (random_count = 0): the same obstacles when a study then moves init.q or the targets, from
+/// which the draw follows. cfg itself without random spheres.
+Config with_fixed_obstacles(const Config& cfg);
+
 }  // namespace varp

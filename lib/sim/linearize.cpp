@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "varp/sim/flight.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/system.hpp"
 
 // The one copy of the eigenvalue solver (linearize.hpp).
@@ -37,7 +38,7 @@ Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors) {
 }
 
 Config hover_config(const Config& cfg) {
-  Config c = cfg;
+  Config c = with_fixed_obstacles(cfg);  // the flight's spheres, before the target moves
   const Vec3 final_target = cfg.target.final_target();
   c.target.q = final_target;
   c.target.list.clear();

@@ -47,7 +47,8 @@ Spectrum spectrum(const Eigen::MatrixXd& A, bool eigenvectors = false);
 
 /// The configuration linearised at hover: cfg with a single fixed target (its final target, the
 /// point a flight settles to), no impulses (configured or random) and no wind, so that the field
-/// is autonomous and hover an equilibrium.
+/// is autonomous and hover an equilibrium; its random spheres are those of cfg's flight, fixed
+/// before the target moves (with_fixed_obstacles).
 Config hover_config(const Config& cfg);
 
 /// The hover equilibrium of hover_config(cfg): R = I, W = 0, q = q_t, v = 0.

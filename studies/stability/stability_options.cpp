@@ -377,18 +377,19 @@ void check_hover_push(const StabilityOptions& o, const Config& base) {
   const auto vec3_text = [](const Vec3& v) {
     return format_number(v.x()) + "," + format_number(v.y()) + "," + format_number(v.z());
   };
-  const std::size_t configured = c.obstacles.spheres.size();
+  const std::size_t configured = base.obstacles.spheres.size();  // hover_config fixes the random ones after them
   const std::string which = j < configured ? "--obstacles.spheres: item " + std::to_string(j + 1)
                                            : "--obstacles.random_count: random sphere " +
                                                  std::to_string(j - configured + 1) + ", drawn for sim.seed = " +
-                                                 std::to_string(c.sim.seed);
+                                                 std::to_string(base.sim.seed);
   throw ConfigError(which + " (centre " + vec3_text(spheres[j].c_W) + ", radius " +
                     format_number(spheres[j].radius_m) + " m) pushes at the hover point target.q = " +
                     vec3_text(c.target.q) + ": the spheres' equivalent displacement |f_rep| / gains.C2 = " +
                     text_number(push_m, 4) + " m exceeds sim.arrive_tol / 2 = " + format_number(tol) +
                     " m, so hover at the target is no equilibrium and the analyses that linearise there "
                     "(--analyses hover, drag, dt, rate) do not apply; move the sphere away from the target or "
-                    "shorten its range (obstacles.lr)");
+                    "shorten its range (obstacles.lr)" +
+                    (j < configured ? std::string() : std::string(", or raise obstacles.random_keep_out")));
 }
 
 }  // namespace

@@ -124,18 +124,8 @@ Config trap_config(const Config& base, const Vec3& q0, double yaw_deg) {
   return c;
 }
 
-/// cfg with its random spheres (obstacles.random_*) drawn once and fixed as configured spheres: a
-/// trap map is of one layout, while the draw follows init.q, which the map moves.
-Config with_fixed_obstacles(const Config& cfg) {
-  if (cfg.obstacles.random_count == 0) return cfg;
-  Config c = cfg;
-  c.obstacles.spheres.clear();
-  for (const Sphere& o : flight_obstacles(cfg)) c.obstacles.spheres.push_back({o.c_W, o.radius_m, o.Cr, o.lr_m});
-  c.obstacles.random_count = 0;
-  return c;
-}
-
 TrapResult traps_analysis(const StabilityOptions& o, const Config& base_in, engine::Context& ctx) {
+  // A trap map is of one layout, while the random draw follows init.q, which the map moves.
   const Config base = with_fixed_obstacles(base_in);
   TrapResult r;
   const Vec3 q0 = base.init.q;

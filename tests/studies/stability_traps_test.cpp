@@ -8,8 +8,10 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "varp/sim/catalog.hpp"
+#include "varp/sim/flight_obstacles.hpp"
 #include "varp/sim/linearize.hpp"
 #include "varp/sim/parameters.hpp"
 #include "varp/studies/stability/stability.hpp"
@@ -112,16 +114,18 @@ TEST(trap_map, RowsRoundTripExactly) {
   EXPECT_EQ(trap_header().substr(0, 6), "x,y,z,");
 }
 
+/// What validate_stability(o, c) refuses with ("" when it accepts).
+std::string error_of(const StabilityOptions& o, const Config& c) {
+  try {
+    validate_stability(o, c);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(trap_map, OptionChecksNameTheOption) {
   const Config base = scenario_config("obstacle-trap");
-  const auto error_of = [&](const StabilityOptions& o, const Config& c) {
-    try {
-      validate_stability(o, c);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   EXPECT_EQ(error_of(traps_only(0, 4.0, 1), base).rfind("--trap-grid: must be in [1, 201]", 0), 0u);
   EXPECT_EQ(error_of(traps_only(3, 0.0, 1), base).rfind("--trap-span: must be positive", 0), 0u);
   EXPECT_EQ(error_of(traps_only(3, 4.0, 0), base).rfind("--trap-yaws: must be in [1, 360]", 0), 0u);
@@ -158,14 +162,6 @@ Config sphere_pushing_target(double push_m) {
 // The analyses that linearise at hover refuse a push at the target above sim.arrive_tol / 2 (in
 // equivalent metres, 2.5 cm by default), naming the sphere's item; the trap map flies and does not.
 TEST(trap_map, TheHoverAnalysesRefuseASpherePushingAtTheTarget) {
-  const auto error_of = [&](const StabilityOptions& o, const Config& c) {
-    try {
-      validate_stability(o, c);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   const Config near = sphere_pushing_target(0.03), far = sphere_pushing_target(0.02);
   for (const StabilityAnalysis a :
        {StabilityAnalysis::hover, StabilityAnalysis::drag, StabilityAnalysis::dt, StabilityAnalysis::rate}) {
@@ -192,6 +188,23 @@ TEST(trap_map, TheHoverAnalysesRefuseASpherePushingAtTheTarget) {
   ASSERT_EQ(error_of(only(StabilityAnalysis::hover), remote), "");
   const Eigen::MatrixXd A = hover_jacobian(remote), A0 = hover_jacobian(scenario_config("horizontal"));
   EXPECT_LT((A - A0).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+// With a target list the hover point is the final target, but the spheres are the flight's: drawn
+// along init.q -> target.q, not along the segment to the final target.
+TEST(trap_map, TheHoverPointKeepsTheRandomSpheresOfTheFlight) {
+  Config c = scenario_config("horizontal");
+  set_param(c, "obstacles.random_count", "2");
+  set_param(c, "obstacles.random_keep_out", "0");
+  set_param(c, "target.list", "0,4,0");
+  validate(c);
+  const std::vector<Sphere> flight = flight_obstacles(c), hover = flight_obstacles(hover_config(c));
+  ASSERT_EQ(hover.size(), flight.size());
+  for (std::size_t j = 0; j < flight.size(); ++j) {
+    EXPECT_EQ(hover[j].c_W, flight[j].c_W);
+    EXPECT_EQ(hover[j].radius_m, flight[j].radius_m);
+  }
+  EXPECT_EQ(hover_config(c).target.q, Vec3(0, 4, 0));
 }
 
 }  // namespace
