@@ -50,7 +50,6 @@ RandomObstacles draw_random_obstacles(const RandomObstacleSpec& spec, std::uint6
       const double phi = rng.uniform(0.0, 2.0 * so3::kPi);
       const double radius = rng.uniform(spec.radius_min_m, spec.radius_max_m);
       const Sphere s{spec.a_W + u * d + r * (std::cos(phi) * p1 + std::sin(phi) * p2), radius, spec.Cr, spec.lr_m};
-      placed = true;
       placed = leaves_clear(s, spec.body_radius_m, spec.keep_out_W, spec.start_keep_out_m) &&
                leaves_clear(s, spec.body_radius_m, spec.targets_W, spec.target_keep_out_m) &&
                apart(s, out.spheres, spec.separation_m);

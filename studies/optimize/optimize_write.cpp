@@ -221,7 +221,8 @@ std::string best_config_ini(const OptimizeResult& r) {
   for (const auto& v : r.variables) keep.push_back(v.spec->name);
   // The keep-out the search pinned (pin_random_fields), when every flight flew with it: a scenario
   // that sets its own (obstacle-field) keeps its own on replay.
-  const std::optional<double> k = best_configuration(r).obstacles.random_keep_out;
+  const Config best = best_configuration(r);
+  const std::optional<double> k = best.obstacles.random_keep_out;
   const auto flew_with_k = [&](const Flight& f) { return f.cfg.obstacles.random_keep_out == k; };
   if (k && std::all_of(r.set.flights.begin(), r.set.flights.end(), flew_with_k) &&
       std::all_of(r.set.held_out.begin(), r.set.held_out.end(), flew_with_k))
@@ -246,7 +247,7 @@ std::string best_config_ini(const OptimizeResult& r) {
                        "#   --vehicle.mass=M0*(1+d) --model.mass=M0 (the same for Jx, Jy, Jz) --vehicle.motor_tau=T\n"
                        "# with that row's values (M0: model.mass, or vehicle.mass where it is unset).\n"
                      : "");
-  return replay_ini(best_configuration(r), keep, header);
+  return replay_ini(best, keep, header);
 }
 
 std::string validation_csv(const OptimizeResult& r) {
